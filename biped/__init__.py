@@ -42,7 +42,7 @@ from biped.gait import (
 from biped.model import FREE_JOINTS, LEG_LINKS, HumanModel, VisualMesh, source_urdf_path
 from biped.section import LegSection, LegSectioner
 from biped.trajectory import GaitTrajectory
-from biped.walker import Step, Walker
+from biped.walker import LiveWalk, Step, Walker, configuration_to_world
 
 __all__ = [
     "FREE_JOINTS",
@@ -63,6 +63,7 @@ __all__ = [
     "HumanModel",
     "LegSection",
     "LegSectioner",
+    "LiveWalk",
     "SegmentNorm",
     "SegmentParameters",
     "Stage",
@@ -76,6 +77,7 @@ __all__ = [
     "VisualMesh",
     "Walker",
     "build_swing_problem",
+    "configuration_to_world",
     "planar_swing_model",
     "replace_folder",
     "seed_acceleration_magnitude",

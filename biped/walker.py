@@ -25,6 +25,7 @@ A :class:`Walker` turns a plan (a list of :class:`Step`) into a
 from __future__ import annotations
 
 import math
+import re
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -47,7 +48,7 @@ from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.trajectory import GaitTrajectory
 
-__all__ = ["Step", "Walker"]
+__all__ = ["LiveWalk", "Step", "Walker", "configuration_to_world"]
 
 Progress = Callable[[str, int, int], None]
 """``progress(what, done, total)``: called as the walker solves swings and samples frames."""
@@ -254,43 +255,16 @@ class Walker:
         on_landing: Callable[[int, float], Sequence[Step] | None] | None,
         progress: Progress | None,
     ) -> tuple[list[_SwingPlan], list[_Phase], float]:
-        half = steps[0].width_m / 2
-        feet = {
-            "left": _Pose(np.array([0.0, half]), 0.0),
-            "right": _Pose(np.array([0.0, -half]), 0.0),
-        }
-        initial = {name: _Pose(pose.xy.copy(), pose.yaw) for name, pose in feet.items()}
-        heading = 0.0
+        placer = _Placer(self, steps[0].width_m)
         swings: list[_SwingPlan] = []
         pending = list(steps)
-        index = 0
         while pending:
             step = pending.pop(0)
-            side = "right" if index % 2 == 0 else "left"
-            other = "left" if side == "right" else "right"
-            stance = feet[other]
-            heading += step.heading_change_rad
-            forward = np.array([math.cos(heading), math.sin(heading)])
-            left_normal = np.array([-forward[1], forward[0]])
-            lateral = -step.width_m if side == "right" else step.width_m
-            target_xy = (
-                stance.xy + step.length_m * forward + (lateral + step.lateral_shift_m) * left_normal
-            )
-            target = _Pose(target_xy, heading)
-            start = feet[side]
-            step_from = float(np.dot(stance.xy - start.xy, forward))
-            spec = self._swing_spec(step_from, step.length_m)
             if progress is not None:
-                progress("swing", index, len(pending) + index + 1)
-            solution = self.cache.solve(self.segments, spec)
-            swings.append(
-                _SwingPlan(
-                    side, _Pose(stance.xy.copy(), stance.yaw), start, target, heading, solution
-                )
-            )
-            feet[side] = target
-            index += 1
+                progress("swing", placer.index, len(pending) + placer.index + 1)
+            swings.append(placer.place(step))
             if on_landing is not None:
+                index = placer.index
                 t_land = (
                     self.settle_time_s
                     + index * self.gait.swing_time_s
@@ -299,7 +273,9 @@ class Walker:
                 replacement = on_landing(index - 1, t_land)
                 if replacement is not None:
                     pending = list(replacement)
-        phases = self._phases(swings, initial)
+        builder = _PhaseBuilder(self, placer.initial)
+        phases = [phase for swing in swings for phase in builder.add(swing)]
+        phases.append(builder.finish())
         return swings, phases, phases[-1].end_s
 
     # --- Targets --------------------------------------------------------------------------
@@ -368,93 +344,6 @@ class Walker:
         point = flat[:3, :3] @ offset + flat[:3, 3]
         return _transform(rotation, point - rotation @ offset)
 
-    def _phases(self, swings: list[_SwingPlan], initial: dict[str, _Pose]) -> list[_Phase]:
-        gait = self.gait
-        phases: list[_Phase] = []
-        t = 0.0
-
-        def standing_targets(
-            feet: dict[str, _Pose],
-            hip_from: tuple[np.ndarray, np.ndarray],
-            hip_to: tuple[np.ndarray, np.ndarray],
-            duration: float,
-            t0: float,
-            yaw0: float,
-            yaw1: float,
-            rolls: dict[str, tuple[str, float, float]],
-        ) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
-            spline = CubicHermiteSpline(
-                [0.0, duration],
-                np.vstack([hip_from[0], hip_to[0]]),
-                np.vstack([hip_from[1], hip_to[1]]),
-            )
-
-            def targets(time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-                s = (time - t0) / duration
-                result = []
-                for name in ("left", "right"):
-                    if name in rolls:
-                        pivot, pitch_from, pitch_to = rolls[name]
-                        pitch = pitch_from + (pitch_to - pitch_from) * _smoothstep(s)
-                        result.append(self._foot_rolled(feet[name], pitch, pivot))
-                    else:
-                        pose = feet[name]
-                        result.append(
-                            _transform(_rot_z(pose.yaw), np.array([pose.xy[0], pose.xy[1], 0.0]))
-                        )
-                yaw = yaw0 + (yaw1 - yaw0) * _smoothstep(s)
-                return result[0], result[1], self._trunk(spline(time - t0), yaw)
-
-            return targets
-
-        feet = dict(initial)
-        centre = (feet["left"].xy + feet["right"].xy) / 2
-        hip_state = (np.array([centre[0], centre[1], self._standing_hip_z]), np.zeros(3))
-        yaw = 0.0
-        previous_pitch: float | None = None  # the leading foot's pitch at its heel strike
-        for k, swing in enumerate(swings):
-            solution = swing.solution
-            start_hip = self._hip_in_swing(swing, 0.0)
-            toe_off_pitch = float(solution.q[0].sum() + solution.spec.toe_off_plantarflexion_rad)
-            duration = self.settle_time_s if k == 0 else gait.double_support_time_s
-            rolls = {swing.side: ("toe", 0.0, toe_off_pitch)}
-            if previous_pitch is not None:
-                rolls[swings[k - 1].side] = ("heel", previous_pitch, 0.0)
-            phases.append(
-                _Phase(
-                    t,
-                    t + duration,
-                    standing_targets(
-                        dict(feet), hip_state, start_hip, duration, t, yaw, swing.heading, rolls
-                    ),
-                )
-            )
-            t += duration
-            swing.events.append(GaitEvent(t, swing.side, "toe_off"))
-            phases.append(_Phase(t, t + solution.spec.swing_time_s, self._single_support(swing, t)))
-            mid = _mid_swing_time(solution)
-            swing.events.append(GaitEvent(t + mid, swing.side, "mid_swing"))
-            t += solution.spec.swing_time_s
-            swing.events.append(GaitEvent(t, swing.side, "heel_strike"))
-            feet[swing.side] = swing.target_pose
-            hip_state = self._hip_in_swing(swing, solution.spec.swing_time_s)
-            previous_pitch = float(solution.q[-1].sum())
-            yaw = swing.heading
-        last = swings[-1]
-        centre = (feet["left"].xy + feet["right"].xy) / 2
-        rest = (np.array([centre[0], centre[1], self._standing_hip_z]), np.zeros(3))
-        rolls = {last.side: ("heel", float(last.solution.q[-1].sum()), 0.0)}
-        phases.append(
-            _Phase(
-                t,
-                t + self.settle_time_s,
-                standing_targets(
-                    dict(feet), hip_state, rest, self.settle_time_s, t, yaw, yaw, rolls
-                ),
-            )
-        )
-        return phases
-
     def _single_support(
         self, swing: _SwingPlan, t0: float
     ) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -485,37 +374,17 @@ class Walker:
     ) -> GaitTrajectory:
         human = self.human
         times = np.arange(0.0, end_time + 0.5 / self.rate_hz, 1.0 / self.rate_hz)
-        robot = placo.RobotWrapper("", 0, human.urdf_string())
-        solver = placo.KinematicsSolver(robot)
-        solver.mask_fbase(False)
-        solver.enable_joint_limits(True)
-        left_task = solver.add_frame_task("left_sole", np.eye(4))
-        left_task.configure("left_sole", "hard", 1.0, 1.0)
-        right_task = solver.add_frame_task("right_sole", np.eye(4))
-        right_task.configure("right_sole", "hard", 1.0, 1.0)
-        trunk_task = solver.add_frame_task("trunk", np.eye(4))
-        trunk_task.configure("trunk", "soft", 1.0, 1.0)
-        solver.add_regularization_task(1e-6)
-        robot.state.q = human.neutral_configuration()
-        robot.update_kinematics()
+        body = _WholeBody(human, self.ik_iterations)
         q_rows = []
         phase_index = 0
         ik_seconds = 0.0
         for k, time in enumerate(times):
             while phase_index < len(phases) - 1 and time >= phases[phase_index].end_s:
                 phase_index += 1
-            left, right, trunk = phases[phase_index].targets(float(time))
-            left_task.T_world_frame = left
-            right_task.T_world_frame = right
-            trunk_task.T_world_frame = trunk
-            # The first sample starts from the neutral pose: let it converge.
             started = _time.perf_counter()
-            for _ in range(self.ik_iterations if k else 100):
-                solver.solve(True)
-                robot.update_kinematics()
+            q_rows.append(body.solve(*phases[phase_index].targets(float(time))))
             if k:
                 ik_seconds += _time.perf_counter() - started
-            q_rows.append(np.array(robot.state.q))
             if progress is not None and (k % 50 == 0 or k == len(times) - 1):
                 progress("frame", k + 1, len(times))
         q = np.array(q_rows)
@@ -528,6 +397,182 @@ class Walker:
             "frames": float(len(times)),
         }
         return trajectory
+
+
+class _Placer:
+    """Places the feet step by step: the swing plans of :meth:`Walker.walk`, one at a time."""
+
+    def __init__(self, walker: Walker, width_m: float) -> None:
+        self.walker = walker
+        half = width_m / 2
+        self.feet = {
+            "left": _Pose(np.array([0.0, half]), 0.0),
+            "right": _Pose(np.array([0.0, -half]), 0.0),
+        }
+        self.initial = {name: _Pose(pose.xy.copy(), pose.yaw) for name, pose in self.feet.items()}
+        self.heading = 0.0
+        self.index = 0
+
+    @property
+    def next_side(self) -> str:
+        """The foot that swings at the next step: the right first, as the seed's Stage 1."""
+        return "right" if self.index % 2 == 0 else "left"
+
+    def place(self, step: Step) -> _SwingPlan:
+        """The next swing, to ``step``'s placement; its OCP is solved or taken from the cache."""
+        side = self.next_side
+        other = "left" if side == "right" else "right"
+        stance = self.feet[other]
+        self.heading += step.heading_change_rad
+        forward = _forward(self.heading)
+        left_normal = np.array([-forward[1], forward[0]])
+        lateral = -step.width_m if side == "right" else step.width_m
+        target_xy = (
+            stance.xy + step.length_m * forward + (lateral + step.lateral_shift_m) * left_normal
+        )
+        target = _Pose(target_xy, self.heading)
+        start = self.feet[side]
+        step_from = float(np.dot(stance.xy - start.xy, forward))
+        spec = self.walker._swing_spec(step_from, step.length_m)
+        solution = self.walker.cache.solve(self.walker.segments, spec)
+        swing = _SwingPlan(
+            side, _Pose(stance.xy.copy(), stance.yaw), start, target, self.heading, solution
+        )
+        self.feet[side] = target
+        self.index += 1
+        return swing
+
+
+class _PhaseBuilder:
+    """The timeline of targets, extended one swing at a time.
+
+    Each swing adds the double support before it (the settle from standing before the first)
+    and its single support; :meth:`finish` adds the settle to rest in double support.
+    """
+
+    def __init__(self, walker: Walker, initial: dict[str, _Pose]) -> None:
+        self.walker = walker
+        self.feet = dict(initial)
+        centre = (self.feet["left"].xy + self.feet["right"].xy) / 2
+        self.hip_state = (np.array([centre[0], centre[1], walker._standing_hip_z]), np.zeros(3))
+        self.yaw = 0.0
+        self.t = 0.0
+        self.previous: _SwingPlan | None = None
+        self.previous_pitch: float | None = None  # the leading foot's pitch at its heel strike
+
+    def _standing(
+        self,
+        hip_to: tuple[np.ndarray, np.ndarray],
+        duration: float,
+        yaw1: float,
+        rolls: dict[str, tuple[str, float, float]],
+    ) -> _Phase:
+        """Double support from now for ``duration``: the hip on a cubic Hermite, feet rolling."""
+        walker, feet, t0, yaw0 = self.walker, dict(self.feet), self.t, self.yaw
+        hip_from = self.hip_state
+        spline = CubicHermiteSpline(
+            [0.0, duration],
+            np.vstack([hip_from[0], hip_to[0]]),
+            np.vstack([hip_from[1], hip_to[1]]),
+        )
+
+        def targets(time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            s = (time - t0) / duration
+            result = []
+            for name in ("left", "right"):
+                if name in rolls:
+                    pivot, pitch_from, pitch_to = rolls[name]
+                    pitch = pitch_from + (pitch_to - pitch_from) * _smoothstep(s)
+                    result.append(walker._foot_rolled(feet[name], pitch, pivot))
+                else:
+                    pose = feet[name]
+                    result.append(
+                        _transform(_rot_z(pose.yaw), np.array([pose.xy[0], pose.xy[1], 0.0]))
+                    )
+            yaw = yaw0 + (yaw1 - yaw0) * _smoothstep(s)
+            return result[0], result[1], walker._trunk(spline(time - t0), yaw)
+
+        return _Phase(t0, t0 + duration, targets)
+
+    def add(self, swing: _SwingPlan) -> list[_Phase]:
+        """The double support before ``swing`` and its single support; records its events."""
+        walker, gait = self.walker, self.walker.gait
+        solution = swing.solution
+        start_hip = walker._hip_in_swing(swing, 0.0)
+        toe_off_pitch = float(solution.q[0].sum() + solution.spec.toe_off_plantarflexion_rad)
+        duration = walker.settle_time_s if self.previous is None else gait.double_support_time_s
+        rolls = {swing.side: ("toe", 0.0, toe_off_pitch)}
+        if self.previous is not None and self.previous_pitch is not None:
+            rolls[self.previous.side] = ("heel", self.previous_pitch, 0.0)
+        standing = self._standing(start_hip, duration, swing.heading, rolls)
+        self.t += duration
+        swing.events.append(GaitEvent(self.t, swing.side, "toe_off"))
+        single = _Phase(
+            self.t, self.t + solution.spec.swing_time_s, walker._single_support(swing, self.t)
+        )
+        swing.events.append(GaitEvent(self.t + _mid_swing_time(solution), swing.side, "mid_swing"))
+        self.t += solution.spec.swing_time_s
+        swing.events.append(GaitEvent(self.t, swing.side, "heel_strike"))
+        self.feet[swing.side] = swing.target_pose
+        self.hip_state = walker._hip_in_swing(swing, solution.spec.swing_time_s)
+        self.previous_pitch = float(solution.q[-1].sum())
+        self.yaw = swing.heading
+        self.previous = swing
+        return [standing, single]
+
+    def finish(self) -> _Phase:
+        """Come to rest in double support after the last swing (or stand, if none)."""
+        walker = self.walker
+        centre = (self.feet["left"].xy + self.feet["right"].xy) / 2
+        rest = (np.array([centre[0], centre[1], walker._standing_hip_z]), np.zeros(3))
+        rolls: dict[str, tuple[str, float, float]] = {}
+        if self.previous is not None:
+            rolls[self.previous.side] = ("heel", float(self.previous.solution.q[-1].sum()), 0.0)
+        phase = self._standing(rest, walker.settle_time_s, self.yaw, rolls)
+        self.t += walker.settle_time_s
+        self.hip_state = rest
+        return phase
+
+
+class _WholeBody:
+    """placo's IK for the three targets, warm-started from the previous solve."""
+
+    def __init__(self, human: HumanModel, iterations: int) -> None:
+        # placo needs the kinematics only: without the meshes the model loads 100x faster.
+        kinematics = re.sub(
+            r"<visual\b.*?</visual>|<collision\b.*?</collision>",
+            "",
+            human.urdf_string(),
+            flags=re.S,
+        )
+        self.robot = placo.RobotWrapper("", 0, kinematics)
+        solver = placo.KinematicsSolver(self.robot)
+        solver.mask_fbase(False)
+        solver.enable_joint_limits(True)
+        self.left = solver.add_frame_task("left_sole", np.eye(4))
+        self.left.configure("left_sole", "hard", 1.0, 1.0)
+        self.right = solver.add_frame_task("right_sole", np.eye(4))
+        self.right.configure("right_sole", "hard", 1.0, 1.0)
+        self.trunk = solver.add_frame_task("trunk", np.eye(4))
+        self.trunk.configure("trunk", "soft", 1.0, 1.0)
+        solver.add_regularization_task(1e-6)
+        self.solver = solver
+        self.iterations = iterations
+        self.robot.state.q = human.neutral_configuration()
+        self.robot.update_kinematics()
+        self.first = True
+
+    def solve(self, left: np.ndarray, right: np.ndarray, trunk: np.ndarray) -> np.ndarray:
+        """The configuration q that puts the soles and the trunk at these world transforms."""
+        self.left.T_world_frame = left
+        self.right.T_world_frame = right
+        self.trunk.T_world_frame = trunk
+        # The first solve starts from the neutral pose: let it converge.
+        for _ in range(100 if self.first else self.iterations):
+            self.solver.solve(True)
+            self.robot.update_kinematics()
+        self.first = False
+        return np.array(self.robot.state.q)
 
 
 def _forward(heading: float) -> np.ndarray:
@@ -586,3 +631,161 @@ def _ground_truth(
         height_m=human.height_m,
         mass_kg=human.mass_kg,
     )
+
+
+def configuration_to_world(q: np.ndarray, xy: np.ndarray, yaw_rad: float) -> np.ndarray:
+    """A configuration moved rigidly in the plane: the walker's frame placed at (xy, yaw).
+
+    The free-flyer's position (q[0:3]) is rotated by yaw about z and shifted by xy; its
+    quaternion (q[3:7], x y z w as pinocchio stores it) is pre-multiplied by the yaw's. The
+    joint angles are unchanged.
+
+    Args:
+        q: Configuration of the human, shape ``(nq,)``, in the walker's frame.
+        xy: Where the walker's origin is in the world [m], shape ``(2,)``.
+        yaw_rad: The walker's x axis direction in the world [rad].
+    """
+    out = np.array(q, dtype=float)
+    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
+    out[0] = c * q[0] - s * q[1] + xy[0]
+    out[1] = s * q[0] + c * q[1] + xy[1]
+    hz, hw = math.sin(yaw_rad / 2), math.cos(yaw_rad / 2)
+    x, y, z, w = q[3], q[4], q[5], q[6]
+    out[3] = hw * x - hz * y
+    out[4] = hw * y + hz * x
+    out[5] = hw * z + hz * w
+    out[6] = hw * w - hz * z
+    return out
+
+
+class LiveWalk:
+    """A walk decided one step at a time while it is sampled forward in time (closed loop).
+
+    A pedestrian can change where its next foot goes only when the previous one lands (the
+    seed's §3.3): so the walk is planned up to the next heel strike, and :meth:`plan` — the
+    step that follows — may be called only once the sampled time has reached it. The start
+    is the same as :meth:`Walker.walk`'s (standing, the right foot first); :meth:`plan` with
+    ``None`` ends the walk with the settle to rest, after which the walker stands.
+
+    The walk runs in the walker's own frame (x forward at the start, y to the left); the
+    configurations returned are placed in the world by ``(origin_xy, heading_rad)``.
+
+    Args:
+        walker: The walker (human, gait, cache, IK iterations).
+        first: The first step (a half step from standing, usually).
+        origin_xy: Where the walker's frame starts in the world [m].
+        heading_rad: The walker's initial walking direction in the world [rad].
+    """
+
+    def __init__(
+        self,
+        walker: Walker,
+        first: Step,
+        *,
+        origin_xy: Sequence[float] = (0.0, 0.0),
+        heading_rad: float = 0.0,
+    ) -> None:
+        self.walker = walker
+        self.origin_xy = np.array(origin_xy, dtype=float)
+        if self.origin_xy.shape != (2,) or not np.all(np.isfinite(self.origin_xy)):
+            raise ValueError(f"origin_xy must be two finite numbers, got {origin_xy!r}")
+        if not math.isfinite(heading_rad):
+            raise ValueError(f"heading_rad must be finite, got {heading_rad!r}")
+        self.heading_rad = float(heading_rad)
+        self._placer = _Placer(walker, first.width_m)
+        self._builder = _PhaseBuilder(walker, self._placer.initial)
+        self._body = _WholeBody(walker.human, walker.ik_iterations)
+        self._phases: list[_Phase] = []
+        self._phase_index = 0
+        self.swings: list[_SwingPlan] = []
+        self.steps: list[Step] = []
+        self.stopped = False
+        self._time = -math.inf
+        self._append(first)
+
+    def _append(self, step: Step) -> None:
+        swing = self._placer.place(step)
+        self.swings.append(swing)
+        self.steps.append(step)
+        self._phases.extend(self._builder.add(swing))
+
+    @property
+    def planned_until_s(self) -> float:
+        """The end of the plan [s]: the last planned heel strike (or the rest, once stopped)."""
+        return self._builder.t
+
+    def awaiting_step(self, time_s: float) -> bool:
+        """At ``time_s`` the last planned foot has landed and the next step is not decided."""
+        return not self.stopped and time_s >= self.planned_until_s
+
+    @property
+    def next_side(self) -> str:
+        """The foot that swings at the next planned step."""
+        return self._placer.next_side
+
+    @property
+    def events(self) -> list[GaitEvent]:
+        """The gait events planned so far (toe-off, mid-swing, heel strike), by time."""
+        return sorted((e for s in self.swings for e in s.events), key=lambda e: e.time_s)
+
+    def foot_placements(self) -> list[tuple[str, np.ndarray, float]]:
+        """Each planned landing: (side, sole position in the world [m], heel-strike time [s])."""
+        out = []
+        for swing in self.swings:
+            land = next(e.time_s for e in swing.events if e.kind == "heel_strike")
+            out.append((swing.side, self.to_world(swing.target_pose.xy), land))
+        return out
+
+    def to_world(self, xy: np.ndarray) -> np.ndarray:
+        """A point of the walker's frame in the world [m]."""
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        return self.origin_xy + np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
+
+    def direction_to_world(self, direction: np.ndarray) -> np.ndarray:
+        """A direction of the walker's frame in the world."""
+        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
+        return np.array([c * direction[0] - s * direction[1], s * direction[0] + c * direction[1]])
+
+    @property
+    def walking_heading_rad(self) -> float:
+        """The direction of the last planned step in the world [rad]."""
+        return self.heading_rad + self._placer.heading
+
+    def plan(self, step: Step | None, *, time_s: float) -> None:
+        """Decide at ``time_s`` the next step (``None``: stop, come to rest and stand).
+
+        The step starts at the last planned landing, however late after it the decision is
+        taken (a closed loop decides at its first sample past the landing).
+
+        Raises:
+            ValueError: If the last planned foot has not landed yet (a plan changes only at
+                landings), or the walk has stopped.
+        """
+        if self.stopped:
+            raise ValueError("the walk has stopped; no step can follow")
+        if time_s < self.planned_until_s or time_s < self._time:
+            raise ValueError(
+                f"a step can be decided only at a landing: the plan runs to "
+                f"{self.planned_until_s:.3f} s, the decision is at {time_s:.3f} s"
+            )
+        if step is None:
+            self._phases.append(self._builder.finish())
+            self.stopped = True
+        else:
+            self._append(step)
+
+    def configuration(self, time_s: float) -> np.ndarray:
+        """The whole-body configuration at ``time_s`` in the world (times must not go back).
+
+        Past the plan's end the pose of its end is held (a stopped walker stands; a walker
+        awaiting its next step is frozen at the landing until :meth:`plan` is called).
+        """
+        if time_s < self._time:
+            raise ValueError(f"time must not go back: {time_s} s after {self._time} s")
+        self._time = float(time_s)
+        phases = self._phases
+        while self._phase_index < len(phases) - 1 and time_s >= phases[self._phase_index].end_s:
+            self._phase_index += 1
+        phase = phases[self._phase_index]
+        q = self._body.solve(*phase.targets(min(float(time_s), phase.end_s)))
+        return configuration_to_world(q, self.origin_xy, self.heading_rad)
