@@ -26,7 +26,6 @@ import json
 import math
 import os
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
@@ -37,6 +36,7 @@ import pyarrow.parquet as pq
 
 from biped.files import write_atomic
 from validation.errors import ValidationError
+from validation.parallel import map_jobs
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory
@@ -378,30 +378,11 @@ def generate_dataset(
     finished = len(records)
     if progress is not None:
         progress("sample", finished, count)
-    if scheduler is not None:
-        from distributed import Client, as_completed
-
-        with Client(scheduler) as client:
-            futures = client.map(_work, jobs, pure=False)
-            for _, (index, record) in as_completed(futures, with_results=True):
-                records[index] = record
-                finished += 1
-                if progress is not None:
-                    progress("sample", finished, count)
-    elif workers == 1:
-        for job in jobs:
-            index, record = _work(job)
-            records[index] = record
-            finished += 1
-            if progress is not None:
-                progress("sample", finished, count)
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            for index, record in pool.map(_work, jobs):
-                records[index] = record
-                finished += 1
-                if progress is not None:
-                    progress("sample", finished, count)
+    for _, (index, record) in map_jobs(_work, jobs, workers=workers, scheduler=scheduler):
+        records[index] = record
+        finished += 1
+        if progress is not None:
+            progress("sample", finished, count)
     files = {
         f"samples/{index:06d}/{name}": record
         for index in sorted(records)

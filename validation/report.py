@@ -11,7 +11,6 @@ scored against the ground truth with :mod:`validation.metrics`. The report is ``
 from __future__ import annotations
 
 import base64
-import io
 import json
 import math
 import os
@@ -33,6 +32,7 @@ from robot.base import BaseState
 from robot.laser import LaserSpec
 from robot.model import PowerBot
 from robot.survey import WalkScan, scan_walk
+from validation.html import STYLE, figure_png
 from validation.metrics import (
     SIDES,
     EstimatorRun,
@@ -286,12 +286,6 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
     }
 
 
-def _png(figure: object) -> bytes:
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=110, bbox_inches="tight")  # type: ignore[attr-defined]
-    return buffer.getvalue()
-
-
 def _plots(
     trials: list[EstimatorTrial],
     walks: list[GaitTrajectory],
@@ -336,7 +330,7 @@ def _plots(
         axis.set_ylim(-0.4, 0.4)
         axis.invert_xaxis()
         axis.legend(loc="upper left", fontsize=7, ncol=4)
-    plots["fig4_leg_paths.png"] = _png(figure)
+    plots["fig4_leg_paths.png"] = figure_png(figure)
     plt.close(figure)
 
     run = runs[0]["seed eq. 13"]
@@ -358,7 +352,7 @@ def _plots(
     axis.set_xlabel("time [s]  (dashed: true heel strikes; triangles: estimated landings)")
     axis.set_title(f"{trials[0].label}: stages and landings, seed filter")
     axis.legend(loc="lower right", fontsize=7)
-    plots["timeline.png"] = _png(figure)
+    plots["timeline.png"] = figure_png(figure)
     plt.close(figure)
 
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.2), constrained_layout=True)
@@ -380,7 +374,7 @@ def _plots(
             axes[1].hist(latencies * 1e3, bins=20, range=(-100, 100), histtype="step", label=name)
     axes[1].set_xlabel("landing latency [ms]")
     axes[1].legend(fontsize=7)
-    plots["accuracy.png"] = _png(figure)
+    plots["accuracy.png"] = figure_png(figure)
     plt.close(figure)
     return plots
 
@@ -450,13 +444,8 @@ def write_estimator_report(
         f"<td>{t.noise_sigma_m * 1000:.0f}</td><td>{t.spec}</td></tr>"
         for t in trials
     )
-    style = (
-        "body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
-        "td,th{padding:2px 10px;text-align:left}table{border-collapse:collapse}"
-        "tr:nth-child(even){background:#f3f3f3}"
-    )
     html = f"""<!doctype html><html><head><meta charset="utf-8">
-<title>pedlab estimator report</title><style>{style}</style></head><body>
+<title>pedlab estimator report</title><style>{STYLE}</style></head><body>
 <h1>Estimator accuracy</h1>
 <p>{len(trials)} trials; the robot stands {ROBOT_AHEAD_M} m ahead of each walker's start,
 facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
