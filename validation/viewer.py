@@ -12,6 +12,7 @@ import io
 import os
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import meshcat
 import meshcat.animation as manim
@@ -22,13 +23,19 @@ from biped.files import write_atomic
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 
+if TYPE_CHECKING:
+    from validation.simulation import EncounterRecord
+
 __all__ = [
+    "add_encounter_animation",
     "add_gait_animation",
     "add_human",
+    "encounter_page",
     "gait_page",
     "human_page",
     "open_visualizer",
     "set_human_pose",
+    "write_encounter_page",
     "write_gait_page",
     "write_human_page",
 ]
@@ -181,3 +188,154 @@ def write_gait_page(
 ) -> Path:
     """Write :func:`gait_page` to ``path`` (temporary file, then rename); returns the path."""
     return write_atomic(path, gait_page(trajectory, fps=fps))
+
+
+_STAGE_RGB = {0: 0x888888, 1: 0xCC4D40, 2: 0xF2A03D, 3: 0x33B35A, 4: 0x3D8FF2}
+"""Stage plate colours: double support grey; the right leg's stages 1-2 red and orange, the
+left leg's 3-4 green and blue."""
+
+
+def _powerbot_mesh() -> mg.TriangularMeshGeometry:
+    """The PowerBot's URDF visuals as one mesh in its ``base_footprint`` frame."""
+    import yourdfpy
+
+    from robot.model import PowerBot
+
+    urdf = yourdfpy.URDF.load(str(PowerBot.urdf_path()), build_collision_scene_graph=False)
+    mesh = urdf.scene.to_mesh()
+    return mg.TriangularMeshGeometry(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+
+
+def _planar(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
+    transform = np.eye(4)
+    c, s = np.cos(yaw), np.sin(yaw)
+    transform[:2, :2] = [[c, -s], [s, c]]
+    transform[:3, 3] = (x, y, z)
+    return transform
+
+
+def add_encounter_animation(
+    vis: meshcat.Visualizer, record: EncounterRecord, *, fps: float = 15.0
+) -> manim.Animation:
+    """Add a closed-loop run and its animation; returns the animation.
+
+    The scene: the human's meshes, the PowerBot's URDF visuals, the laser's returns, the
+    estimated legs (a solid sphere when measured, a small faint one when hidden), a plate over
+    the pedestrian coloured by the estimated stage (grey double support, red and orange the
+    seed's stages 1-2, green and blue 3-4), the goal and the robot's path.
+
+    Args:
+        vis: The visualizer.
+        record: The run.
+        fps: Frames per second of the replay (the scans are resampled to it).
+    """
+    from biped.model import HumanModel
+
+    scenario = record.scenario
+    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+    add_human(vis, human, "human")
+    vis["robot"].set_object(_powerbot_mesh(), mg.MeshLambertMaterial(color=0xD9B230))
+    robot_path = np.column_stack([record.robot[:, :2], np.full(len(record.robot), 0.01)])
+    vis["paths"]["robot"].set_object(
+        mg.Line(
+            mg.PointsGeometry(robot_path.T.astype(np.float32)), mg.LineBasicMaterial(color=0xD9B230)
+        )
+    )
+    goal = np.eye(4)
+    goal[:2, 3] = record.goal_xy
+    vis["goal"].set_object(mg.Cylinder(0.01, 0.15), mg.MeshLambertMaterial(color=0x222222))
+    vis["goal"].set_transform(goal @ _rot_x_90())
+    for side in ("left", "right"):
+        for state, geometry in (("seen", mg.Sphere(0.05)), ("hidden", mg.Sphere(0.03))):
+            material = mg.MeshLambertMaterial(
+                color=_LEG_RGB[side], opacity=1.0 if state == "seen" else 0.35, transparent=True
+            )
+            vis["estimate"][side][state].set_object(geometry, material)
+    for stage, colour in _STAGE_RGB.items():
+        vis["stage"][str(stage)].set_object(
+            mg.Box([0.3, 0.3, 0.02]), mg.MeshLambertMaterial(color=colour)
+        )
+    duration = record.duration_s
+    frames = max(1, int(duration * fps) + 1)
+    animation = manim.Animation(default_framerate=fps)
+    for frame in range(frames):
+        k = int(
+            np.clip(
+                np.searchsorted(record.time_s, record.time_s[0] + frame / fps),
+                0,
+                len(record.time_s) - 1,
+            )
+        )
+        hits = _hits_in_world(record, k)
+        vis["beams"][f"{frame:04d}"].set_object(
+            mg.Points(
+                mg.PointsGeometry(hits.T.astype(np.float32)),
+                mg.PointsMaterial(size=0.03, color=0xE03030),
+            )
+        )
+        with animation.at_frame(vis, frame) as frame_vis:
+            set_human_pose(frame_vis, human, record.q[k], "human")
+            x, y, yaw = record.robot[k, :3]
+            frame_vis["robot"].set_transform(_planar(x, y, yaw))
+            for f in (frame - 1, frame, frame + 1):
+                if 0 <= f < frames:
+                    frame_vis["beams"][f"{f:04d}"].set_property("visible", "boolean", f == frame)
+            for index, side in enumerate(("left", "right")):
+                position = record.estimate_position[k, index]
+                hidden = bool(record.estimate_hidden[k, index])
+                for state in ("seen", "hidden"):
+                    shown = bool(np.all(np.isfinite(position))) and (state == "hidden") == hidden
+                    node = frame_vis["estimate"][side][state]
+                    node.set_property("visible", "boolean", shown)
+                    if shown:
+                        node.set_transform(_planar(position[0], position[1], 0.0, 0.1))
+            body = np.nanmean(record.section_centroid[k], axis=0)
+            for stage in _STAGE_RGB:
+                node = frame_vis["stage"][str(stage)]
+                shown = int(record.estimate_stage[k]) == stage and bool(np.all(np.isfinite(body)))
+                node.set_property("visible", "boolean", shown)
+                if shown:
+                    node.set_transform(_planar(body[0], body[1], 0.0, 1.95))
+    vis.set_animation(animation, play=True, repetitions=1000)
+    middle = (record.robot[0, :2] + record.goal_xy) / 2
+    _set_camera(
+        vis,
+        (float(middle[0]) - 3.5, float(middle[1]) - 4.5, 3.5),
+        (float(middle[0]), float(middle[1]), 0.3),
+    )
+    return animation
+
+
+def _rot_x_90() -> np.ndarray:
+    transform = np.eye(4)
+    transform[1:3, 1:3] = [[0.0, -1.0], [1.0, 0.0]]
+    return transform
+
+
+def _hits_in_world(record: EncounterRecord, k: int) -> np.ndarray:
+    """The scan's finite returns at scan k as world points at the laser's height (P, 3)."""
+    ranges = record.ranges[k]
+    spec = record.scenario.laser_spec()
+    angles = spec.angles_rad[: len(ranges)]
+    finite = np.isfinite(ranges)
+    x, y, yaw = record.laser_pose[k]
+    r, a = ranges[finite], angles[finite] + yaw
+    from robot.model import PowerBot
+
+    height = PowerBot.load().laser_height_m
+    points = np.column_stack([x + r * np.cos(a), y + r * np.sin(a), np.full(len(r), height)])
+    return points if len(points) else np.zeros((1, 3))
+
+
+def encounter_page(record: EncounterRecord, *, fps: float = 15.0) -> str:
+    """A self-contained, animated HTML page replaying a closed-loop run."""
+    with open_visualizer() as vis:
+        add_encounter_animation(vis, record, fps=fps)
+        return str(vis.static_html())
+
+
+def write_encounter_page(
+    record: EncounterRecord, path: str | os.PathLike[str], *, fps: float = 15.0
+) -> Path:
+    """Write :func:`encounter_page` to ``path`` (temporary file, then rename)."""
+    return write_atomic(path, encounter_page(record, fps=fps))

@@ -1,0 +1,222 @@
+"""Encounter outcomes and metrics: the seed's Fig. 5 taxonomy, proxemics, intervals.
+
+One run's :class:`EncounterOutcome`, by priority:
+
+- ``"collision"``: a leg section touched the robot's footprint;
+- ``"b-3"`` / ``"b-4"`` (blocking): at a landing the pedestrian found the side it had taken
+  blocked — the robot moving towards it, still on a collision course (both dodged the same
+  way, Fig. 5 b-3/b-4); b-3 when the pedestrian had first taken its right, b-4 its left;
+- ``"timeout"``: the robot did not reach its goal in time;
+- ``"b-1"`` / ``"b-2"`` (passed on opposite sides): b-1 when the pedestrian passed with the
+  robot on its left (it kept to its right), b-2 with the robot on its right.
+
+*Success* is reaching the goal without a collision or a blocking. Separations are from the
+robot's footprint to the nearest leg section (the legs are what the robot can hit); zones
+as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m, personal
+0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events in N
+runs still bound the rate above by ≈ 3.7/N.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.stats import beta
+
+from validation.simulation import EncounterRecord
+
+__all__ = [
+    "INTIMATE_M",
+    "OUTCOMES",
+    "PERSONAL_M",
+    "EncounterOutcome",
+    "clopper_pearson",
+    "encounter_outcome",
+    "passing_side",
+]
+
+INTIMATE_M = 0.45
+"""Upper edge of the intimate zone [m]."""
+PERSONAL_M = 1.2
+"""Upper edge of the personal zone [m]."""
+OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "timeout")
+"""Outcome labels."""
+
+
+def clopper_pearson(events: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Exact binomial interval for a rate: ``events`` in ``trials``.
+
+    Lower = B(α/2; k, n − k + 1), upper = B(1 − α/2; k + 1, n − k), with B the beta quantile
+    (0 and 1 at the ends).
+
+    Raises:
+        ValueError: If the counts are not 0 ≤ events ≤ trials, trials ≥ 1.
+    """
+    if not (trials >= 1 and 0 <= events <= trials):
+        raise ValueError(f"need 0 <= events <= trials and trials >= 1, got {events}/{trials}")
+    if not (0.0 < confidence < 1.0):
+        raise ValueError(f"confidence must be in (0, 1), got {confidence!r}")
+    alpha = 1.0 - confidence
+    low = 0.0 if events == 0 else float(beta.ppf(alpha / 2, events, trials - events + 1))
+    high = 1.0 if events == trials else float(beta.ppf(1 - alpha / 2, events + 1, trials - events))
+    return low, high
+
+
+@dataclass(frozen=True)
+class EncounterOutcome:
+    """One run's outcome and figures.
+
+    Attributes:
+        controller: The controller's name.
+        seed: The run's seed.
+        outcome: One of :data:`OUTCOMES`.
+        success: Reached the goal with neither collision nor blocking.
+        collision: A leg touched the footprint.
+        blocking: Outcome b-3 or b-4.
+        timeout: The goal was not reached in time.
+        min_separation_m: Smallest footprint-to-leg distance [m].
+        intimate_s: Time with the legs closer than 0.45 m [s].
+        personal_s: Time at 0.45-1.2 m [s].
+        time_to_goal_s: When the robot reached its goal [s] (NaN if it did not).
+        path_length_ratio: Robot path length over the straight start-goal distance.
+        path_irregularity_rad: Mean |heading − direction to goal| [rad] (SocNavBench).
+        dances: Times the pedestrian changed its side.
+        turn_start_s: The controller's first turn start [s] (NaN: it never turned).
+        turn_after_true_landing_s: That turn's start minus the nearest true heel strike [s]
+            (NaN: no turn).
+        turn_after_estimated_landing_scans: Scans from the scan at which the tracker last
+            reported a landing to that turn's start (0: the same scan; NaN: no turn or no
+            landing before it).
+        turn_after_dated_landing_s: That turn's start minus the time the tracker gives that
+            landing [s] (it dates a landing when the foot's speed fell below v_min, and
+            reports it once the foot has stayed still a few scans).
+        pedestrian_side: The side the pedestrian first took (−1 right, +1 left, 0 none).
+        scenario: The scenario's name.
+        p_comply: The pedestrian's compliance.
+        noise_sigma_m: The sensor's range noise [m].
+        duration_s: Simulated time [s].
+        real_time_factor: Simulated seconds per wall second.
+    """
+
+    controller: str
+    seed: int
+    outcome: str
+    success: bool
+    collision: bool
+    blocking: bool
+    timeout: bool
+    min_separation_m: float
+    intimate_s: float
+    personal_s: float
+    time_to_goal_s: float
+    path_length_ratio: float
+    path_irregularity_rad: float
+    dances: int
+    turn_start_s: float
+    turn_after_true_landing_s: float
+    turn_after_estimated_landing_scans: float
+    turn_after_dated_landing_s: float
+    pedestrian_side: int
+    scenario: str
+    p_comply: float
+    noise_sigma_m: float
+    duration_s: float
+    real_time_factor: float
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain values (a row of the results table)."""
+        return asdict(self)
+
+
+def passing_side(record: EncounterRecord) -> int:
+    """Where the robot was when the pedestrian passed it: +1 on its left, −1 right, 0 never.
+
+    The passing instant is the first scan at which the pedestrian's body (the mean of its
+    section centroids) is behind the robot's turning centre along the robot's heading; the
+    side is the sign of the robot's offset across the pedestrian's walking direction.
+    """
+    body = np.nanmean(record.section_centroid, axis=1)
+    robot_xy, yaw = record.robot[:, :2], record.robot[:, 2]
+    heading = np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
+    along = np.einsum("ij,ij->i", body - robot_xy, heading)
+    behind = np.nonzero(np.isfinite(along) & (along < 0.0))[0]
+    if len(behind) == 0:
+        return 0
+    k = int(behind[0])
+    _, walking = record.scenario.pedestrian_start
+    window = max(0, k - 10)
+    motion = body[k] - body[window]
+    direction = motion if np.all(np.isfinite(motion)) and np.hypot(*motion) > 1e-3 else None
+    if direction is None:
+        direction = np.array([math.cos(walking), math.sin(walking)])
+    left = np.array([-direction[1], direction[0]])
+    return 1 if float((robot_xy[k] - body[k]) @ left) > 0.0 else -1
+
+
+def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
+    """The outcome and figures of one run (see the module's docstring)."""
+    time, separation = record.time_s, record.separation_m
+    dt = float(np.median(np.diff(time))) if len(time) > 1 else 0.0
+    collision = record.end == "collision"
+    blocked = any(d.blocked for d in record.decisions)
+    first_side = next((d.side for d in record.decisions if d.side != 0), 0)
+    if collision:
+        outcome = "collision"
+    elif blocked:
+        outcome = "b-3" if first_side <= 0 else "b-4"
+    elif record.end != "goal":
+        outcome = "timeout"
+    else:
+        outcome = "b-1" if passing_side(record) >= 0 else "b-2"
+    xy = record.robot[:, :2]
+    length = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
+    straight = float(np.hypot(*record.goal_xy))
+    to_goal = record.goal_xy - xy
+    bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0])
+    irregularity = np.abs(np.remainder(record.robot[:, 2] - bearing + np.pi, 2 * np.pi) - np.pi)
+    moving = np.hypot(*to_goal.T) > 0.3
+    turns = [e for e in record.control_events if getattr(e, "kind", "") == "turn_start"]
+    turn_start = float(turns[0].time_s) if turns else math.nan  # type: ignore[attr-defined]
+    strikes = np.array([e.time_s for e in record.events if e.kind == "heel_strike"])
+    after_true = (
+        turn_start - float(strikes[np.argmin(np.abs(strikes - turn_start))])
+        if turns and len(strikes)
+        else math.nan
+    )
+    reported = [r for _, _, r in record.estimated_landings if r <= turn_start + 1e-9]
+    dated = [t for t, _, r in record.estimated_landings if r <= turn_start + 1e-9]
+    after_reported = (
+        round((turn_start - reported[-1]) / dt) if turns and reported and dt else math.nan
+    )
+    after_dated = turn_start - dated[-1] if turns and dated else math.nan
+    finite = separation[np.isfinite(separation)]
+    return EncounterOutcome(
+        controller=record.controller,
+        seed=record.seed,
+        outcome=outcome,
+        success=record.end == "goal" and not blocked,
+        collision=collision,
+        blocking=blocked and not collision,
+        timeout=outcome == "timeout",
+        min_separation_m=float(finite.min()) if len(finite) else math.inf,
+        intimate_s=float(np.count_nonzero(separation < INTIMATE_M) * dt),
+        personal_s=float(
+            np.count_nonzero((separation >= INTIMATE_M) & (separation < PERSONAL_M)) * dt
+        ),
+        time_to_goal_s=float(time[-1]) if record.end == "goal" else math.nan,
+        path_length_ratio=length / straight if straight > 0 else math.nan,
+        path_irregularity_rad=float(irregularity[moving].mean()) if moving.any() else 0.0,
+        dances=sum(1 for d in record.decisions if d.changed) - (1 if first_side else 0),
+        turn_start_s=turn_start,
+        turn_after_true_landing_s=float(after_true),
+        turn_after_estimated_landing_scans=float(after_reported),
+        turn_after_dated_landing_s=float(after_dated),
+        pedestrian_side=int(first_side),
+        scenario=record.scenario.name,
+        p_comply=record.scenario.pedestrian.p_comply,
+        noise_sigma_m=record.scenario.laser_spec().noise_sigma_m,
+        duration_s=record.duration_s,
+        real_time_factor=record.real_time_factor,
+    )

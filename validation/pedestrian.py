@@ -1,0 +1,326 @@
+"""A reactive pedestrian: it decides where to put its next foot only when a foot lands.
+
+The seed (§3.3) argues that a walker can redirect only when force can go into the next swing,
+that is from a landing on; :class:`ReactivePedestrian` makes that a rule. At each of its
+heel strikes it looks at the robot (the true robot: a person sees it, it needs no sensor) and
+plans the step that follows:
+
+1. **Collision course.** It predicts both motions at constant velocity — itself along its
+   walking line at its gait's speed, the robot with its current velocity — and finds the
+   closest approach. The robot is on a collision course when it is within
+   :attr:`PedestrianParameters.reaction_distance_m`, the approach is still ahead, and the
+   robot's lateral offset from the walking line at the closest approach is smaller than
+   :attr:`~PedestrianParameters.clearance_m`.
+2. **Choosing a side.** The robot's *visible lateral motion* is its velocity across the
+   pedestrian's walking direction, its change over the last
+   :attr:`~PedestrianParameters.perception_window_s` and read ahead by its turning
+   (:meth:`ReactivePedestrian.lateral_cue_mps`); it is a cue when faster than
+   :attr:`~PedestrianParameters.lateral_cue_mps`. With a cue, the pedestrian takes the side
+   opposite to it with probability ``p_comply`` (the robot shows the way, seed Fig. 5 b-1/b-2);
+   otherwise — no cue, or not complying — it takes its preferred side, its right with
+   probability ``p_right``.
+3. **Dodging by foot placement.** Each following step shifts the walking line sideways by at
+   most :attr:`~PedestrianParameters.max_shift_per_step_m` (the ``lateral_shift_m`` of a
+   :class:`biped.Step`) until the predicted passing offset reaches the clearance.
+4. **The dance.** At a later landing, if the robot's visible lateral motion is towards the side
+   chosen and the robot is again on a collision course, the side is blocked (both dodged the
+   same way, Fig. 5 b-3/b-4): the pedestrian re-decides with the same rule, and a change of
+   side is counted as a dance.
+
+Every random draw comes from the generator passed in, so the same seed gives the same walk.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from biped import GaitParameters, LiveWalk, Step, Walker
+from biped.checks import check_in_range
+
+__all__ = [
+    "PedestrianDecision",
+    "PedestrianParameters",
+    "ReactivePedestrian",
+    "RobotSighting",
+    "closest_approach",
+]
+
+RIGHT, LEFT = -1, 1
+"""Sides in the pedestrian's frame (y to its left): its right is −1, its left +1."""
+
+
+@dataclass(frozen=True)
+class PedestrianParameters:
+    """How the pedestrian reacts (every parameter is swept by ``pedlab evaluate``).
+
+    Attributes:
+        p_comply: Probability of taking the side opposite to the robot's visible lateral
+            motion when there is one, in [0, 1].
+        p_right: Probability that its own preferred side is its right, in [0, 1].
+        perception_window_s: Time over which the robot's lateral motion is averaged [s], in
+            [0.05, 2].
+        lateral_cue_mps: Lateral robot speed seen as a cue [m/s], in [0.01, 1].
+        anticipation_s: How far ahead the robot's lateral motion is read from its turning
+            [s], in [0, 2] (see :meth:`ReactivePedestrian.lateral_cue_mps`).
+        reaction_distance_m: The pedestrian reacts to a robot closer than this [m], in
+            [0.5, 20].
+        clearance_m: Lateral centre-to-centre distance it wants when passing [m], in
+            [0.2, 3] (half the PowerBot's 0.68 m width, a leg's reach and a margin).
+        max_shift_per_step_m: Largest sideways shift of the walking line in one step [m], in
+            [0, 0.5].
+        redecide: May re-decide at later landings when its side is blocked (the dance).
+        walk_distance_m: It stops after walking this far along its initial direction [m],
+            in [1, 50].
+    """
+
+    p_comply: float = 0.8
+    p_right: float = 0.5
+    perception_window_s: float = 0.5
+    lateral_cue_mps: float = 0.08
+    anticipation_s: float = 0.5
+    reaction_distance_m: float = 4.5
+    clearance_m: float = 0.9
+    max_shift_per_step_m: float = 0.25
+    redecide: bool = True
+    walk_distance_m: float = 9.0
+
+    def __post_init__(self) -> None:
+        check_in_range("p_comply", self.p_comply, 0.0, 1.0)
+        check_in_range("p_right", self.p_right, 0.0, 1.0)
+        check_in_range("perception_window_s", self.perception_window_s, 0.05, 2.0, "s")
+        check_in_range("lateral_cue_mps", self.lateral_cue_mps, 0.01, 1.0, "m/s")
+        check_in_range("anticipation_s", self.anticipation_s, 0.0, 2.0, "s")
+        check_in_range("reaction_distance_m", self.reaction_distance_m, 0.5, 20.0, "m")
+        check_in_range("clearance_m", self.clearance_m, 0.2, 3.0, "m")
+        check_in_range("max_shift_per_step_m", self.max_shift_per_step_m, 0.0, 0.5, "m")
+        check_in_range("walk_distance_m", self.walk_distance_m, 1.0, 50.0, "m")
+
+
+@dataclass(frozen=True)
+class RobotSighting:
+    """The robot as the pedestrian sees it at one instant (true pose, no sensor).
+
+    Attributes:
+        time_s: When [s].
+        xy: Turning centre in the world [m].
+        velocity: Velocity in the world [m/s].
+    """
+
+    time_s: float
+    xy: np.ndarray
+    velocity: np.ndarray
+
+
+@dataclass(frozen=True)
+class PedestrianDecision:
+    """What the pedestrian decided at one landing.
+
+    Attributes:
+        time_s: The landing's time (when the decision took effect) [s].
+        on_course: The robot was on a collision course.
+        side: The side chosen (−1 right, +1 left, 0 none yet).
+        changed: The side changed at this landing (a dance when one was chosen before).
+        blocked: The chosen side was blocked by the robot's lateral motion.
+        reason: ``"comply"``, ``"prefer"``, ``"keep"``, ``"none"`` or ``"stop"``.
+        cue_mps: The robot's visible lateral speed, positive to the pedestrian's left [m/s].
+        offset_m: Predicted lateral offset of the robot at the closest approach, positive to
+            the pedestrian's left [m].
+        shift_m: The sideways shift given to the next step, positive to the left [m].
+    """
+
+    time_s: float
+    on_course: bool
+    side: int
+    changed: bool
+    blocked: bool
+    reason: str
+    cue_mps: float
+    offset_m: float
+    shift_m: float
+
+
+def closest_approach(
+    relative_xy: np.ndarray, relative_velocity: np.ndarray, horizon_s: float
+) -> tuple[float, np.ndarray]:
+    """Time and relative position of the closest approach at constant velocities.
+
+    t* = −(r·ṙ)/|ṙ|², clamped to [0, horizon]; the relative position there is r + ṙ t*.
+
+    Args:
+        relative_xy: Position of the other relative to oneself [m].
+        relative_velocity: Its velocity relative to oneself [m/s].
+        horizon_s: Longest look-ahead [s].
+    """
+    speed2 = float(relative_velocity @ relative_velocity)
+    t = 0.0 if speed2 < 1e-12 else -float(relative_xy @ relative_velocity) / speed2
+    t = min(max(t, 0.0), horizon_s)
+    return t, relative_xy + relative_velocity * t
+
+
+@dataclass
+class ReactivePedestrian:
+    """A walker that chooses a side at its landings (see the module's docstring).
+
+    Args:
+        walker: The walker (human and gait).
+        parameters: The reaction parameters.
+        rng: The source of its random choices.
+        origin_xy: Where it starts in the world [m] (between its feet).
+        heading_rad: Its initial walking direction in the world [rad].
+    """
+
+    walker: Walker
+    parameters: PedestrianParameters
+    rng: np.random.Generator
+    origin_xy: Sequence[float] = (0.0, 0.0)
+    heading_rad: float = 0.0
+    decisions: list[PedestrianDecision] = field(default_factory=list)
+    side: int = 0
+    dances: int = 0
+    walk: LiveWalk = field(init=False)
+    _line_offset_m: float = field(init=False, default=0.0)
+    _sightings: list[RobotSighting] = field(init=False, default_factory=list)
+
+    def __post_init__(self) -> None:
+        gait = self.walker.gait
+        self.walk = LiveWalk(
+            self.walker,
+            Step(gait.step_length_m / 2, gait.step_width_m),
+            origin_xy=self.origin_xy,
+            heading_rad=self.heading_rad,
+        )
+
+    @property
+    def gait(self) -> GaitParameters:
+        """The pedestrian's gait."""
+        return self.walker.gait
+
+    def see(self, sighting: RobotSighting) -> None:
+        """Record where the robot is now (called at every simulation step)."""
+        self._sightings.append(sighting)
+        window = self.parameters.perception_window_s
+        while len(self._sightings) > 2 and self._sightings[1].time_s < sighting.time_s - window:
+            self._sightings.pop(0)
+
+    def configuration(self, time_s: float) -> np.ndarray:
+        """The whole-body configuration at ``time_s``, deciding a step first at a landing."""
+        if self.walk.awaiting_step(time_s):
+            self.walk.plan(self._decide(time_s), time_s=time_s)
+        return self.walk.configuration(time_s)
+
+    # --- Perception -------------------------------------------------------------------------
+
+    def _frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Its position on the walking line now, forward and left unit vectors (world)."""
+        heading = self.walk.walking_heading_rad
+        forward = np.array([math.cos(heading), math.sin(heading)])
+        left = np.array([-forward[1], forward[0]])
+        placements = self.walk.foot_placements()
+        feet = [xy for _, xy, _ in placements[-2:]]
+        if len(feet) < 2:
+            feet.append(self.walk.to_world(np.zeros(2)))
+        return (feet[0] + feet[1]) / 2, forward, left
+
+    def lateral_cue_mps(self) -> float:
+        """The robot's visible lateral motion, + to the pedestrian's left [m/s].
+
+        Its lateral speed now plus what its lateral acceleration over the perception window
+        adds in :attr:`PedestrianParameters.anticipation_s`: a person reads a turning robot's
+        heading, not only how far it has drifted.
+        """
+        if len(self._sightings) < 2:
+            return 0.0
+        first, last = self._sightings[0], self._sightings[-1]
+        elapsed = last.time_s - first.time_s
+        if elapsed <= 0.0:
+            return 0.0
+        _, _, left = self._frame()
+        lateral_now = float(last.velocity @ left)
+        acceleration = (lateral_now - float(first.velocity @ left)) / elapsed
+        return lateral_now + self.parameters.anticipation_s * acceleration
+
+    def predicted_offset(self) -> tuple[bool, float]:
+        """Whether the robot is on a collision course, and its offset at the closest approach."""
+        if not self._sightings:
+            return False, math.inf
+        robot = self._sightings[-1]
+        here, forward, left = self._frame()
+        relative = robot.xy - here
+        distance = float(np.hypot(*relative))
+        velocity = forward * self.gait.speed_mps
+        horizon = self.parameters.reaction_distance_m / max(self.gait.speed_mps, 0.1)
+        t_star, at = closest_approach(relative, robot.velocity - velocity, horizon)
+        offset = float(at @ left)
+        ahead = float(relative @ forward) > 0.0
+        on_course = (
+            distance < self.parameters.reaction_distance_m
+            and ahead
+            and t_star > 0.0
+            and abs(offset) < self.parameters.clearance_m
+        )
+        return on_course, offset
+
+    # --- Decisions --------------------------------------------------------------------------
+
+    def _choose(self, cue: float) -> tuple[int, str]:
+        p = self.parameters
+        draw_comply, draw_side = self.rng.random(), self.rng.random()
+        if abs(cue) > p.lateral_cue_mps and draw_comply < p.p_comply:
+            return (RIGHT if cue > 0.0 else LEFT), "comply"
+        return (RIGHT if draw_side < p.p_right else LEFT), "prefer"
+
+    def _decide(self, time_s: float) -> Step | None:
+        p, gait = self.parameters, self.gait
+        here, _, _ = self._frame()
+        travelled = float(
+            (here - np.asarray(self.origin_xy))
+            @ np.array([math.cos(self.heading_rad), math.sin(self.heading_rad)])
+        )
+        cue = self.lateral_cue_mps()
+        on_course, offset = self.predicted_offset()
+        if travelled >= p.walk_distance_m - gait.step_length_m:
+            self._record(time_s, on_course, False, False, "stop", cue, offset, 0.0)
+            return None
+        changed = blocked = False
+        reason = "none"
+        if on_course and self.side == 0:
+            self.side, reason = self._choose(cue)
+            changed = True
+        elif on_course:
+            # The robot moving towards the side taken blocks it (both dodged the same way).
+            blocked = abs(cue) > p.lateral_cue_mps and (cue > 0.0) == (self.side == LEFT)
+            reason = "keep"
+            if blocked and p.redecide:
+                side, reason = self._choose(cue)
+                if side != self.side:
+                    self.side, changed = side, True
+                    self.dances += 1
+        shift = 0.0
+        if on_course and self.side != 0:
+            # Robot offset after shifting s to the side: offset - side * s; wanted: -side * clear.
+            needed = max(0.0, p.clearance_m + self.side * offset)
+            shift = self.side * min(needed, p.max_shift_per_step_m)
+        self._record(time_s, on_course, changed, blocked, reason, cue, offset, shift)
+        self._line_offset_m += shift
+        return Step(gait.step_length_m, gait.step_width_m, lateral_shift_m=shift)
+
+    def _record(
+        self,
+        time_s: float,
+        on_course: bool,
+        changed: bool,
+        blocked: bool,
+        reason: str,
+        cue: float,
+        offset: float,
+        shift: float,
+    ) -> None:
+        self.decisions.append(
+            PedestrianDecision(
+                time_s, on_course, self.side, changed, blocked, reason, cue, offset, shift
+            )
+        )

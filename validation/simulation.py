@@ -1,0 +1,423 @@
+"""The closed loop: pedestrian, robot, laser, tracker and controller at the laser's rate.
+
+Each step of :func:`run_encounter`, at the scan times t_k = k / rate:
+
+1. the pedestrian sees the robot (its true pose) and, if a foot has just landed, decides its
+   next step (:class:`~validation.pedestrian.ReactivePedestrian`); its whole body is solved
+   by placo at t_k;
+2. its legs are cut at the laser's height and the scan is cast from the laser's pose;
+3. the tracker gets the scan — and only the scan — and gives its estimate;
+4. the controller gets the estimate, the robot's own state and the goal, and commands (v, ω);
+5. the separation between the robot's footprint and the legs' sections is measured
+   (a collision is a leg section touching the footprint), and the base drives (v, ω)
+   within its limits for one scan period.
+
+The run ends at the goal (the robot within the controller's tolerance of it, with the
+pedestrian behind it), at a collision, or at the scenario's timeout. Everything is recorded
+in an :class:`EncounterRecord` for metrics, reports and the replay.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
+from control import Controller, Situation, make_controller
+from estimation import PedestrianTracker, TrackerParameters
+from robot import DifferentialDrive, LaserScanner, PowerBot
+from robot.base import BaseState
+from robot.survey import laser_pose
+from validation.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
+from validation.scenario import Scenario
+
+__all__ = [
+    "FAR_M",
+    "RECORD_SCHEMA_VERSION",
+    "EncounterRecord",
+    "footprint_separation",
+    "load_record",
+    "run_encounter",
+]
+
+FAR_M = 2.0
+"""Beyond this from the footprint's circumcircle, separations are taken from the centroids."""
+
+Progress = Callable[[float, float], None]
+"""``progress(simulated_s, timeout_s)``."""
+
+
+def footprint_separation(
+    footprint_in_robot: np.ndarray, base: BaseState, sections: dict[str, LegSection]
+) -> float:
+    """Distance from the robot's footprint to the nearest leg section [m]; 0 when they touch.
+
+    The footprint is the chassis rectangle (its corners in the robot's frame); the legs are
+    the closed outlines of their sections. A section point inside the rectangle, or a corner
+    of the rectangle inside a section (crossing number over the outline's segments), is
+    contact. Otherwise the distance is the nearest outline point's to the rectangle (the
+    outlines' segments are a few millimetres long, so their end points suffice).
+    """
+    segments = [s.segments for s in sections.values() if not s.is_empty]
+    if not segments:
+        return math.inf
+    centroids = np.array([s.centroid for s in sections.values() if not s.is_empty])
+    reach = float(np.abs(footprint_in_robot).max() * math.sqrt(2))
+    nearest = float(np.hypot(*(centroids - np.array([base.x_m, base.y_m])).T).min())
+    if nearest > reach + FAR_M:
+        # Far away only the proxemic zones' edges matter, and none is this far: the centroids'
+        # distance to the footprint's circumcircle is within a leg's radius of the true one.
+        return nearest - reach
+    points_world = np.concatenate(segments)[:, 0, :]
+    c, s = math.cos(base.yaw_rad), math.sin(base.yaw_rad)
+    local = (points_world - np.array([base.x_m, base.y_m])) @ np.array([[c, -s], [s, c]])
+    low, high = footprint_in_robot.min(axis=0), footprint_in_robot.max(axis=0)
+    outside = np.maximum(np.maximum(low - local, local - high), 0.0)
+    distance = float(np.sqrt((outside**2).sum(axis=1)).min())
+    if distance == 0.0:
+        return 0.0
+    corners = footprint_in_robot @ np.array([[c, s], [-s, c]]) + np.array([base.x_m, base.y_m])
+    all_segments = np.concatenate(segments)
+    a, b = all_segments[:, 0, :], all_segments[:, 1, :]
+    for corner in corners:
+        crosses = (a[:, 1] > corner[1]) != (b[:, 1] > corner[1])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x_cross = a[:, 0] + (corner[1] - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        if np.count_nonzero(crosses & (x_cross > corner[0])) % 2 == 1:
+            return 0.0
+    return distance
+
+
+@dataclass
+class EncounterRecord:
+    """Everything one closed-loop run did, scan by scan (n scans).
+
+    Attributes:
+        scenario: The set-up.
+        controller: The controller's name.
+        seed: The run's seed.
+        time_s: Scan times (n,) [s].
+        robot: Base state per scan (n, 5): x, y, yaw [m, m, rad], v, ω [m/s, rad/s].
+        command: Commanded (v, ω) per scan (n, 2).
+        q: The pedestrian's configuration per scan (n, nq) in the world.
+        laser_pose: The laser's (x, y, yaw) per scan (n, 3).
+        ranges: The scans' ranges (n, beams) [m].
+        section_centroid: True leg section centroids (n, 2, 2), left then right [m] (NaN
+            when a foot is above the plane).
+        estimate_position: Estimated leg positions (n, 2, 2) [m], NaN without a track.
+        estimate_hidden: Estimated legs hidden (n, 2).
+        estimate_stage: The tracker's stage per scan (n,), -1 without a track.
+        estimated_landings: (time [s], side, reported [s]) of each landing the tracker
+            detected: when it dates the landing, and the scan at which it reported it.
+        separation_m: Footprint to nearest leg section per scan (n,) [m].
+        mode: The controller's mode per scan (n,), where it has one.
+        events: The pedestrian's true gait events.
+        decisions: The pedestrian's decisions, one per landing.
+        control_events: The controller's events (turn starts, recoveries, ...).
+        footprint_m: The robot's footprint corners in its own frame (4, 2) [m].
+        goal_xy: The robot's goal [m].
+        end: Why the run ended: ``"goal"``, ``"collision"`` or ``"timeout"``.
+        wall_s: Wall time of the run [s].
+    """
+
+    scenario: Scenario
+    controller: str
+    seed: int
+    time_s: np.ndarray
+    robot: np.ndarray
+    command: np.ndarray
+    q: np.ndarray
+    laser_pose: np.ndarray
+    ranges: np.ndarray
+    section_centroid: np.ndarray
+    estimate_position: np.ndarray
+    estimate_hidden: np.ndarray
+    estimate_stage: np.ndarray
+    estimated_landings: list[tuple[float, str, float]]
+    separation_m: np.ndarray
+    mode: list[str]
+    events: list[GaitEvent]
+    decisions: list[PedestrianDecision]
+    control_events: list[object]
+    footprint_m: np.ndarray
+    goal_xy: np.ndarray
+    end: str
+    wall_s: float
+    timings: dict[str, float] = field(default_factory=dict)
+
+    def save(self, folder: str | Path) -> tuple[Path, Path]:
+        """Write ``run.parquet`` (one row per scan) and ``run.json`` (the rest) to ``folder``.
+
+        Each file is written to a temporary name, then renamed.
+        """
+        return _save_record(self, Path(folder))
+
+    @property
+    def duration_s(self) -> float:
+        """Simulated time [s]."""
+        return float(self.time_s[-1] - self.time_s[0]) if len(self.time_s) else 0.0
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated seconds per wall second."""
+        return self.duration_s / self.wall_s if self.wall_s > 0 else math.inf
+
+
+def run_encounter(
+    scenario: Scenario,
+    controller: Controller | str = "guidance",
+    *,
+    seed: int = 0,
+    cache: SwingCache | None = None,
+    tracker_parameters: TrackerParameters | None = None,
+    progress: Progress | None = None,
+) -> EncounterRecord:
+    """Run one encounter in closed loop (see the module's docstring).
+
+    Args:
+        scenario: The set-up.
+        controller: A controller, or a name from :data:`control.CONTROLLERS`.
+        seed: Seeds the pedestrian's choices and the sensor noise (two independent streams).
+        cache: Swing solutions (shared between runs: most swings repeat).
+        tracker_parameters: The tracker's parameters (default: the seed's filter).
+        progress: Reports the simulated time now and then.
+    """
+    started = _time.perf_counter()
+    control = make_controller(controller) if isinstance(controller, str) else controller
+    control.reset()
+    streams = np.random.SeedSequence(seed).spawn(2)
+    pedestrian_rng, sensor_rng = (np.random.default_rng(s) for s in streams)
+    bot = PowerBot.load()
+    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+    walker = Walker(
+        human, scenario.gait(), cache=cache, rate_hz=100.0, section_height_m=bot.laser_height_m
+    )
+    start_xy, heading = scenario.pedestrian_start
+    pedestrian = ReactivePedestrian(
+        walker, scenario.pedestrian, pedestrian_rng, origin_xy=tuple(start_xy), heading_rad=heading
+    )
+    sectioner = LegSectioner(human)
+    spec = scenario.laser_spec()
+    scanner = LaserScanner(spec)
+    tracker = PedestrianTracker(tracker_parameters)
+    drive = DifferentialDrive(control.cruise.limits, wheel_separation_m=bot.wheel_separation_m)
+    goal = scenario.goal_xy
+    base = BaseState()
+    dt = spec.scan_time_s
+    steps = math.floor(scenario.timeout_s / dt) + 1
+    rows: dict[str, list[np.ndarray]] = {
+        k: []
+        for k in (
+            "time",
+            "robot",
+            "command",
+            "q",
+            "laser",
+            "ranges",
+            "centroid",
+            "est",
+            "hidden",
+            "stage",
+            "separation",
+        )
+    }
+    modes: list[str] = []
+    landings: list[tuple[float, str, float]] = []
+    end = "timeout"
+    timing = {"pedestrian": 0.0, "laser": 0.0, "tracker": 0.0, "controller": 0.0}
+    for k in range(steps):
+        t = k * dt
+        clock = _time.perf_counter()
+        velocity = np.array([math.cos(base.yaw_rad), math.sin(base.yaw_rad)]) * base.v_mps
+        pedestrian.see(RobotSighting(t, np.array([base.x_m, base.y_m]), velocity))
+        q = pedestrian.configuration(t)
+        sections = sectioner.sections(q, bot.laser_height_m)
+        timing["pedestrian"] += _time.perf_counter() - clock
+        clock = _time.perf_counter()
+        pose = laser_pose(base, bot)
+        segments = np.concatenate([sections["left"].segments, sections["right"].segments])
+        true_ranges, _ = scanner.true_ranges(pose, segments)
+        scan = scanner.scan_from_true_ranges(pose, true_ranges, sensor_rng, stamp_s=t)
+        timing["laser"] += _time.perf_counter() - clock
+        clock = _time.perf_counter()
+        estimate = tracker.step(scan)
+        timing["tracker"] += _time.perf_counter() - clock
+        clock = _time.perf_counter()
+        command = control.command(Situation(t, base, goal, estimate))
+        timing["controller"] += _time.perf_counter() - clock
+        separation = footprint_separation(bot.footprint_m, base, sections)
+        rows["time"].append(np.array(t))
+        rows["robot"].append(
+            np.array([base.x_m, base.y_m, base.yaw_rad, base.v_mps, base.omega_radps])
+        )
+        rows["command"].append(np.array([command.v_mps, command.omega_radps]))
+        rows["q"].append(q)
+        rows["laser"].append(np.array(pose))
+        rows["ranges"].append(scan.ranges)
+        rows["centroid"].append(np.array([sections["left"].centroid, sections["right"].centroid]))
+        if estimate is None:
+            rows["est"].append(np.full((2, 2), np.nan))
+            rows["hidden"].append(np.array([True, True]))
+            rows["stage"].append(np.array(-1))
+        else:
+            rows["est"].append(
+                np.array([estimate.legs["left"].position, estimate.legs["right"].position])
+            )
+            rows["hidden"].append(
+                np.array([estimate.legs["left"].hidden, estimate.legs["right"].hidden])
+            )
+            rows["stage"].append(np.array(estimate.stage.stage))
+            if estimate.stage.landing is not None:
+                landing = estimate.stage.landing
+                landings.append((landing.time_s, landing.side, t))
+        rows["separation"].append(np.array(separation))
+        modes.append(str(getattr(control, "mode", "")))
+        if progress is not None and k % 75 == 0:
+            progress(t, scenario.timeout_s)
+        if separation == 0.0:
+            end = "collision"
+            break
+        if math.hypot(base.x_m - goal[0], base.y_m - goal[1]) <= control.cruise.goal_tolerance_m:
+            end = "goal"
+            break
+        base = drive.step(base, command.v_mps, command.omega_radps, dt).state
+    wall = _time.perf_counter() - started
+    n = len(rows["time"])
+    return EncounterRecord(
+        scenario=scenario,
+        controller=control.name,
+        seed=seed,
+        time_s=np.array(rows["time"], dtype=float),
+        robot=np.array(rows["robot"]),
+        command=np.array(rows["command"]),
+        q=np.array(rows["q"]),
+        laser_pose=np.array(rows["laser"]),
+        ranges=np.array(rows["ranges"]),
+        section_centroid=np.array(rows["centroid"]),
+        estimate_position=np.array(rows["est"]),
+        estimate_hidden=np.array(rows["hidden"]),
+        estimate_stage=np.array(rows["stage"], dtype=int),
+        estimated_landings=landings,
+        separation_m=np.array(rows["separation"], dtype=float),
+        mode=modes,
+        events=[e for e in pedestrian.walk.events if e.time_s <= rows["time"][-1]],
+        decisions=list(pedestrian.decisions),
+        control_events=list(control.events),
+        footprint_m=np.array(bot.footprint_m),
+        goal_xy=goal,
+        end=end,
+        wall_s=wall,
+        timings={key: value / n for key, value in timing.items()},
+    )
+
+
+RECORD_SCHEMA_VERSION = 1
+"""Version of the files :meth:`EncounterRecord.save` writes."""
+
+_ARRAYS = (
+    ("time_s", "time_s"),
+    ("robot", "robot"),
+    ("command", "command"),
+    ("q", "q"),
+    ("laser_pose", "laser_pose"),
+    ("ranges", "ranges_m"),
+    ("section_centroid", "section_centroid_m"),
+    ("estimate_position", "estimate_position_m"),
+    ("estimate_hidden", "estimate_hidden"),
+    ("estimate_stage", "estimate_stage"),
+    ("separation_m", "separation_m"),
+)
+
+
+def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
+    import dataclasses
+    import io
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from biped.files import write_atomic
+
+    n = len(record.time_s)
+    columns: dict[str, object] = {}
+    for attribute, name in _ARRAYS:
+        values = np.asarray(getattr(record, attribute))
+        columns[name] = (
+            pa.array(values) if values.ndim == 1 else pa.array(list(values.reshape(n, -1)))
+        )
+    columns["mode"] = pa.array(record.mode, type=pa.string())
+    table = pa.table(columns)
+    buffer = io.BytesIO()
+    pq.write_table(table, buffer)
+    meta = {
+        "schema_version": RECORD_SCHEMA_VERSION,
+        "scenario": record.scenario.to_dict(),
+        "controller": record.controller,
+        "seed": record.seed,
+        "end": record.end,
+        "wall_s": record.wall_s,
+        "timings": record.timings,
+        "goal_xy": record.goal_xy.tolist(),
+        "footprint_m": record.footprint_m.tolist(),
+        "estimated_landings": [list(landing) for landing in record.estimated_landings],
+        "events": [dataclasses.asdict(e) for e in record.events],
+        "decisions": [dataclasses.asdict(d) for d in record.decisions],
+        "control_events": [dataclasses.asdict(e) for e in record.control_events],  # type: ignore[call-overload]
+        "shapes": {name: list(np.asarray(getattr(record, a)).shape) for a, name in _ARRAYS},
+    }
+    folder.mkdir(parents=True, exist_ok=True)
+    run = write_atomic(folder / "run.parquet", buffer.getvalue())
+    info = write_atomic(folder / "run.json", json.dumps(meta, indent=2, allow_nan=True))
+    return run, info
+
+
+def load_record(folder: str | Path) -> EncounterRecord:
+    """Read a run written by :meth:`EncounterRecord.save`.
+
+    Raises:
+        FileNotFoundError: If ``folder`` has no ``run.json`` / ``run.parquet``.
+        ValueError: If the files are of another schema version.
+    """
+    import json
+
+    import pyarrow.parquet as pq
+
+    from control import ControlEvent
+
+    folder = Path(folder)
+    meta = json.loads((folder / "run.json").read_text())
+    if meta.get("schema_version") != RECORD_SCHEMA_VERSION:
+        raise ValueError(
+            f"{folder / 'run.json'} has schema version {meta.get('schema_version')!r}; "
+            f"this pedlab reads version {RECORD_SCHEMA_VERSION}: re-run the encounter"
+        )
+    table = pq.read_table(folder / "run.parquet")
+    arrays = {}
+    for attribute, name in _ARRAYS:
+        column = table.column(name).to_pylist()
+        arrays[attribute] = np.array(column).reshape(meta["shapes"][name])
+    return EncounterRecord(
+        scenario=Scenario.from_dict(meta["scenario"]),
+        controller=meta["controller"],
+        seed=int(meta["seed"]),
+        estimated_landings=[
+            (float(t), str(side), float(reported))
+            for t, side, reported in meta["estimated_landings"]
+        ],
+        mode=[str(m) for m in table.column("mode").to_pylist()],
+        events=[GaitEvent(**e) for e in meta["events"]],
+        decisions=[PedestrianDecision(**d) for d in meta["decisions"]],
+        control_events=[ControlEvent(**e) for e in meta["control_events"]],
+        footprint_m=np.array(meta["footprint_m"]),
+        goal_xy=np.array(meta["goal_xy"]),
+        end=str(meta["end"]),
+        wall_s=float(meta["wall_s"]),
+        timings={k: float(v) for k, v in meta["timings"].items()},
+        **arrays,
+    )
