@@ -17,8 +17,10 @@ plans the step that follows:
    (:meth:`ReactivePedestrian.lateral_cue_mps`); it is a cue when faster than
    :attr:`~PedestrianParameters.lateral_cue_mps`. With a cue, the pedestrian takes the side
    opposite to it with probability ``p_comply`` (the robot shows the way, seed Fig. 5 b-1/b-2);
-   otherwise — no cue, or not complying — it takes its preferred side, its right with
-   probability ``p_right``.
+   otherwise — no cue, or not complying — it takes the side away from the robot when the
+   robot is predicted to pass clearly to one side (beyond
+   :attr:`~PedestrianParameters.ambiguity_m`), the smaller dodge, and else its preferred side,
+   its right with probability ``p_right``.
 3. **Dodging by foot placement.** Each following step shifts the walking line sideways by at
    most :attr:`~PedestrianParameters.max_shift_per_step_m` (the ``lateral_shift_m`` of a
    :class:`biped.Step`) until the predicted passing offset reaches the clearance.
@@ -68,6 +70,9 @@ class PedestrianParameters:
             [s], in [0, 2] (see :meth:`ReactivePedestrian.lateral_cue_mps`).
         reaction_distance_m: The pedestrian reacts to a robot closer than this [m], in
             [0.5, 20].
+        ambiguity_m: Without a cue (or not complying), a robot predicted to pass further than
+            this to one side sends the pedestrian to the other, the smaller dodge; closer
+            to its line, the pedestrian follows its preference [m], in [0, 2].
         clearance_m: Lateral centre-to-centre distance it wants when passing [m], in
             [0.2, 3] (half the PowerBot's 0.68 m width, a leg's reach and a margin).
         max_shift_per_step_m: Largest sideways shift of the walking line in one step [m], in
@@ -83,6 +88,7 @@ class PedestrianParameters:
     lateral_cue_mps: float = 0.08
     anticipation_s: float = 0.5
     reaction_distance_m: float = 4.5
+    ambiguity_m: float = 0.2
     clearance_m: float = 0.9
     max_shift_per_step_m: float = 0.25
     redecide: bool = True
@@ -95,6 +101,7 @@ class PedestrianParameters:
         check_in_range("lateral_cue_mps", self.lateral_cue_mps, 0.01, 1.0, "m/s")
         check_in_range("anticipation_s", self.anticipation_s, 0.0, 2.0, "s")
         check_in_range("reaction_distance_m", self.reaction_distance_m, 0.5, 20.0, "m")
+        check_in_range("ambiguity_m", self.ambiguity_m, 0.0, 2.0, "m")
         check_in_range("clearance_m", self.clearance_m, 0.2, 3.0, "m")
         check_in_range("max_shift_per_step_m", self.max_shift_per_step_m, 0.0, 0.5, "m")
         check_in_range("walk_distance_m", self.walk_distance_m, 1.0, 50.0, "m")
@@ -125,7 +132,8 @@ class PedestrianDecision:
         side: The side chosen (−1 right, +1 left, 0 none yet).
         changed: The side changed at this landing (a dance when one was chosen before).
         blocked: The chosen side was blocked by the robot's lateral motion.
-        reason: ``"comply"``, ``"prefer"``, ``"keep"``, ``"none"`` or ``"stop"``.
+        reason: ``"comply"``, ``"natural"``, ``"prefer"``, ``"keep"``, ``"none"`` or
+            ``"stop"``.
         cue_mps: The robot's visible lateral speed, positive to the pedestrian's left [m/s].
         offset_m: Predicted lateral offset of the robot at the closest approach, positive to
             the pedestrian's left [m].
@@ -266,11 +274,14 @@ class ReactivePedestrian:
 
     # --- Decisions --------------------------------------------------------------------------
 
-    def _choose(self, cue: float) -> tuple[int, str]:
+    def _choose(self, cue: float, offset: float) -> tuple[int, str]:
         p = self.parameters
         draw_comply, draw_side = self.rng.random(), self.rng.random()
         if abs(cue) > p.lateral_cue_mps and draw_comply < p.p_comply:
             return (RIGHT if cue > 0.0 else LEFT), "comply"
+        if abs(offset) >= p.ambiguity_m:
+            # The robot clearly to one side: the side away from it needs the smaller dodge.
+            return (RIGHT if offset > 0.0 else LEFT), "natural"
         return (RIGHT if draw_side < p.p_right else LEFT), "prefer"
 
     def _decide(self, time_s: float) -> Step | None:
@@ -288,14 +299,14 @@ class ReactivePedestrian:
         changed = blocked = False
         reason = "none"
         if on_course and self.side == 0:
-            self.side, reason = self._choose(cue)
+            self.side, reason = self._choose(cue, offset)
             changed = True
         elif on_course:
             # The robot moving towards the side taken blocks it (both dodged the same way).
             blocked = abs(cue) > p.lateral_cue_mps and (cue > 0.0) == (self.side == LEFT)
             reason = "keep"
             if blocked and p.redecide:
-                side, reason = self._choose(cue)
+                side, reason = self._choose(cue, offset)
                 if side != self.side:
                     self.side, changed = side, True
                     self.dances += 1
