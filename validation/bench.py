@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -29,6 +30,10 @@ from biped.section import LegSectioner
 from biped.walker import Walker
 from robot.laser import LaserScanner, LaserSpec
 from robot.model import PowerBot
+
+if TYPE_CHECKING:
+    from estimation.tracker import PedestrianEstimate
+    from validation.simulation import EncounterRecord
 
 __all__ = ["BenchResult", "format_results", "run_benchmarks"]
 
@@ -125,7 +130,85 @@ def run_benchmarks() -> list[BenchResult]:
     results.extend(_gait_benchmarks(human))
     results.extend(_laser_benchmarks(human))
     results.extend(_estimator_benchmarks(human))
+    results.extend(_closed_loop_benchmarks())
     return results
+
+
+def _closed_loop_benchmarks() -> list[BenchResult]:
+    """A guidance controller step, and the seed's encounter in closed loop (warm swing cache)."""
+    from control import Situation, VoluntaryGuidance
+    from robot.base import BaseState
+    from validation.scenario import scenario
+    from validation.simulation import run_encounter
+
+    cache = SwingCache()
+    run_encounter(scenario(), "guidance", seed=0, cache=cache)  # solves the swings once
+    record = run_encounter(scenario(), "guidance", seed=0, cache=cache)
+    estimates = [e for e in _estimates(record) if e is not None]
+    controller = VoluntaryGuidance()
+    goal = record.goal_xy
+    index = [0]
+
+    def step() -> None:
+        k = index[0] % len(estimates)
+        if k == 0:
+            controller.reset()
+        x, y, yaw = (float(value) for value in record.robot[k, :3])
+        robot = BaseState(x, y, yaw, 0.5, 0.0)
+        controller.command(Situation(k / 75.0 + index[0] * 1e-9, robot, goal, estimates[k]))
+        index[0] += 1
+
+    scan_s = record.scenario.laser_spec().scan_time_s
+    per_scan = record.wall_s / len(record.time_s)
+    parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in record.timings.items())
+    return [
+        BenchResult(
+            "guidance controller, one step",
+            best_time(step),
+            peer="LMS200 scan (13.3 ms)",
+            peer_seconds=scan_s,
+            note="goal <= 0.05 ms",
+        ),
+        BenchResult(
+            f"closed loop, one scan ({record.duration_s:.1f} s encounter)",
+            per_scan,
+            peer="real time (75 Hz)",
+            peer_seconds=scan_s,
+            note=f"goal >= 20x real time, i.e. ratio <= 1/20; per scan: {parts}",
+        ),
+    ]
+
+
+def _estimates(record: EncounterRecord) -> list[PedestrianEstimate | None]:
+    """The tracker's estimates over a run's scans, replayed from its recorded ranges."""
+    from estimation.tracker import PedestrianTracker
+    from robot.laser import Scan
+
+    spec = record.scenario.laser_spec()
+    tracker = PedestrianTracker()
+    out = []
+    for k, t in enumerate(record.time_s):
+        ranges = np.asarray(record.ranges[k], dtype=np.float32)
+        scan = Scan(
+            stamp_s=float(t),
+            frame_id="laser",
+            angle_min=spec.angle_min_rad,
+            angle_max=spec.angle_min_rad + spec.angle_increment_rad * (spec.beams - 1),
+            angle_increment=spec.angle_increment_rad,
+            time_increment=spec.time_increment_s,
+            scan_time=spec.scan_time_s,
+            range_min=spec.range_min_m,
+            range_max=spec.range_max_m,
+            ranges=ranges,
+            intensities=np.isfinite(ranges).astype(np.float32),
+            sensor_pose=(
+                float(record.laser_pose[k, 0]),
+                float(record.laser_pose[k, 1]),
+                float(record.laser_pose[k, 2]),
+            ),
+        )
+        out.append(tracker.step(scan))
+    return out
 
 
 def _estimator_benchmarks(human: HumanModel) -> list[BenchResult]:

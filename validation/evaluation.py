@@ -34,12 +34,20 @@ from validation.outcome import clopper_pearson, encounter_outcome
 from validation.parallel import map_jobs
 from validation.scenario import Scenario, sample_scenario, scenario
 
-__all__ = ["evaluate", "sample_trials", "summarise_outcomes", "write_evaluation_report"]
+__all__ = [
+    "evaluate",
+    "format_table",
+    "sample_encounters",
+    "summarise_outcomes",
+    "write_evaluation_report",
+]
 
 _RATES = ("success", "collision", "blocking", "timeout")
 
 
-def sample_trials(trials: int, seed: int = 0, base: str = "head-on") -> list[tuple[Scenario, int]]:
+def sample_encounters(
+    trials: int, seed: int = 0, base: str = "head-on"
+) -> list[tuple[Scenario, int]]:
     """The trials' scenarios and run seeds, the same for every controller.
 
     Args:
@@ -96,7 +104,7 @@ def evaluate(
         )
     jobs = [
         (trial, name, sampled.to_dict(), run_seed, cache_dir)
-        for trial, (sampled, run_seed) in enumerate(sample_trials(trials, seed, base))
+        for trial, (sampled, run_seed) in enumerate(sample_encounters(trials, seed, base))
         for name in controllers
     ]
     rows: list[dict[str, object]] = []

@@ -80,7 +80,8 @@ class EncounterOutcome:
         intimate_s: Time with the legs closer than 0.45 m [s].
         personal_s: Time at 0.45-1.2 m [s].
         time_to_goal_s: When the robot reached its goal [s] (NaN if it did not).
-        path_length_ratio: Robot path length over the straight start-goal distance.
+        path_length_ratio: Robot path length over the straight distance from its start to
+            where it ended (1: a straight line).
         path_irregularity_rad: Mean |heading − direction to goal| [rad] (SocNavBench).
         dances: Times the pedestrian changed its side.
         turn_start_s: The controller's first turn start [s] (NaN: it never turned).
@@ -172,7 +173,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         outcome = "b-1" if passing_side(record) >= 0 else "b-2"
     xy = record.robot[:, :2]
     length = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
-    straight = float(np.hypot(*record.goal_xy))
+    straight = float(np.hypot(*(xy[-1] - xy[0]))) if len(xy) > 1 else 0.0
     to_goal = record.goal_xy - xy
     bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0])
     irregularity = np.abs(np.remainder(record.robot[:, 2] - bearing + np.pi, 2 * np.pi) - np.pi)

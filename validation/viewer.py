@@ -298,11 +298,8 @@ def add_encounter_animation(
                     node.set_transform(_planar(body[0], body[1], 0.0, 1.95))
     vis.set_animation(animation, play=True, repetitions=1000)
     middle = (record.robot[0, :2] + record.goal_xy) / 2
-    _set_camera(
-        vis,
-        (float(middle[0]) - 3.5, float(middle[1]) - 4.5, 3.5),
-        (float(middle[0]), float(middle[1]), 0.3),
-    )
+    target = (float(middle[0]), float(middle[1]), 0.3)
+    _set_camera(vis, (target[0] - 2.0, target[1] - 3.6, 2.4), target)
     return animation
 
 

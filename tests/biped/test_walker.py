@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -10,8 +11,9 @@ import pytest
 from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
+from biped.section import LegSectioner
 from biped.trajectory import Q_COLUMNS, GaitTrajectory
-from biped.walker import Step, Walker
+from biped.walker import LiveWalk, Step, Walker
 
 DRIFT_TOLERANCE_M = 2e-3  # the issue: stance foot drift < 2 mm
 RHYTHM_TOLERANCE = 0.02  # heel strikes every half period ± 2 %
@@ -198,3 +200,71 @@ def test_heel_strikes_and_toe_offs_happen_in_the_motion_when_the_events_say(
             k = int(np.argmin(np.abs(walk.time_s - event.time_s)))
             assert toe_z[k] < 2e-3  # the toe is on the floor at toe-off
             assert toe_z[min(k + 10, len(toe_z) - 1)] > toe_z[k] + 5e-3  # and leaves it
+
+
+def _live(walker: Walker, plan: list[Step], times: np.ndarray, **placement: object) -> np.ndarray:
+    """Sample a LiveWalk at ``times``, deciding the plan's next step at each landing."""
+    live = LiveWalk(walker, plan[0], **placement)  # type: ignore[arg-type]
+    rows, taken = [], 1
+    for t in times:
+        if live.awaiting_step(float(t)):
+            live.plan(plan[taken] if taken < len(plan) else None, time_s=float(t))
+            taken += 1
+        rows.append(live.configuration(float(t)))
+    return np.array(rows)
+
+
+def test_a_live_walk_decided_step_by_step_equals_the_planned_walk(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    plan = [Step(0.35), Step(0.7, lateral_shift_m=0.1), Step(0.7, heading_change_rad=0.2)]
+    plan.append(Step(0.35))
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    planned = walker.walk(plan)
+    live = _live(walker, plan, planned.time_s)
+    # The same targets and the same warm-started IK; only the last sample past the end is held.
+    np.testing.assert_allclose(live[:-1], planned.q[:-1], atol=1e-9)
+    np.testing.assert_allclose(live[-1], planned.q[-1], atol=1e-5)
+
+
+def test_a_live_walk_placed_in_the_world_is_the_same_walk_moved_rigidly(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    plan = [Step(0.35), Step(0.7), Step(0.35)]
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    times = np.arange(0.0, 2.0, 0.05)
+    local = _live(walker, plan, times)
+    origin, yaw = np.array([5.0, 0.3]), math.pi - 0.2
+    world = _live(walker, plan, times, origin_xy=tuple(origin), heading_rad=yaw)
+    sectioner = LegSectioner(human)
+    c, s = math.cos(yaw), math.sin(yaw)
+    rotation = np.array([[c, -s], [s, c]])
+    for q_local, q_world in zip(local[::5], world[::5], strict=True):
+        np.testing.assert_allclose(q_world[7:], q_local[7:], atol=1e-9)  # the joints
+        for side in ("left", "right"):
+            a = sectioner.sections(q_local)[side]
+            b = sectioner.sections(q_world)[side]
+            if a.is_empty:
+                assert b.is_empty
+                continue
+            np.testing.assert_allclose(b.centroid, rotation @ a.centroid + origin, atol=1e-9)
+            assert b.area_m2 == pytest.approx(a.area_m2, abs=1e-12)
+
+
+def test_a_live_walk_takes_a_new_step_only_at_a_landing(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    live = LiveWalk(walker, Step(0.35))
+    landing = live.planned_until_s
+    live.configuration(landing - 0.1)
+    with pytest.raises(ValueError, match="only at a landing"):
+        live.plan(Step(0.7), time_s=landing - 0.1)
+    assert live.awaiting_step(landing)
+    live.plan(None, time_s=landing)
+    assert live.stopped and not live.awaiting_step(landing + 5.0)
+    with pytest.raises(ValueError, match="stopped"):
+        live.plan(Step(0.7), time_s=landing + 5.0)
+    live.configuration(landing + 1.0)
+    with pytest.raises(ValueError, match="must not go back"):
+        live.configuration(landing)

@@ -14,6 +14,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from biped.ballistic import SwingCache
+from validation.scenario import scenario
+from validation.simulation import EncounterRecord, run_encounter
+
 CHROMIUM_FLAGS = [
     "--headless",
     "--no-sandbox",
@@ -67,3 +71,9 @@ def screenshot() -> Callable[..., np.ndarray]:
     """``screenshot(page, png)``: the page rendered by headless Chromium, as RGB pixels."""
     chromium_or_skip()
     return take_screenshot
+
+
+@pytest.fixture(scope="session")
+def encounter(swing_cache: SwingCache) -> EncounterRecord:
+    """The seed's experiment in closed loop with voluntary guidance, seed 0."""
+    return run_encounter(scenario("head-on"), "guidance", seed=0, cache=swing_cache)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -13,6 +14,7 @@ import yourdfpy
 
 from biped.trajectory import GaitTrajectory
 from validation.cli import main
+from validation.outcome import OUTCOMES
 
 HEIGHT_TOLERANCE_M = 0.03  # the issue's ±0.03 m
 MASS_TOLERANCE_KG = 0.01
@@ -74,10 +76,23 @@ def test_view_html_writes_an_offline_page(
     assert "v.html" in capsys.readouterr().out
 
 
-def test_demo_writes_the_urdf_and_the_page(tmp_path: Path) -> None:
+def test_demo_writes_the_models_the_walk_and_the_encounter(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     assert main(["demo", "-o", str(tmp_path / "demo")]) == 0
     names = sorted(p.name for p in (tmp_path / "demo").iterdir())
-    assert names == ["gait.html", "gait.parquet", "human.html", "human.urdf", "human_meshes"]
+    assert names == [
+        "encounter",
+        "gait.html",
+        "gait.parquet",
+        "human.html",
+        "human.urdf",
+        "human_meshes",
+    ]
+    encounter = tmp_path / "demo" / "encounter"
+    for name in ("report.html", "replay.html", "run.parquet", "run.json", "fig9.png"):
+        assert (encounter / name).is_file(), name
+    assert "guidance in head-on (seed 0):" in capsys.readouterr().out
 
 
 def test_help_says_what_each_command_writes() -> None:
@@ -262,3 +277,45 @@ def test_scan_and_track_work_with_no_arguments(tmp_path: Path) -> None:
     assert track.returncode == 0, track.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == ["scans.mcap", "tracks.parquet"]
     assert "landings" in track.stdout
+
+
+def test_encounter_prints_the_outcome_and_writes_the_report(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    folder = tmp_path / "run"
+    status = main(["encounter", "--controller", "none", "--no-replay", "-o", str(folder)])
+    assert status == 0
+    out = capsys.readouterr().out
+    assert out.startswith("none in head-on (seed 0): ")
+    assert "minimum separation" in out and "real time" in out
+    outcome = json.loads((folder / "outcome.json").read_text())
+    assert outcome["controller"] == "none" and outcome["outcome"] in OUTCOMES
+    html = (folder / "report.html").read_text()
+    assert html.count("data:image/png;base64,") == 3
+    assert not (folder / "replay.html").exists()
+    assert main(["view", str(folder), "--html", str(tmp_path / "replay.html")]) == 0
+    assert "<script" in (tmp_path / "replay.html").read_text()
+
+
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["--controller", "magic"], "guidance"),
+        (["--scenario", "moon"], "head-on"),
+        (["--p-comply", "1.5"], "p_comply"),
+    ],
+)
+def test_encounter_refuses_unknown_names_and_values_in_one_line(
+    argv: list[str], named: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["encounter", *argv, "-o", str(tmp_path / "run")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and named in err
+    assert not (tmp_path / "run").exists()
+
+
+def test_view_refuses_a_folder_without_an_encounter(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["view", str(tmp_path)]) == 2
+    assert "run.json" in capsys.readouterr().err

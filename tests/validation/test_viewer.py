@@ -11,7 +11,8 @@ import pytest
 
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
-from validation.viewer import write_gait_page, write_human_page
+from validation.simulation import EncounterRecord
+from validation.viewer import write_encounter_page, write_gait_page, write_human_page
 
 
 @pytest.fixture(scope="module")
@@ -69,5 +70,37 @@ def test_gait_page_screenshot_shows_the_walking_figure(
         reddish = (red > green + 60) & (red > blue + 60)
         assert greenish.sum() > 500 and reddish.sum() > 500
     # The figure walks: the legs are elsewhere 1.5 s later.
+    changed = np.abs(early - later).sum(axis=2) > 60
+    assert changed.sum() > 1000
+
+
+@pytest.fixture(scope="module")
+def encounter_page(encounter: EncounterRecord, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_encounter_page(encounter, tmp_path_factory.mktemp("encounter") / "replay.html")
+
+
+def test_encounter_page_is_offline(encounter_page: Path) -> None:
+    text = encounter_page.read_text(encoding="utf-8")
+    assert "<script" in text
+    assert not re.search(r"""src\s*=\s*["']https?://""", text)
+
+
+def _robot_yellow(pixels: np.ndarray) -> np.ndarray:
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (red > 150) & (green > 110) & (blue < 90) & (red > green)
+
+
+@pytest.mark.browser
+def test_encounter_replay_shows_the_robot_and_the_walker_moving(
+    encounter_page: Path, tmp_path: Path, screenshot: Callable[..., np.ndarray]
+) -> None:
+    early = screenshot(encounter_page, tmp_path / "early.png", virtual_time_ms=1500)
+    later = screenshot(encounter_page, tmp_path / "later.png", virtual_time_ms=4000)
+    for pixels in (early, later):
+        red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+        greenish = (green > red + 40) & (green > blue + 20)
+        assert _robot_yellow(pixels).sum() > 300, "no PowerBot in the picture"
+        assert greenish.sum() > 200, "no left leg in the picture"
+        assert pixels.std() > 10, "the picture is blank"
     changed = np.abs(early - later).sum(axis=2) > 60
     assert changed.sum() > 1000

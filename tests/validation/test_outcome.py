@@ -1,0 +1,85 @@
+"""Outcomes: exact binomial intervals, the Fig. 5 taxonomy, the figures of a run."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from scipy.stats import binomtest
+
+from validation.outcome import (
+    INTIMATE_M,
+    OUTCOMES,
+    clopper_pearson,
+    encounter_outcome,
+    passing_side,
+)
+from validation.pedestrian import PedestrianDecision
+from validation.simulation import EncounterRecord
+
+
+@pytest.mark.parametrize(("k", "n"), [(0, 300), (1, 300), (7, 50), (50, 50), (3, 10)])
+def test_clopper_pearson_matches_scipys_exact_interval(k: int, n: int) -> None:
+    reference = binomtest(k, n).proportion_ci(confidence_level=0.95, method="exact")
+    low, high = clopper_pearson(k, n)
+    assert low == pytest.approx(reference.low, abs=1e-12)
+    assert high == pytest.approx(reference.high, abs=1e-12)
+
+
+def test_zero_events_in_300_runs_bound_the_rate_near_one_percent() -> None:
+    low, high = clopper_pearson(0, 300)
+    assert low == 0.0
+    assert high == pytest.approx(1 - 0.025 ** (1 / 300))  # the closed form at k = 0
+    assert 0.012 < high < 0.0125
+
+
+@pytest.mark.parametrize(("k", "n"), [(-1, 10), (11, 10), (0, 0)])
+def test_impossible_counts_are_refused(k: int, n: int) -> None:
+    with pytest.raises(ValueError, match="events <= trials"):
+        clopper_pearson(k, n)
+
+
+def test_a_runs_figures_agree_with_its_record(encounter: EncounterRecord) -> None:
+    outcome = encounter_outcome(encounter)
+    assert outcome.outcome in OUTCOMES
+    assert outcome.collision == (encounter.end == "collision")
+    assert outcome.min_separation_m == pytest.approx(float(np.min(encounter.separation_m)))
+    dt = float(np.median(np.diff(encounter.time_s)))
+    close = np.count_nonzero(encounter.separation_m < INTIMATE_M)
+    assert outcome.intimate_s == pytest.approx(close * dt)
+    if encounter.end == "goal":
+        assert outcome.time_to_goal_s == pytest.approx(encounter.time_s[-1])
+        assert outcome.path_length_ratio >= 1.0 - 1e-3
+    assert outcome.blocking == (outcome.outcome in ("b-3", "b-4"))
+    assert outcome.success == (encounter.end == "goal" and not outcome.blocking)
+    assert outcome.dances == sum(d.changed for d in encounter.decisions) - 1
+
+
+def _with_decisions(record: EncounterRecord, *sides: tuple[int, bool]) -> EncounterRecord:
+    decisions = [
+        PedestrianDecision(1.0 + i, True, side, True, blocked, "prefer", 0.0, 0.0, 0.0)
+        for i, (side, blocked) in enumerate(sides)
+    ]
+    return dataclasses.replace(record, decisions=decisions, end="goal")
+
+
+def test_blocking_is_b3_when_the_walker_first_took_its_right(encounter: EncounterRecord) -> None:
+    assert encounter_outcome(_with_decisions(encounter, (-1, False), (1, True))).outcome == "b-3"
+    assert encounter_outcome(_with_decisions(encounter, (1, False), (-1, True))).outcome == "b-4"
+    passed = encounter_outcome(_with_decisions(encounter, (-1, False)))
+    assert passed.outcome in ("b-1", "b-2") and passed.success
+
+
+def test_the_passing_side_is_where_the_robot_was_as_the_walker_went_by(
+    encounter: EncounterRecord,
+) -> None:
+    side = passing_side(encounter)
+    body = np.nanmean(encounter.section_centroid, axis=1)
+    # The walker faces -x: the robot on its left is at smaller y at the passing instant.
+    along = body[:, 0] - encounter.robot[:, 0]
+    k = int(np.nonzero(np.isfinite(along) & (along < 0))[0][0])
+    expected = 1 if encounter.robot[k, 1] < body[k, 1] else -1
+    if math.isfinite(body[k, 1]):
+        assert side == expected

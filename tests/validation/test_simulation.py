@@ -1,0 +1,141 @@
+"""The closed loop: determinism, what the estimator sees, contact geometry, the record on disk."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from biped.ballistic import SwingCache
+from biped.model import HumanModel
+from biped.section import LegSectioner
+from control import Command, Controller, Situation, make_controller
+from robot.base import BaseState
+from robot.model import PowerBot
+from validation.scenario import scenario
+from validation.simulation import EncounterRecord, footprint_separation, load_record, run_encounter
+
+SHORT = dataclasses.replace(scenario("head-on"), timeout_s=3.0)
+"""The seed's experiment cut to 3 s: the approach and the first decisions."""
+
+
+def test_the_same_seed_gives_the_same_run_byte_for_byte(swing_cache: SwingCache) -> None:
+    a = run_encounter(SHORT, "guidance", seed=3, cache=swing_cache)
+    b = run_encounter(SHORT, "guidance", seed=3, cache=SwingCache())  # a cold cache too
+    for name in ("robot", "command", "q", "ranges", "estimate_position", "separation_m"):
+        assert np.asarray(getattr(a, name)).tobytes() == np.asarray(getattr(b, name)).tobytes()
+    assert a.decisions == b.decisions
+    c = run_encounter(SHORT, "guidance", seed=4, cache=swing_cache)
+    assert a.ranges.tobytes() != c.ranges.tobytes()  # another seed, other sensor noise
+
+
+class _Spy(Controller):
+    """Goes straight at cruise speed, remembering what it was shown."""
+
+    name = "spy"
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.seen: list[Situation] = []
+
+    def _command(self, situation: Situation) -> Command:
+        self.seen.append(situation)
+        return Command(self.cruise.speed_mps, 0.0)
+
+
+def test_the_controller_sees_the_tracker_and_the_robot_only(swing_cache: SwingCache) -> None:
+    spy = _Spy()
+    record = run_encounter(SHORT, spy, seed=0, cache=swing_cache)
+    assert len(spy.seen) == len(record.time_s)
+    fields = {f.name for f in dataclasses.fields(spy.seen[0])}
+    assert fields == {"time_s", "robot", "goal_xy", "pedestrian"}
+    tracked = [s for s in spy.seen if s.pedestrian is not None]
+    assert tracked, "the tracker never found the pedestrian"
+    # The estimate is the tracker's, not the truth: it differs from the true sections.
+    k = int(np.nonzero(np.isfinite(record.estimate_position[:, 0, 0]))[0][-1])
+    error = np.abs(record.estimate_position[k] - record.section_centroid[k])
+    assert np.nanmax(error) > 1e-4
+
+
+def test_a_robot_that_drives_into_the_walker_collides_and_the_run_stops(
+    swing_cache: SwingCache,
+) -> None:
+    fast = dataclasses.replace(SHORT, timeout_s=6.0)
+    pedestrian = dataclasses.replace(fast.pedestrian, reaction_distance_m=0.5)
+    blind = dataclasses.replace(fast, pedestrian=pedestrian)  # it never dodges
+    record = run_encounter(blind, make_controller("none"), seed=0, cache=swing_cache)
+    assert record.end == "collision"
+    assert record.separation_m[-1] == 0.0
+    assert np.all(record.separation_m[:-1] > 0.0)
+
+
+@pytest.mark.parametrize("yaw", [0.0, 0.7, -2.0])
+def test_footprint_separation_matches_shapely(human: HumanModel, yaw: float) -> None:
+    bot = PowerBot.load()
+    sectioner = LegSectioner(human)
+    sections = sectioner.sections(human.neutral_configuration())
+    legs = shapely.union_all(
+        [shapely.Polygon(loop) for s in sections.values() for loop in s.polygons()]
+    )
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        x, y = rng.uniform(-1.2, 1.2, size=2)
+        base = BaseState(float(x), float(y), yaw)
+        ours = footprint_separation(bot.footprint_m, base, sections)
+        footprint = shapely.Polygon(bot.footprint_in_world(x, y, yaw))
+        reference = footprint.distance(legs)
+        if reference < 2.0:
+            # Outline end points against exact polygons: within a segment's length (mm).
+            assert ours == pytest.approx(reference, abs=2e-3)
+        else:
+            assert ours <= reference + 1e-9
+        assert (ours == 0.0) == footprint.intersects(legs)
+
+
+def test_a_robot_corner_inside_a_leg_is_contact(human: HumanModel) -> None:
+    bot = PowerBot.load()
+    sections = LegSectioner(human).sections(human.neutral_configuration())
+    centroid = sections["left"].centroid
+    corner = bot.footprint_m[0]
+    base = BaseState(float(centroid[0] - corner[0]), float(centroid[1] - corner[1]), 0.0)
+    assert footprint_separation(bot.footprint_m, base, sections) == 0.0
+
+
+def test_a_run_saves_and_loads(encounter: EncounterRecord, tmp_path: Path) -> None:
+    run, info = encounter.save(tmp_path / "run")
+    assert run.name == "run.parquet" and info.name == "run.json"
+    assert not [p for p in (tmp_path / "run").iterdir() if p.name.startswith(".")]
+    loaded = load_record(tmp_path / "run")
+    for name in ("time_s", "robot", "q", "ranges", "estimate_hidden", "separation_m"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(encounter, name))
+    assert loaded.decisions == encounter.decisions
+    assert loaded.control_events == encounter.control_events
+    assert loaded.estimated_landings == encounter.estimated_landings
+    assert loaded.scenario == encounter.scenario and loaded.end == encounter.end
+
+
+def test_a_record_of_another_schema_is_refused(encounter: EncounterRecord, tmp_path: Path) -> None:
+    encounter.save(tmp_path)
+    info = tmp_path / "run.json"
+    info.write_text(info.read_text().replace('"schema_version": 1', '"schema_version": 99'))
+    with pytest.raises(ValueError, match="schema version 99"):
+        load_record(tmp_path)
+
+
+def test_the_turn_starts_at_the_scan_that_reports_a_landing(encounter: EncounterRecord) -> None:
+    turns = [e for e in encounter.control_events if e.kind == "turn_start"]  # type: ignore[attr-defined]
+    assert turns, "guidance never turned in the seed's experiment"
+    reported = {round(r, 9) for _, _, r in encounter.estimated_landings}
+    for turn in turns:
+        assert round(turn.time_s, 9) in reported  # type: ignore[attr-defined]
+
+
+def test_the_run_ends_at_the_goal_or_says_why(encounter: EncounterRecord) -> None:
+    assert encounter.end in ("goal", "collision", "timeout")
+    if encounter.end == "goal":
+        final = encounter.robot[-1, :2]
+        assert math.dist(final, encounter.goal_xy) <= 0.2 + 1e-9
