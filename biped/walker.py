@@ -24,6 +24,7 @@ A :class:`Walker` turns a plan (a list of :class:`Step`) into a
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 import time as _time
@@ -126,6 +127,7 @@ class _SwingPlan:
     target_pose: _Pose
     heading: float
     solution: SwingSolution
+    width_m: float = 0.1
     events: list[GaitEvent] = field(default_factory=list)
     spline: CubicHermiteSpline = field(init=False, repr=False)
 
@@ -292,10 +294,11 @@ class Walker:
         forward = _forward(swing.heading)
         left_normal = np.array([-forward[1], forward[0]])
         # The walking line lies to the right of a left stance foot, to the left of a right one;
-        # the hip stays (1 - sway) of the half width from the stance foot towards it.
+        # the hip stays (1 - sway) of the step's half width from the stance foot towards it
+        # (the nominal width: a sideways shift of the landing foot moves the hip only once
+        # that foot bears the weight, and the target may still change at toe-off).
         towards_line = -1.0 if swing.side == "right" else 1.0
-        half_width = abs(_lateral(swing.target_pose, swing.stance_pose, swing.heading)) / 2
-        offset = towards_line * (1.0 - self.sway_fraction) * half_width
+        offset = towards_line * (1.0 - self.sway_fraction) * swing.width_m / 2
         xy = swing.stance_pose.xy + x_local * forward + offset * left_normal
         velocity = np.concatenate([vx_local * forward, [vz]])
         return np.concatenate([xy, [z]]), velocity
@@ -436,7 +439,13 @@ class _Placer:
         spec = self.walker._swing_spec(step_from, step.length_m)
         solution = self.walker.cache.solve(self.walker.segments, spec)
         swing = _SwingPlan(
-            side, _Pose(stance.xy.copy(), stance.yaw), start, target, self.heading, solution
+            side,
+            _Pose(stance.xy.copy(), stance.yaw),
+            start,
+            target,
+            self.heading,
+            solution,
+            width_m=step.width_m,
         )
         self.feet[side] = target
         self.index += 1
@@ -579,12 +588,6 @@ def _forward(heading: float) -> np.ndarray:
     return np.array([math.cos(heading), math.sin(heading)])
 
 
-def _lateral(a: _Pose, b: _Pose, heading: float) -> float:
-    """Lateral offset of pose a from pose b, positive to the left of the heading [m]."""
-    forward = _forward(heading)
-    return float(np.dot(a.xy - b.xy, np.array([-forward[1], forward[0]])))
-
-
 def _mid_swing_time(solution: SwingSolution) -> float:
     """When the swing ankle passes the stance ankle (local x crosses 0) [s from toe-off]."""
     x = solution.frame_paths()["swing_ankle"][:, 0]
@@ -663,7 +666,9 @@ class LiveWalk:
 
     A pedestrian can change where its next foot goes only when the previous one lands (the
     seed's §3.3): so the walk is planned up to the next heel strike, and :meth:`plan` — the
-    step that follows — may be called only once the sampled time has reached it. The start
+    step that follows — may be called only once the sampled time has reached it; the step's
+    landing may then still be moved sideways by :meth:`steer` at its toe-off, the end of the
+    double support that follows the landing, when force goes into the swing. The start
     is the same as :meth:`Walker.walk`'s (standing, the right foot first); :meth:`plan` with
     ``None`` ends the walk with the settle to rest, after which the walker stands.
 
@@ -700,6 +705,7 @@ class LiveWalk:
         self.swings: list[_SwingPlan] = []
         self.steps: list[Step] = []
         self.stopped = False
+        self._steered = False
         self._time = -math.inf
         self._append(first)
 
@@ -751,6 +757,46 @@ class LiveWalk:
         """The direction of the last planned step in the world [rad]."""
         return self.heading_rad + self._placer.heading
 
+    @property
+    def next_toe_off_s(self) -> float:
+        """When the last planned swing leaves the floor [s] (its target can change until then)."""
+        swing = self.swings[-1]
+        return next(e.time_s for e in swing.events if e.kind == "toe_off")
+
+    def can_steer(self, time_s: float) -> bool:
+        """At ``time_s`` the last planned swing is at its toe-off and has not been sampled."""
+        return (
+            not self.stopped
+            and not self._steered
+            and self._time < self.next_toe_off_s <= time_s < self.planned_until_s
+        )
+
+    def steer(self, lateral_shift_m: float, *, time_s: float) -> None:
+        """Move the landing of the swing that starts now sideways (+ left) [m], at toe-off.
+
+        Where the foot that leaves the floor will land is decided as it leaves it, when force
+        goes into the swing (seed §3.3); its length was fixed at the landing before. The shift
+        adds to the step's :attr:`Step.lateral_shift_m`, within its [-0.5, 0.5] m.
+
+        Raises:
+            ValueError: If the swing has already started (been sampled), was already steered,
+                or the total shift leaves its range.
+        """
+        if not self.can_steer(time_s):
+            raise ValueError(
+                f"a swing can be steered only at its toe-off ({self.next_toe_off_s:.3f} s) "
+                f"before it is sampled, once; asked at {time_s:.3f} s"
+            )
+        step = dataclasses.replace(
+            self.steps[-1], lateral_shift_m=self.steps[-1].lateral_shift_m + lateral_shift_m
+        )  # validates the total
+        swing = self.swings[-1]
+        forward = _forward(swing.heading)
+        # In place: the placer's and the phase builder's feet are this same pose.
+        swing.target_pose.xy += lateral_shift_m * np.array([-forward[1], forward[0]])
+        self.steps[-1] = step
+        self._steered = True
+
     def plan(self, step: Step | None, *, time_s: float) -> None:
         """Decide at ``time_s`` the next step (``None``: stop, come to rest and stand).
 
@@ -773,6 +819,7 @@ class LiveWalk:
             self.stopped = True
         else:
             self._append(step)
+            self._steered = False
 
     def configuration(self, time_s: float) -> np.ndarray:
         """The whole-body configuration at ``time_s`` in the world (times must not go back).

@@ -27,12 +27,12 @@ from control.errors import SituationOutOfOrder
 from control.geometry import wrap_angle
 from estimation.tracker import PedestrianEstimate
 from robot.base import BaseState, DifferentialDrive, DriveLimits
+from robot.model import PowerBot
 
 __all__ = [
     "EVENT_KINDS",
     "FIRST_STEP_S",
     "SPEED_EVENT_MPS",
-    "WHEEL_SEPARATION_M",
     "Command",
     "ControlEvent",
     "Controller",
@@ -43,9 +43,6 @@ __all__ = [
 
 EVENT_KINDS = ("turn_start", "hold_end", "recover", "speed_change", "goal_reached")
 """The kinds of :class:`ControlEvent`."""
-
-WHEEL_SEPARATION_M = 0.56
-"""The PowerBot's drive-wheel separation [m] (as :class:`robot.base.DifferentialDrive`)."""
 
 FIRST_STEP_S = 1 / 75
 """The time step assumed at the first call after a reset [s]: one scan of the LMS200 at 75 Hz."""
@@ -184,7 +181,10 @@ class Controller(abc.ABC):
 
     def __init__(self, cruise: CruiseParameters | None = None) -> None:
         self.cruise = cruise if cruise is not None else CruiseParameters()
-        self._drive = DifferentialDrive(self.cruise.limits, wheel_separation_m=WHEEL_SEPARATION_M)
+        # The PowerBot's wheels, from its URDF, as the simulation drives them.
+        self._drive = DifferentialDrive(
+            self.cruise.limits, wheel_separation_m=PowerBot.load().wheel_separation_m
+        )
         self.events: list[ControlEvent] = []
         self.requested: Command | None = None
         self.dt_s = FIRST_STEP_S

@@ -28,6 +28,7 @@ import numpy as np
 from robot.base import BaseState
 
 __all__ = [
+    "STILL_MPS",
     "CollisionCheck",
     "collision_check",
     "in_corridor",
@@ -36,6 +37,9 @@ __all__ = [
     "tangent_directions",
     "wrap_angle",
 ]
+
+STILL_MPS = 1e-6
+"""A relative speed below this has no direction: no collision is possible [m/s]."""
 
 _DEGENERATE_M = 1e-12
 
@@ -59,8 +63,8 @@ def relative_velocity_direction(
     """ψ: the direction of the leg's velocity relative to the robot, from its heading [rad].
 
     ψ = atan2(v_rel,y, v_rel,x) - yaw, wrapped to (-π, π], with
-    v_rel = v_leg - v (cos yaw, sin yaw). A zero relative velocity has no direction; atan2
-    then gives 0 - yaw (straight ahead), which never lies in the tangent cone of a point ahead.
+    v_rel = v_leg - v (cos yaw, sin yaw). A zero relative velocity has no direction (atan2
+    gives -yaw); :func:`collision_check` reports no collision possible for it.
 
     Args:
         leg_velocity_world: (v_x, v_y) of the leg in the world [m/s].
@@ -150,11 +154,15 @@ def collision_check(
     phi_a, phi_b = tangent_directions(start, robot, radius_m)
     beta = (phi_a + phi_b) / 2
     psi = beta + wrap_angle(relative_velocity_direction(leg_velocity, robot) - beta)
+    velocity = _xy(leg_velocity, "leg_velocity")
+    relative = velocity - robot.v_mps * np.array([math.cos(robot.yaw_rad), math.sin(robot.yaw_rad)])
+    # Nothing moves relative to the robot: the leg never reaches the circle (ψ is undefined).
+    moving = float(np.hypot(*relative)) > STILL_MPS
     return CollisionCheck(
         psi=psi,
         phi_a=phi_a,
         phi_b=phi_b,
-        possible=phi_a <= psi <= phi_b,
+        possible=moving and phi_a <= psi <= phi_b,
         side=-1 if psi < beta else 1,
         deviation_a=phi_a - psi,
         deviation_b=psi - phi_b,

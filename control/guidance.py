@@ -9,9 +9,8 @@ collision check of eqs. 17-18 (:func:`~control.geometry.collision_check`) is mad
   as the idling one (the seed's §3.4 rule, for when the estimator's stage lags), and failing
   that the body velocity is used;
 - at a landing scan (t_avo itself), the landed foot's mean velocity over the swing it has
-  just completed: its displacement since its own previous landing over the time between
-  them; the tangents then start from the other foot's last landing, where the next swing
-  starts;
+  just completed: its displacement since its own previous landing over the idling time T_i;
+  the tangents then start from the other foot, where the next swing starts;
 - the start point of eq. 18's tangents: the idling leg's position at the first scan it was
   seen idling (its lift-off point, or where the controller first saw it mid-swing), or the
   body position when ψ comes from the body.
@@ -346,15 +345,16 @@ class VoluntaryGuidance(Controller):
     def _completed_swing(
         self, pedestrian: PedestrianEstimate
     ) -> tuple[np.ndarray, np.ndarray] | None:
-        """At a landing: where the next swing starts, and the landed foot's mean velocity.
+        """At a landing: where the next swing starts, and the landed foot's swing velocity.
 
         The seed's ψ is undefined at t_avo, where the idling leg has just stopped. The landed
-        foot's displacement since its own previous landing, over the time between the two,
-        is its mean velocity over the swing it has just completed — the walking direction,
-        the dodge included, from two measurements of a foot at rest. The next swing starts
-        from the other foot's last landing. The stride is used once the foot has landed twice
-        (within :data:`MAX_STRIDE_S`) and, before that, the mean of the foot's filtered
-        velocity over the scans it was idling, if there were :data:`MIN_SWING_SCANS`.
+        foot's displacement since its own previous landing is the swing it has just completed
+        (a foot moves only while it idles); over the idling time T_i it is that swing's mean
+        velocity, on the same scale as an idling leg's velocity mid-swing, from two
+        measurements of a foot at rest. Before the foot has landed twice (within
+        :data:`MAX_STRIDE_S`), the mean of its filtered velocity over the scans it was idling,
+        if there were :data:`MIN_SWING_SCANS`. The next swing starts from the other foot,
+        where it stands now.
         """
         landing = pedestrian.stage.landing
         if landing is None:
@@ -363,18 +363,20 @@ class VoluntaryGuidance(Controller):
         position = np.asarray(landing.position, dtype=float)
         self._landings[landing.side] = (landing.time_s, position)
         other_side = "left" if landing.side == "right" else "right"
-        other = self._landings.get(other_side)
-        # The next swing starts from the other foot: where it last landed, else where it is.
-        start = other[1] if other is not None else pedestrian.legs[other_side].position
+        start = np.array(pedestrian.legs[other_side].position, dtype=float)
         swing = self._swing_velocities.pop(landing.side, [])
-        if previous is not None and MIN_SWING_S <= landing.time_s - previous[0] <= MAX_STRIDE_S:
-            velocity = (position - previous[1]) / (landing.time_s - previous[0])
+        idle_s = pedestrian.stage.idle_time_s
+        if (
+            previous is not None
+            and MIN_SWING_S <= landing.time_s - previous[0] <= MAX_STRIDE_S
+            and idle_s > 0.0
+        ):
+            velocity = (position - previous[1]) / idle_s
         elif len(swing) >= MIN_SWING_SCANS:
-            # The foot's first landing seen: the mean of its filtered velocity while idling.
             velocity = np.mean(swing, axis=0)
         else:
             return None
-        return np.array(start, dtype=float), velocity
+        return start, velocity
 
     def _check(
         self, pedestrian: PedestrianEstimate | None, robot: BaseState

@@ -11,9 +11,11 @@ import argparse
 import dataclasses
 import math
 import os
+import statistics
 import sys
 import time
 from collections.abc import Sequence
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
 
@@ -514,7 +516,7 @@ def _run_encounter(args: argparse.Namespace) -> int:
         f" ({record.end}); minimum separation {outcome.min_separation_m:.2f} m, "
         f"{outcome.intimate_s:.2f} s intimate, {outcome.personal_s:.2f} s personal; time to "
         f"goal {outcome.time_to_goal_s:.2f} s; {turn}; {outcome.dances} dances; "
-        f"{record.duration_s:.1f} s simulated at {outcome.real_time_factor:.1f}x real time"
+        f"{record.duration_s:.1f} s simulated at {record.real_time_factor:.1f}x real time"
     )
     print(f"wrote {args.output / 'report.html'}")
     return 0
@@ -527,7 +529,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
     cache = args.output / "swing-cache"
-    rows = evaluate(
+    rows, timings = evaluate(
         args.trials,
         names,
         seed=args.seed,
@@ -543,8 +545,10 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "base": args.scenario,
     }
-    summary = write_evaluation_report(args.output, rows, settings=settings)
+    summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
     print(format_table(summary), end="")
+    factors = [float(cast(float, t["real_time_factor"])) for t in timings]
+    print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
     print(f"wrote {args.output / 'report.html'}")
     return 0
 
@@ -732,11 +736,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, BipedError, RobotError, ControlError, ValidationError) as err:
         print(f"pedlab {args.command}: error: {err}", file=sys.stderr)
         return 2
-    except OSError as err:  # an output path that is a folder, a read-only disk, ...
-        print(
-            f"pedlab {args.command}: error: {err.strerror or err}: {err.filename}", file=sys.stderr
-        )
+    except OSError as err:  # an output path that is a folder, a read-only disk, a lost socket
+        where = f": {err.filename}" if err.filename else ""
+        print(f"pedlab {args.command}: error: {err.strerror or err}{where}", file=sys.stderr)
         return 2
+    except BrokenProcessPool as err:  # a worker process died (killed, out of memory)
+        print(f"pedlab {args.command}: error: a worker process died: {err}", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

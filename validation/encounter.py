@@ -38,9 +38,7 @@ _ROBOT = "#c89a10"
 
 def _turn_starts(record: EncounterRecord) -> list[tuple[float, int]]:
     return [
-        (float(e.time_s), int(e.direction))  # type: ignore[attr-defined]
-        for e in record.control_events
-        if getattr(e, "kind", "") == "turn_start"
+        (float(e.time_s), int(e.direction)) for e in record.control_events if e.kind == "turn_start"
     ]
 
 
@@ -165,7 +163,7 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     return plots
 
 
-def _summary_rows(outcome: EncounterOutcome) -> str:
+def _summary_rows(outcome: EncounterOutcome, real_time_factor: float) -> str:
     rows = [
         ("outcome", outcome.outcome),
         ("success", str(outcome.success)),
@@ -181,7 +179,7 @@ def _summary_rows(outcome: EncounterOutcome) -> str:
             "turn after estimated landing [scans]",
             f"{outcome.turn_after_estimated_landing_scans:.0f}",
         ),
-        ("real-time factor", f"{outcome.real_time_factor:.1f}×"),
+        ("real-time factor", f"{real_time_factor:.1f}×"),
     ]
     return "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
 
@@ -209,9 +207,8 @@ def write_encounter_report(
         for d in record.decisions
     )
     events = "".join(
-        f"<tr><td>{getattr(e, 'time_s', 0.0):.3f}</td><td>{html.escape(getattr(e, 'kind', ''))}"
-        f"</td><td>{getattr(e, 'direction', 0):+d}</td>"
-        f"<td>{html.escape(getattr(e, 'detail', ''))}</td></tr>"
+        f"<tr><td>{e.time_s:.3f}</td><td>{html.escape(e.kind)}</td><td>{e.direction:+d}</td>"
+        f"<td>{html.escape(e.detail)}</td></tr>"
         for e in record.control_events
     )
     scenario = record.scenario
@@ -223,7 +220,7 @@ pedestrian ({scenario.height_m:.2f} m, {scenario.gait().speed_mps:.2f} m/s, stri
 walking towards it; p_comply {scenario.pedestrian.p_comply:.2f}, p_right
 {scenario.pedestrian.p_right:.2f}; laser {html.escape(scenario.laser)}; seed {record.seed}.
 The run ended: <b>{record.end}</b>.</p>
-<table>{_summary_rows(outcome)}</table>
+<table>{_summary_rows(outcome, record.real_time_factor)}</table>
 <h2>Top view</h2>{image_tag(plots["trajectories.png"], "top view")}
 <h2>Filtered legs, landings and the turn</h2>{image_tag(plots["fig9.png"], "fig 9")}
 <h2>Separation</h2>{image_tag(plots["separation.png"], "separation")}

@@ -66,8 +66,10 @@ def sample_encounters(
     return out
 
 
-def _run(job: tuple[int, str, dict[str, object], int, str | None]) -> dict[str, object]:
-    """One run (a module-level function, so processes and Dask can pickle it)."""
+def _run(
+    job: tuple[int, str, dict[str, object], int, str | None],
+) -> tuple[dict[str, object], dict[str, object]]:
+    """One run: its outcome row and its timing (module level, so Dask can pickle it)."""
     from validation.simulation import run_encounter
 
     trial, controller, scenario_values, seed, cache_dir = job
@@ -75,7 +77,13 @@ def _run(job: tuple[int, str, dict[str, object], int, str | None]) -> dict[str, 
     record = run_encounter(Scenario.from_dict(scenario_values), controller, seed=seed, cache=cache)
     row = encounter_outcome(record).to_dict()
     row["trial"] = trial
-    return row
+    timing = {
+        "trial": trial,
+        "controller": record.controller,
+        "wall_s": record.wall_s,
+        "real_time_factor": record.real_time_factor,
+    }
+    return row, timing
 
 
 _CACHES: dict[str, SwingCache] = {}
@@ -91,8 +99,12 @@ def evaluate(
     cache_dir: str | None = None,
     base: str = "head-on",
     progress: Callable[[str, int, int], None] | None = None,
-) -> list[dict[str, object]]:
-    """Run every controller on every trial; the rows sorted by (trial, controller).
+) -> tuple[list[dict[str, object]], list[dict[str, object]]]:
+    """Run every controller on every trial.
+
+    Returns:
+        The outcome rows, sorted by (trial, controller) — the same for the same seed on any
+        machine — and each run's wall time and real-time factor, in the same order.
 
     Raises:
         ValueError: For an unknown controller (the message lists them).
@@ -107,18 +119,17 @@ def evaluate(
         for trial, (sampled, run_seed) in enumerate(sample_encounters(trials, seed, base))
         for name in controllers
     ]
-    rows: list[dict[str, object]] = []
+    results: dict[int, tuple[dict[str, object], dict[str, object]]] = {}
     if progress is not None:
         progress("run", 0, len(jobs))
-    for done, (_, row) in enumerate(
+    for done, (index, result) in enumerate(
         map_jobs(_run, jobs, workers=workers, scheduler=scheduler), start=1
     ):
-        rows.append(row)
+        results[index] = result
         if progress is not None:
             progress("run", done, len(jobs))
-    order = {name: i for i, name in enumerate(controllers)}
-    rows.sort(key=lambda r: (int(r["trial"]), order[str(r["controller"])]))  # type: ignore[call-overload]
-    return rows
+    ordered = [results[i] for i in range(len(jobs))]  # jobs are by (trial, controller)
+    return [row for row, _ in ordered], [timing for _, timing in ordered]
 
 
 def summarise_outcomes(rows: list[dict[str, object]]) -> dict[str, dict[str, object]]:
@@ -152,7 +163,6 @@ def summarise_outcomes(rows: list[dict[str, object]]) -> dict[str, dict[str, obj
             "turn_after_true_landing_s",
             "turn_after_estimated_landing_scans",
             "turn_after_dated_landing_s",
-            "real_time_factor",
         ):
             data = values(key)
             entry[key] = {
@@ -213,8 +223,14 @@ def write_evaluation_report(
     rows: list[dict[str, object]],
     *,
     settings: dict[str, object],
+    timings: list[dict[str, object]] | None = None,
 ) -> dict[str, dict[str, object]]:
-    """Write ``results.parquet``, ``summary.json``, the sensitivity PNGs and ``report.html``."""
+    """Write the evaluation's files; returns the summary.
+
+    ``results.parquet``, ``summary.json``, ``table.md``, the sensitivity PNGs and
+    ``report.html`` are the same bytes for the same rows; the wall times, if given, go to
+    ``timings.json``.
+    """
     import pyarrow as pa
     import pyarrow.parquet as pq
 
@@ -242,6 +258,8 @@ def write_evaluation_report(
     for name, data in plots.items():
         write_atomic(folder / name, data)
     write_atomic(folder / "table.md", format_table(summary))
+    if timings is not None:
+        write_atomic(folder / "timings.json", json.dumps(timings, indent=2))
     header = (
         "<tr><th>controller</th><th>runs</th><th>success</th><th>collision</th>"
         "<th>blocking</th><th>timeout</th><th>min separation [m]</th><th>time to goal [s]</th>"

@@ -8,7 +8,8 @@ One run's :class:`EncounterOutcome`, by priority:
   way, Fig. 5 b-3/b-4); b-3 when the pedestrian had first taken its right, b-4 its left;
 - ``"timeout"``: the robot did not reach its goal in time;
 - ``"b-1"`` / ``"b-2"`` (passed on opposite sides): b-1 when the pedestrian passed with the
-  robot on its left (it kept to its right), b-2 with the robot on its right.
+  robot on its left (it kept to its right), b-2 with the robot on its right;
+- ``"unpassed"``: the robot reached its goal but the pedestrian never went by it.
 
 *Success* is reaching the goal without a collision or a blocking. Separations are from the
 robot's footprint to the nearest leg section (the legs are what the robot can hit); zones
@@ -41,7 +42,7 @@ INTIMATE_M = 0.45
 """Upper edge of the intimate zone [m]."""
 PERSONAL_M = 1.2
 """Upper edge of the personal zone [m]."""
-OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "timeout")
+OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "timeout", "unpassed")
 """Outcome labels."""
 
 
@@ -98,7 +99,9 @@ class EncounterOutcome:
         p_comply: The pedestrian's compliance.
         noise_sigma_m: The sensor's range noise [m].
         duration_s: Simulated time [s].
-        real_time_factor: Simulated seconds per wall second.
+
+    Nothing in it depends on the machine: the wall time is the record's
+    (:attr:`EncounterRecord.real_time_factor`).
     """
 
     controller: str
@@ -124,7 +127,6 @@ class EncounterOutcome:
     p_comply: float
     noise_sigma_m: float
     duration_s: float
-    real_time_factor: float
 
     def to_dict(self) -> dict[str, object]:
         """Plain values (a row of the results table)."""
@@ -170,7 +172,8 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     elif record.end != "goal":
         outcome = "timeout"
     else:
-        outcome = "b-1" if passing_side(record) >= 0 else "b-2"
+        side = passing_side(record)
+        outcome = "b-1" if side > 0 else "b-2" if side < 0 else "unpassed"
     xy = record.robot[:, :2]
     length = float(np.sum(np.hypot(*np.diff(xy, axis=0).T))) if len(xy) > 1 else 0.0
     straight = float(np.hypot(*(xy[-1] - xy[0]))) if len(xy) > 1 else 0.0
@@ -178,8 +181,8 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     bearing = np.arctan2(to_goal[:, 1], to_goal[:, 0])
     irregularity = np.abs(np.remainder(record.robot[:, 2] - bearing + np.pi, 2 * np.pi) - np.pi)
     moving = np.hypot(*to_goal.T) > 0.3
-    turns = [e for e in record.control_events if getattr(e, "kind", "") == "turn_start"]
-    turn_start = float(turns[0].time_s) if turns else math.nan  # type: ignore[attr-defined]
+    turns = [e for e in record.control_events if e.kind == "turn_start"]
+    turn_start = float(turns[0].time_s) if turns else math.nan
     strikes = np.array([e.time_s for e in record.events if e.kind == "heel_strike"])
     after_true = (
         turn_start - float(strikes[np.argmin(np.abs(strikes - turn_start))])
@@ -197,7 +200,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         controller=record.controller,
         seed=record.seed,
         outcome=outcome,
-        success=record.end == "goal" and not blocked,
+        success=outcome in ("b-1", "b-2"),
         collision=collision,
         blocking=blocked and not collision,
         timeout=outcome == "timeout",
@@ -219,5 +222,4 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         p_comply=record.scenario.pedestrian.p_comply,
         noise_sigma_m=record.scenario.laser_spec().noise_sigma_m,
         duration_s=record.duration_s,
-        real_time_factor=record.real_time_factor,
     )

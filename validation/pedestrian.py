@@ -1,9 +1,16 @@
-"""A reactive pedestrian: it decides where to put its next foot only when a foot lands.
+"""A reactive pedestrian: it decides where its next foot goes only at its own landings.
 
-The seed (§3.3) argues that a walker can redirect only when force can go into the next swing,
-that is from a landing on; :class:`ReactivePedestrian` makes that a rule. At each of its
-heel strikes it looks at the robot (the true robot: a person sees it, it needs no sensor) and
-plans the step that follows:
+The seed (§3.3) argues that a walker can redirect only when force can go into the next swing:
+at the landing both feet are constrained, and the direction shown to the walker by then can
+be acted on from the start of the next swing. :class:`ReactivePedestrian` makes that a rule.
+Once per landing it decides, in two moments of the double support that follows it:
+
+- at the heel strike, the next step's length (its gait's; or the walk ends);
+- at the toe-off that ends the double support, as force goes into the swing, where that
+  swing lands sideways — the one decision that depends on the robot.
+
+Between, its plan is fixed. It looks at the robot itself (the true robot: a person sees it,
+it needs no sensor):
 
 1. **Collision course.** It predicts both motions at constant velocity — itself along its
    walking line at its gait's speed, the robot with its current velocity — and finds the
@@ -11,23 +18,22 @@ plans the step that follows:
    :attr:`PedestrianParameters.reaction_distance_m`, the approach is still ahead, and the
    robot's lateral offset from the walking line at the closest approach is smaller than
    :attr:`~PedestrianParameters.clearance_m`.
-2. **Choosing a side.** The robot's *visible lateral motion* is its velocity across the
-   pedestrian's walking direction, its change over the last
-   :attr:`~PedestrianParameters.perception_window_s` and read ahead by its turning
-   (:meth:`ReactivePedestrian.lateral_cue_mps`); it is a cue when faster than
-   :attr:`~PedestrianParameters.lateral_cue_mps`. With a cue, the pedestrian takes the side
-   opposite to it with probability ``p_comply`` (the robot shows the way, seed Fig. 5 b-1/b-2);
-   otherwise — no cue, or not complying — it takes the side away from the robot when the
-   robot is predicted to pass clearly to one side (beyond
+2. **Choosing a side.** The robot's *visible lateral motion* is the speed across the
+   pedestrian's walking direction that its turning adds over
+   :attr:`~PedestrianParameters.anticipation_s` (:meth:`ReactivePedestrian.lateral_cue_mps`);
+   it is a cue when faster than :attr:`~PedestrianParameters.lateral_cue_mps`. With a cue,
+   the pedestrian takes the side opposite to it with probability ``p_comply`` (the robot
+   shows the way, seed Fig. 5 b-1/b-2); otherwise — no cue, or not complying — it takes the
+   side away from the robot when the robot is predicted to pass clearly to one side (beyond
    :attr:`~PedestrianParameters.ambiguity_m`), the smaller dodge, and else its preferred side,
    its right with probability ``p_right``.
-3. **Dodging by foot placement.** Each following step shifts the walking line sideways by at
-   most :attr:`~PedestrianParameters.max_shift_per_step_m` (the ``lateral_shift_m`` of a
+3. **Dodging by foot placement.** Each following swing lands up to
+   :attr:`~PedestrianParameters.max_shift_per_step_m` sideways (the ``lateral_shift_m`` of a
    :class:`biped.Step`) until the predicted passing offset reaches the clearance.
-4. **The dance.** At a later landing, if the robot's visible lateral motion is towards the side
-   chosen and the robot is again on a collision course, the side is blocked (both dodged the
-   same way, Fig. 5 b-3/b-4): the pedestrian re-decides with the same rule, and a change of
-   side is counted as a dance.
+4. **The dance.** At a later toe-off, if the robot's visible lateral motion is towards the
+   side chosen and the robot is again on a collision course, the side is blocked (both
+   dodged the same way, Fig. 5 b-3/b-4): the pedestrian re-decides with the same rule, and a
+   change of side is counted as a dance.
 
 Every random draw comes from the generator passed in, so the same seed gives the same walk.
 """
@@ -57,14 +63,15 @@ RIGHT, LEFT = -1, 1
 
 @dataclass(frozen=True)
 class PedestrianParameters:
-    """How the pedestrian reacts (every parameter is swept by ``pedlab evaluate``).
+    """How the pedestrian reacts.
+
+    ``pedlab evaluate`` samples ``p_comply`` and ``p_right`` per trial (and the walker and the
+    sensor); the others are set here and changed through :class:`~validation.scenario.Scenario`.
 
     Attributes:
         p_comply: Probability of taking the side opposite to the robot's visible lateral
             motion when there is one, in [0, 1].
         p_right: Probability that its own preferred side is its right, in [0, 1].
-        perception_window_s: Time over which the robot's lateral motion is averaged [s], in
-            [0.05, 2].
         lateral_cue_mps: Lateral robot speed seen as a cue [m/s], in [0.01, 1].
         anticipation_s: How far ahead the robot's lateral motion is read from its turning
             [s], in [0, 2] (see :meth:`ReactivePedestrian.lateral_cue_mps`).
@@ -84,9 +91,8 @@ class PedestrianParameters:
 
     p_comply: float = 0.8
     p_right: float = 0.5
-    perception_window_s: float = 0.5
     lateral_cue_mps: float = 0.08
-    anticipation_s: float = 0.5
+    anticipation_s: float = 1.0
     reaction_distance_m: float = 4.5
     ambiguity_m: float = 0.2
     clearance_m: float = 0.9
@@ -97,7 +103,6 @@ class PedestrianParameters:
     def __post_init__(self) -> None:
         check_in_range("p_comply", self.p_comply, 0.0, 1.0)
         check_in_range("p_right", self.p_right, 0.0, 1.0)
-        check_in_range("perception_window_s", self.perception_window_s, 0.05, 2.0, "s")
         check_in_range("lateral_cue_mps", self.lateral_cue_mps, 0.01, 1.0, "m/s")
         check_in_range("anticipation_s", self.anticipation_s, 0.0, 2.0, "s")
         check_in_range("reaction_distance_m", self.reaction_distance_m, 0.5, 20.0, "m")
@@ -115,19 +120,21 @@ class RobotSighting:
         time_s: When [s].
         xy: Turning centre in the world [m].
         velocity: Velocity in the world [m/s].
+        turn_rate_radps: How fast it turns, anticlockwise [rad/s].
     """
 
     time_s: float
     xy: np.ndarray
     velocity: np.ndarray
+    turn_rate_radps: float = 0.0
 
 
 @dataclass(frozen=True)
 class PedestrianDecision:
-    """What the pedestrian decided at one landing.
+    """What the pedestrian decided after one landing.
 
     Attributes:
-        time_s: The landing's time (when the decision took effect) [s].
+        time_s: When it was taken: the toe-off after a landing (``"stop"``: the landing) [s].
         on_course: The robot was on a collision course.
         side: The side chosen (−1 right, +1 left, 0 none yet).
         changed: The side changed at this landing (a dance when one was chosen before).
@@ -190,7 +197,6 @@ class ReactivePedestrian:
     side: int = 0
     dances: int = 0
     walk: LiveWalk = field(init=False)
-    _line_offset_m: float = field(init=False, default=0.0)
     _sightings: list[RobotSighting] = field(init=False, default_factory=list)
 
     def __post_init__(self) -> None:
@@ -209,54 +215,57 @@ class ReactivePedestrian:
 
     def see(self, sighting: RobotSighting) -> None:
         """Record where the robot is now (called at every simulation step)."""
-        self._sightings.append(sighting)
-        window = self.parameters.perception_window_s
-        while len(self._sightings) > 2 and self._sightings[1].time_s < sighting.time_s - window:
-            self._sightings.pop(0)
+        self._sightings = [sighting]
 
     def configuration(self, time_s: float) -> np.ndarray:
-        """The whole-body configuration at ``time_s``, deciding a step first at a landing."""
+        """The whole-body configuration at ``time_s``, deciding first if a foot has landed.
+
+        At a landing the next step's length is fixed (or the walk ends); at the toe-off that
+        ends the double support, the side and the shift of that step are decided.
+        """
         if self.walk.awaiting_step(time_s):
-            self.walk.plan(self._decide(time_s), time_s=time_s)
+            self.walk.plan(self._next_step(time_s), time_s=time_s)
+        if self.walk.can_steer(time_s):
+            shift = self._decide(time_s)
+            if shift:
+                self.walk.steer(shift, time_s=time_s)
         return self.walk.configuration(time_s)
 
     # --- Perception -------------------------------------------------------------------------
 
-    def _frame(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Its position on the walking line now, forward and left unit vectors (world)."""
+    def _frame(self, time_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Its position on the walking line (between the feet on the floor), forward, left."""
         heading = self.walk.walking_heading_rad
         forward = np.array([math.cos(heading), math.sin(heading)])
         left = np.array([-forward[1], forward[0]])
-        placements = self.walk.foot_placements()
-        feet = [xy for _, xy, _ in placements[-2:]]
-        if len(feet) < 2:
+        landed = [xy for _, xy, t in self.walk.foot_placements() if t <= time_s + 1e-9]
+        feet = landed[-2:]
+        while len(feet) < 2:
             feet.append(self.walk.to_world(np.zeros(2)))
         return (feet[0] + feet[1]) / 2, forward, left
 
-    def lateral_cue_mps(self) -> float:
+    def lateral_cue_mps(self, time_s: float | None = None) -> float:
         """The robot's visible lateral motion, + to the pedestrian's left [m/s].
 
-        Its lateral speed now plus what its lateral acceleration over the perception window
-        adds in :attr:`PedestrianParameters.anticipation_s`: a person reads a turning robot's
-        heading, not only how far it has drifted.
+        The lateral speed its turning adds in :attr:`PedestrianParameters.anticipation_s`
+        (its lateral acceleration ω × v, read ahead): a person reads a robot veering to a side
+        from its turning. A robot that keeps a straight path across the walker's shows no cue
+        — its path is in the collision prediction already.
         """
-        if len(self._sightings) < 2:
+        if not self._sightings:
             return 0.0
-        first, last = self._sightings[0], self._sightings[-1]
-        elapsed = last.time_s - first.time_s
-        if elapsed <= 0.0:
-            return 0.0
-        _, _, left = self._frame()
-        lateral_now = float(last.velocity @ left)
-        acceleration = (lateral_now - float(first.velocity @ left)) / elapsed
-        return lateral_now + self.parameters.anticipation_s * acceleration
+        last = self._sightings[-1]
+        _, _, left = self._frame(last.time_s if time_s is None else time_s)
+        velocity = np.asarray(last.velocity, dtype=float)
+        turning = last.turn_rate_radps * np.array([-velocity[1], velocity[0]])
+        return float(self.parameters.anticipation_s * turning @ left)
 
-    def predicted_offset(self) -> tuple[bool, float]:
+    def predicted_offset(self, time_s: float | None = None) -> tuple[bool, float]:
         """Whether the robot is on a collision course, and its offset at the closest approach."""
         if not self._sightings:
             return False, math.inf
         robot = self._sightings[-1]
-        here, forward, left = self._frame()
+        here, forward, left = self._frame(robot.time_s if time_s is None else time_s)
         relative = robot.xy - here
         distance = float(np.hypot(*relative))
         velocity = forward * self.gait.speed_mps
@@ -284,18 +293,23 @@ class ReactivePedestrian:
             return (RIGHT if offset > 0.0 else LEFT), "natural"
         return (RIGHT if draw_side < p.p_right else LEFT), "prefer"
 
-    def _decide(self, time_s: float) -> Step | None:
+    def _next_step(self, time_s: float) -> Step | None:
+        """At a landing: a full step of its gait, or ``None`` once it has walked far enough."""
         p, gait = self.parameters, self.gait
-        here, _, _ = self._frame()
-        travelled = float(
-            (here - np.asarray(self.origin_xy))
-            @ np.array([math.cos(self.heading_rad), math.sin(self.heading_rad)])
-        )
-        cue = self.lateral_cue_mps()
-        on_course, offset = self.predicted_offset()
+        here, _, _ = self._frame(time_s)
+        direction = np.array([math.cos(self.heading_rad), math.sin(self.heading_rad)])
+        travelled = float((here - np.asarray(self.origin_xy)) @ direction)
         if travelled >= p.walk_distance_m - gait.step_length_m:
-            self._record(time_s, on_course, False, False, "stop", cue, offset, 0.0)
+            on_course, offset = self.predicted_offset(time_s)
+            self._record(time_s, on_course, False, False, "stop", self.lateral_cue_mps(), offset, 0)
             return None
+        return Step(gait.step_length_m, gait.step_width_m)
+
+    def _decide(self, time_s: float) -> float:
+        """At a toe-off: the side, and the sideways shift of the swing that starts [m]."""
+        p = self.parameters
+        cue = self.lateral_cue_mps(time_s)
+        on_course, offset = self.predicted_offset(time_s)
         changed = blocked = False
         reason = "none"
         if on_course and self.side == 0:
@@ -316,8 +330,7 @@ class ReactivePedestrian:
             needed = max(0.0, p.clearance_m + self.side * offset)
             shift = self.side * min(needed, p.max_shift_per_step_m)
         self._record(time_s, on_course, changed, blocked, reason, cue, offset, shift)
-        self._line_offset_m += shift
-        return Step(gait.step_length_m, gait.step_width_m, lateral_shift_m=shift)
+        return shift
 
     def _record(
         self,

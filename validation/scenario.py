@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -45,8 +46,9 @@ class Scenario:
         pedestrian_distance_m: The pedestrian's start, ahead of the robot [m], in [1, 30].
         lateral_offset_m: The pedestrian's start to the robot's left of its path [m], in
             [-3, 3].
-        crossing_angle_rad: The pedestrian's walking direction turned from straight at the
-            robot (0: head-on) [rad], in [-π/2, π/2].
+        crossing_angle_rad: The pedestrian's walking direction turned anticlockwise from
+            the robot's reverse heading (0: head-on, walking towards -x) [rad], in
+            [-π/2, π/2]; a start to the left (+y) crosses the path with a positive angle.
         height_m: The pedestrian's height [m], in [1.2, 2.2].
         mass_kg: Its mass [kg], in [30, 150].
         speed_mps: Its walking speed [m/s], in [0.5, 2.0] (normative gait for the height).
@@ -139,9 +141,9 @@ SCENARIOS: dict[str, Scenario] = {
         name="crossing",
         pedestrian_distance_m=4.0,
         lateral_offset_m=1.5,
-        crossing_angle_rad=math.radians(-40.0),
+        crossing_angle_rad=math.radians(40.0),
     ),
-    "slow": Scenario(name="slow", speed_mps=0.8, stride_m=0.8),
+    "slow": Scenario(name="slow", speed_mps=0.8, stride_m=0.4),
     "fast": Scenario(name="fast", speed_mps=1.6),
     "noisy": Scenario(name="noisy", noise_sigma_m=0.03, dropout_probability=0.1),
 }
@@ -170,28 +172,52 @@ def sample_scenario(
 
     Sampled: the pedestrian's height (1.55-1.90 m), speed (1.0-1.5 m/s, with a one in five
     chance of the seed's short 0.4 m stride instead), lateral offset (±0.3 m), crossing angle
-    (±10°), start distance (4.5-5.5 m), preferred side (p_right 0.3-0.7) and, unless given,
-    p_comply (0.5-1) and the range noise (0-2 cm).
+    (±10°), start distance (4.5-5.5 m), preferred side (p_right 0.3-0.7), p_comply (0.5-1),
+    the range noise (0-2 cm), and the rest of the pedestrian's reaction: reaction distance
+    (3.5-6 m), clearance (0.8-1 m), shift per step (0.2-0.3 m), cue threshold (0.05-0.12
+    m/s), anticipation (0.5-1.5 s), ambiguity (0.1-0.3 m), re-deciding (four in five).
+
+    Every value is drawn, in the same order, whatever is given, so that fixing ``p_comply``
+    or the noise leaves the rest of the trial as it was (common random numbers); a base with
+    its own noise (``noisy``) keeps it unless ``noise_sigma_m`` is given.
     """
     base = base if base is not None else SCENARIOS["head-on"]
     height = float(rng.uniform(1.55, 1.90))
     speed = float(rng.uniform(1.0, 1.5))
     stride = 0.4 if rng.random() < 0.2 else 0.0
-    comply = float(rng.uniform(0.5, 1.0)) if p_comply is None else p_comply
-    noise = float(rng.uniform(0.0, 0.02)) if noise_sigma_m is None else noise_sigma_m
-    pedestrian = dataclasses.replace(
-        base.pedestrian, p_comply=comply, p_right=float(rng.uniform(0.3, 0.7))
+    comply = float(rng.uniform(0.5, 1.0))
+    noise = float(rng.uniform(0.0, 0.02))
+    p_right = float(rng.uniform(0.3, 0.7))
+    mass = float(np.clip(22.0 * height**2 * rng.uniform(0.85, 1.2), 30.0, 150.0))
+    offset = float(rng.uniform(-0.3, 0.3))
+    angle = float(np.radians(rng.uniform(-10.0, 10.0)))
+    distance = float(rng.uniform(4.5, 5.5))
+    reaction: dict[str, Any] = dict(
+        reaction_distance_m=float(rng.uniform(3.5, 6.0)),
+        clearance_m=float(rng.uniform(0.8, 1.0)),
+        max_shift_per_step_m=float(rng.uniform(0.2, 0.3)),
+        lateral_cue_mps=float(rng.uniform(0.05, 0.12)),
+        anticipation_s=float(rng.uniform(0.5, 1.5)),
+        ambiguity_m=float(rng.uniform(0.1, 0.3)),
+        redecide=bool(rng.random() < 0.8),
     )
+    if p_comply is not None:
+        comply = p_comply
+    if noise_sigma_m is not None:
+        noise = noise_sigma_m
+    elif base.noise_sigma_m >= 0.0:
+        noise = base.noise_sigma_m
+    pedestrian = dataclasses.replace(base.pedestrian, p_comply=comply, p_right=p_right, **reaction)
     return dataclasses.replace(
         base,
         name=f"{base.name}-sampled",
         height_m=height,
-        mass_kg=float(np.clip(22.0 * height**2 * rng.uniform(0.85, 1.2), 30.0, 150.0)),
+        mass_kg=mass,
         speed_mps=speed,
         stride_m=stride,
-        lateral_offset_m=float(rng.uniform(-0.3, 0.3)),
-        crossing_angle_rad=float(np.radians(rng.uniform(-10.0, 10.0))),
-        pedestrian_distance_m=float(rng.uniform(4.5, 5.5)),
+        lateral_offset_m=offset,
+        crossing_angle_rad=angle,
+        pedestrian_distance_m=distance,
         noise_sigma_m=noise,
         pedestrian=pedestrian,
     )

@@ -12,8 +12,8 @@ Each step of :func:`run_encounter`, at the scan times t_k = k / rate:
    (a collision is a leg section touching the footprint), and the base drives (v, ω)
    within its limits for one scan period.
 
-The run ends at the goal (the robot within the controller's tolerance of it, with the
-pedestrian behind it), at a collision, or at the scenario's timeout. Everything is recorded
+The run ends at the goal (the robot's turning centre within the controller's goal tolerance),
+at a collision, or at the scenario's timeout. Everything is recorded
 in an :class:`EncounterRecord` for metrics, reports and the replay.
 """
 
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
-from control import Controller, Situation, make_controller
+from control import ControlEvent, Controller, Situation, make_controller
 from estimation import PedestrianTracker, TrackerParameters
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
@@ -143,7 +143,7 @@ class EncounterRecord:
     mode: list[str]
     events: list[GaitEvent]
     decisions: list[PedestrianDecision]
-    control_events: list[object]
+    control_events: list[ControlEvent]
     footprint_m: np.ndarray
     goal_xy: np.ndarray
     end: str
@@ -234,7 +234,8 @@ def run_encounter(
         t = k * dt
         clock = _time.perf_counter()
         velocity = np.array([math.cos(base.yaw_rad), math.sin(base.yaw_rad)]) * base.v_mps
-        pedestrian.see(RobotSighting(t, np.array([base.x_m, base.y_m]), velocity))
+        xy = np.array([base.x_m, base.y_m])
+        pedestrian.see(RobotSighting(t, xy, velocity, base.omega_radps))
         q = pedestrian.configuration(t)
         sections = sectioner.sections(q, bot.laser_height_m)
         timing["pedestrian"] += _time.perf_counter() - clock
@@ -368,7 +369,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         "estimated_landings": [list(landing) for landing in record.estimated_landings],
         "events": [dataclasses.asdict(e) for e in record.events],
         "decisions": [dataclasses.asdict(d) for d in record.decisions],
-        "control_events": [dataclasses.asdict(e) for e in record.control_events],  # type: ignore[call-overload]
+        "control_events": [dataclasses.asdict(e) for e in record.control_events],
         "shapes": {name: list(np.asarray(getattr(record, a)).shape) for a, name in _ARRAYS},
     }
     folder.mkdir(parents=True, exist_ok=True)
@@ -388,36 +389,45 @@ def load_record(folder: str | Path) -> EncounterRecord:
 
     import pyarrow.parquet as pq
 
-    from control import ControlEvent
-
     folder = Path(folder)
-    meta = json.loads((folder / "run.json").read_text())
-    if meta.get("schema_version") != RECORD_SCHEMA_VERSION:
+    try:
+        meta = json.loads((folder / "run.json").read_text())
+    except json.JSONDecodeError as err:
         raise ValueError(
-            f"{folder / 'run.json'} has schema version {meta.get('schema_version')!r}; "
+            f"{folder / 'run.json'} is not JSON ({err}): re-run the encounter"
+        ) from err
+    if not isinstance(meta, dict) or meta.get("schema_version") != RECORD_SCHEMA_VERSION:
+        raise ValueError(
+            f"{folder / 'run.json'} has schema version "
+            f"{meta.get('schema_version') if isinstance(meta, dict) else None!r}; "
             f"this pedlab reads version {RECORD_SCHEMA_VERSION}: re-run the encounter"
         )
-    table = pq.read_table(folder / "run.parquet")
-    arrays = {}
-    for attribute, name in _ARRAYS:
-        column = table.column(name).to_pylist()
-        arrays[attribute] = np.array(column).reshape(meta["shapes"][name])
-    return EncounterRecord(
-        scenario=Scenario.from_dict(meta["scenario"]),
-        controller=meta["controller"],
-        seed=int(meta["seed"]),
-        estimated_landings=[
-            (float(t), str(side), float(reported))
-            for t, side, reported in meta["estimated_landings"]
-        ],
-        mode=[str(m) for m in table.column("mode").to_pylist()],
-        events=[GaitEvent(**e) for e in meta["events"]],
-        decisions=[PedestrianDecision(**d) for d in meta["decisions"]],
-        control_events=[ControlEvent(**e) for e in meta["control_events"]],
-        footprint_m=np.array(meta["footprint_m"]),
-        goal_xy=np.array(meta["goal_xy"]),
-        end=str(meta["end"]),
-        wall_s=float(meta["wall_s"]),
-        timings={k: float(v) for k, v in meta["timings"].items()},
-        **arrays,
-    )
+    try:
+        table = pq.read_table(folder / "run.parquet")
+        arrays = {}
+        for attribute, name in _ARRAYS:
+            column = table.column(name).to_pylist()
+            arrays[attribute] = np.array(column).reshape(meta["shapes"][name])
+        return EncounterRecord(
+            scenario=Scenario.from_dict(meta["scenario"]),
+            controller=meta["controller"],
+            seed=int(meta["seed"]),
+            estimated_landings=[
+                (float(t), str(side), float(reported))
+                for t, side, reported in meta["estimated_landings"]
+            ],
+            mode=[str(m) for m in table.column("mode").to_pylist()],
+            events=[GaitEvent(**e) for e in meta["events"]],
+            decisions=[PedestrianDecision(**d) for d in meta["decisions"]],
+            control_events=[ControlEvent(**e) for e in meta["control_events"]],
+            footprint_m=np.array(meta["footprint_m"]),
+            goal_xy=np.array(meta["goal_xy"]),
+            end=str(meta["end"]),
+            wall_s=float(meta["wall_s"]),
+            timings={k: float(v) for k, v in meta["timings"].items()},
+            **arrays,
+        )
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(
+            f"{folder} does not hold a complete encounter record ({err!r}): re-run the encounter"
+        ) from err

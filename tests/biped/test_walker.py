@@ -268,3 +268,28 @@ def test_a_live_walk_takes_a_new_step_only_at_a_landing(
     live.configuration(landing + 1.0)
     with pytest.raises(ValueError, match="must not go back"):
         live.configuration(landing)
+
+
+def test_a_live_swing_is_steered_once_at_its_toe_off(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    live = LiveWalk(walker, Step(0.35))
+    toe_off = live.next_toe_off_s
+    live.configuration(toe_off - 0.05)
+    assert not live.can_steer(toe_off - 0.05)
+    with pytest.raises(ValueError, match="toe-off"):
+        live.steer(0.1, time_s=toe_off - 0.05)
+    assert live.can_steer(toe_off)
+    before = live.foot_placements()[-1][1].copy()
+    live.steer(0.2, time_s=toe_off)
+    after = live.foot_placements()[-1][1]
+    np.testing.assert_allclose(after - before, [0.0, 0.2], atol=1e-12)  # heading +x: left is +y
+    assert live.steps[-1].lateral_shift_m == pytest.approx(0.2)
+    with pytest.raises(ValueError, match="once"):
+        live.steer(0.1, time_s=toe_off)
+    # The foot lands where it was steered to.
+    landing = live.planned_until_s
+    q = live.configuration(landing + 0.05)
+    sole = human.frame_positions(q, ["right_sole"])["right_sole"]
+    np.testing.assert_allclose(sole[:2], after, atol=2e-3)

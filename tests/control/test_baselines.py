@@ -17,11 +17,12 @@ from control.baselines import (
     SpeedOnly,
     make_controller,
 )
-from control.controller import WHEEL_SEPARATION_M, Controller, CruiseParameters, Situation
+from control.controller import Controller, CruiseParameters, Situation
 from control.errors import ControlError, UnknownController
 from control.guidance import GuidanceParameters, Trigger, VoluntaryGuidance
 from estimation.tracker import PedestrianEstimate
 from robot.base import BaseState, DriveLimits
+from robot.model import PowerBot
 
 NAMES = ["guidance", "immediate-turn", "speed-only", "potential-field", "none"]
 LIMIT_TOL = 1e-9
@@ -175,7 +176,7 @@ def test_every_controller_stays_within_the_limits_in_random_situations(
         step = controller.dt_s
         assert abs(command.v_mps) <= limits.max_speed_mps + LIMIT_TOL
         assert abs(command.omega_radps) <= limits.max_turn_rate_radps + LIMIT_TOL
-        half = WHEEL_SEPARATION_M / 2
+        half = PowerBot.load().wheel_separation_m / 2
         for wheel in (
             command.v_mps - half * command.omega_radps,
             command.v_mps + half * command.omega_radps,

@@ -407,8 +407,8 @@ def test_at_a_landing_psi_is_the_landed_foots_velocity_since_its_previous_landin
     turns = [e for e in controller.events if e.kind == "turn_start"]
     assert len(turns) == 1 and turns[0].time_s == pytest.approx(scans * DT)
     assert turns[0].direction == direction
-    # v_rel = (landing - previous landing) / (time between) - v_robot (0), on the branch
-    # around the line of sight.
+    # v_rel = (landing - previous landing) / T_i - v_robot (0), on the branch around the line
+    # of sight (the direction does not depend on T_i with the robot still).
     expected = math.atan2(lateral_m / (scans * DT), -0.7 / (scans * DT))
     assert controller.last_check is not None
     psi = controller.last_check.psi  # the check made at t_avo

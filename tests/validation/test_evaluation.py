@@ -17,20 +17,21 @@ from validation.evaluation import (
 )
 
 CONTROLLERS = ("guidance", "none")
-WALL_CLOCK = ("real_time_factor",)
-"""The one column that depends on the machine, not on the seeds."""
 
 
-def _deterministic(rows: list[dict[str, object]]) -> str:
-    """The rows without the wall clock, as text (so that NaN equals NaN)."""
-    kept = [{k: v for k, v in row.items() if k not in WALL_CLOCK} for row in rows]
-    return json.dumps(kept, sort_keys=True)
+def _text(rows: list[dict[str, object]]) -> str:
+    """The rows as text (so that NaN equals NaN)."""
+    return json.dumps(rows, sort_keys=True)
 
 
 @pytest.fixture(scope="module")
 def rows(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, object]]:
     cache = tmp_path_factory.mktemp("swings")
-    return evaluate(2, CONTROLLERS, seed=11, workers=1, cache_dir=str(cache))
+    rows, timings = evaluate(2, CONTROLLERS, seed=11, workers=1, cache_dir=str(cache))
+    assert [(t["trial"], t["controller"]) for t in timings] == [
+        (r["trial"], r["controller"]) for r in rows
+    ]
+    return rows
 
 
 def test_every_controller_meets_the_same_trials() -> None:
@@ -60,15 +61,15 @@ def test_two_processes_and_a_dask_cluster_give_the_same_rows(
 ) -> None:
     from distributed import LocalCluster
 
-    local = evaluate(2, CONTROLLERS, seed=11, workers=2, cache_dir=str(tmp_path))
-    assert _deterministic(local) == _deterministic(rows)
+    local, _ = evaluate(2, CONTROLLERS, seed=11, workers=2, cache_dir=str(tmp_path))
+    assert _text(local) == _text(rows)
     with LocalCluster(
         n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None
     ) as cluster:
-        remote = evaluate(
+        remote, _ = evaluate(
             2, CONTROLLERS, seed=11, scheduler=cluster.scheduler_address, cache_dir=str(tmp_path)
         )
-    assert _deterministic(remote) == _deterministic(rows)
+    assert _text(remote) == _text(rows)
 
 
 def test_the_report_has_the_table_the_intervals_and_the_plots(
@@ -97,7 +98,12 @@ def test_the_report_has_the_table_the_intervals_and_the_plots(
             assert low <= value["rate"] <= high
     table = format_table(summary)
     assert table.count("\n") == 2 + len(CONTROLLERS)
-    assert format_table(summarise_outcomes(list(reversed(rows)))) != ""
+    assert table == (tmp_path / "table.md").read_text()
+    # The same rows give the same files, byte for byte.
+    write_evaluation_report(tmp_path / "again", rows, settings={"trials": 2, "seed": 11})
+    for name in ("results.parquet", "summary.json", "table.md"):
+        assert (tmp_path / name).read_bytes() == (tmp_path / "again" / name).read_bytes()
+    assert json.dumps(summarise_outcomes(rows)) == json.dumps(summary)
 
 
 def test_unknown_controllers_are_refused_with_the_names() -> None:

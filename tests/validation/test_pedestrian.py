@@ -22,12 +22,14 @@ from validation.pedestrian import (
 )
 
 DT = 1 / 75
-Robot = Callable[[float], tuple[np.ndarray, np.ndarray]]
-"""The robot's (position, velocity) in the world at a time."""
+FOLLOW_S = 1.6
+"""When the following robot of the dance test starts sliding [s]."""
+Robot = Callable[[float], tuple[np.ndarray, np.ndarray, float]]
+"""The robot's (position, velocity, turn rate) in the world at a time."""
 
 
-def _standing(t: float) -> tuple[np.ndarray, np.ndarray]:
-    return np.zeros(2), np.zeros(2)
+def _standing(t: float) -> tuple[np.ndarray, np.ndarray, float]:
+    return np.zeros(2), np.zeros(2), 0.0
 
 
 def _walk(
@@ -47,8 +49,8 @@ def _walk(
     rows = []
     for k in range(round(duration_s / DT)):
         t = k * DT
-        xy, velocity = robot(t)
-        pedestrian.see(RobotSighting(t, xy, velocity))
+        xy, velocity, turn_rate = robot(t)
+        pedestrian.see(RobotSighting(t, xy, velocity, turn_rate))
         rows.append(pedestrian.configuration(t))
     return pedestrian, np.array(rows)
 
@@ -64,41 +66,63 @@ def test_closest_approach_matches_the_hand_computation() -> None:
     assert t == 0.0  # moving apart
 
 
-def test_the_plan_changes_only_at_landings(human: HumanModel, swing_cache: SwingCache) -> None:
+def test_the_plan_changes_only_after_landings_at_toe_off(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
     t0 = 1.2
 
-    def swerving(t: float) -> tuple[np.ndarray, np.ndarray]:
+    def swerving(t: float) -> tuple[np.ndarray, np.ndarray, float]:
         if t < t0:
-            return np.zeros(2), np.zeros(2)
-        return np.array([0.0, 0.6 * (t - t0)]), np.array([0.0, 0.6])
+            return np.zeros(2), np.zeros(2), 0.0
+        # Rolling towards the walker and turning left (+y), from t0 on.
+        return np.array([0.3 * (t - t0), 0.0]), np.array([0.3, 0.0]), 0.6
 
-    parameters = PedestrianParameters(p_comply=1.0)
-    calm, q_calm = _walk(human, swing_cache, _standing, parameters)
+    parameters = PedestrianParameters(p_comply=1.0, p_right=1.0)  # calm: its right; moved: left
+    _, q_calm = _walk(human, swing_cache, _standing, parameters)
     moved, q_moved = _walk(human, swing_cache, swerving, parameters)
-    strikes = [e.time_s for e in calm.walk.events if e.kind == "heel_strike"]
-    first_landing_after = min(s for s in strikes if s >= t0)
-    same = int(first_landing_after / DT)
-    # Up to the first landing after the robot moved, the walks are the same to the bit.
+    toe_offs = [e.time_s for e in moved.walk.events if e.kind == "toe_off"]
+    strikes = [e.time_s for e in moved.walk.events if e.kind == "heel_strike"]
+    first_toe_off_after = min(s for s in toe_offs if s >= t0)
+    same = int(first_toe_off_after / DT)
+    # Until the first toe-off after the robot moved, the walks are the same to the bit: the
+    # swing under way when it moved, and the double support after it, are not changed.
     assert q_calm[:same].tobytes() == q_moved[:same].tobytes()
     assert not np.allclose(q_calm[same + 20 :], q_moved[same + 20 :])
-    # Every decision is taken at a landing: at the first scan at or after a heel strike.
+    # Every decision is taken at the first scan at or after a toe-off (a stop: a landing).
     for decision in moved.decisions:
-        gaps = [decision.time_s - s for s in strikes if decision.time_s >= s - 1e-9]
-        assert gaps and min(gaps) < DT + 1e-9
+        moments = strikes if decision.reason == "stop" else toe_offs
+        gaps = [decision.time_s - m for m in moments if decision.time_s >= m - 1e-9]
+        assert gaps and min(gaps) < DT + 1e-9, decision
+    # Each toe-off after a landing has its decision, and no more.
+    decided = [d for d in moved.decisions if d.reason != "stop"]
+    assert len(decided) == len([m for m in toe_offs if m < 3.0 - DT])
 
 
 def test_a_compliant_pedestrian_takes_the_side_opposite_the_robots_motion(
     human: HumanModel, swing_cache: SwingCache
 ) -> None:
-    def to_its_left(t: float) -> tuple[np.ndarray, np.ndarray]:
-        # The walker faces -x, so its left is -y.
-        return np.array([0.0, -0.12 * t]), np.array([0.0, -0.12])
+    def to_its_left(t: float) -> tuple[np.ndarray, np.ndarray, float]:
+        # Rolling at the walker and turning right (-y): the walker faces -x, its left is -y.
+        return np.zeros(2), np.array([0.3, 0.0]), -0.5
 
     pedestrian, _ = _walk(human, swing_cache, to_its_left, PedestrianParameters(p_comply=1.0))
     chosen = next(d for d in pedestrian.decisions if d.side != 0)
     assert chosen.reason == "comply" and chosen.side == RIGHT
-    assert chosen.cue_mps > 0.0  # the robot moving to the walker's left
+    # The cue: anticipation x (omega x v) across the walker's heading, to its left.
+    assert chosen.cue_mps == pytest.approx(1.0 * 0.5 * 0.3, rel=1e-9)
     assert chosen.shift_m == pytest.approx(-0.25)  # a full step's shift to its right
+
+
+def test_a_robot_on_a_straight_path_gives_no_cue(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
+    def crossing(t: float) -> tuple[np.ndarray, np.ndarray, float]:
+        return np.array([0.0, -0.12 * t]), np.array([0.0, -0.12]), 0.0  # drifting, not turning
+
+    parameters = PedestrianParameters(p_comply=1.0, p_right=1.0)
+    pedestrian, _ = _walk(human, swing_cache, crossing, parameters)
+    assert all(d.cue_mps == 0.0 for d in pedestrian.decisions)
+    assert all(d.reason != "comply" for d in pedestrian.decisions)
 
 
 @pytest.mark.parametrize(("p_right", "side"), [(1.0, RIGHT), (0.0, LEFT)])
@@ -114,8 +138,8 @@ def test_without_a_cue_a_walker_takes_its_preferred_side(
 def test_a_robot_clearly_to_one_side_sends_the_walker_to_the_other(
     human: HumanModel, swing_cache: SwingCache
 ) -> None:
-    def aside(t: float) -> tuple[np.ndarray, np.ndarray]:
-        return np.array([0.0, 0.4]), np.zeros(2)  # on the walker's right (+y)
+    def aside(t: float) -> tuple[np.ndarray, np.ndarray, float]:
+        return np.array([0.0, 0.4]), np.zeros(2), 0.0  # on the walker's right (+y)
 
     parameters = PedestrianParameters(p_comply=1.0, p_right=1.0)
     pedestrian, _ = _walk(human, swing_cache, aside, parameters)
@@ -126,15 +150,16 @@ def test_a_robot_clearly_to_one_side_sends_the_walker_to_the_other(
 def test_a_robot_dodging_the_same_way_blocks_and_makes_the_walker_dance(
     human: HumanModel, swing_cache: SwingCache
 ) -> None:
-    def follows(t: float) -> tuple[np.ndarray, np.ndarray]:
-        # Still until the walker has picked its right (+y), then sliding that way too.
-        if t < 1.5:
-            return np.zeros(2), np.zeros(2)
-        return np.array([0.0, 0.35 * (t - 1.5)]), np.array([0.0, 0.35])
+    def follows(t: float) -> tuple[np.ndarray, np.ndarray, float]:
+        # Still until the walker has picked its right (+y), then turning that way too.
+        if t < FOLLOW_S:
+            return np.zeros(2), np.zeros(2), 0.0
+        return np.zeros(2), np.array([0.3, 0.0]), 0.5
 
     parameters = PedestrianParameters(p_comply=1.0, p_right=1.0)
     pedestrian, _ = _walk(human, swing_cache, follows, parameters, duration_s=3.0)
-    assert pedestrian.decisions[1].side == RIGHT
+    first = next(d for d in pedestrian.decisions if d.side != 0)
+    assert first.side == RIGHT and first.time_s < FOLLOW_S
     blocked = [d for d in pedestrian.decisions if d.blocked]
     assert blocked, "the robot moving into the walker's side did not block it"
     assert blocked[0].changed and blocked[0].side == LEFT

@@ -54,3 +54,21 @@ def test_sampling_is_seeded_and_stays_in_range() -> None:
 def test_a_scenario_survives_a_round_trip_through_plain_values() -> None:
     for named in SCENARIOS.values():
         assert Scenario.from_dict(named.to_dict()) == named
+
+
+def test_the_crossing_walker_crosses_the_robots_path_ahead_of_it() -> None:
+    start, heading = scenario("crossing").pedestrian_start
+    direction = np.array([math.cos(heading), math.sin(heading)])
+    steps = -start[1] / direction[1]  # along its direction to y = 0
+    assert steps > 0.0
+    crossing_x = start[0] + steps * direction[0]
+    assert 0.0 < crossing_x < scenario("crossing").goal_distance_m
+
+
+def test_fixing_p_comply_leaves_the_rest_of_the_trial_alone() -> None:
+    free = sample_scenario(np.random.default_rng(3))
+    fixed = sample_scenario(np.random.default_rng(3), p_comply=0.95)
+    assert fixed.pedestrian.p_comply == 0.95
+    assert fixed.height_m == free.height_m and fixed.lateral_offset_m == free.lateral_offset_m
+    assert fixed.pedestrian.p_right == free.pedestrian.p_right
+    assert sample_scenario(np.random.default_rng(3), base=scenario("noisy")).noise_sigma_m == 0.03

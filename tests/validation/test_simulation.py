@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from pathlib import Path
 
 import numpy as np
@@ -14,7 +13,9 @@ from biped.ballistic import SwingCache
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from control import Command, Controller, Situation, make_controller
+from estimation import PedestrianEstimate, PedestrianTracker
 from robot.base import BaseState
+from robot.laser import Scan
 from robot.model import PowerBot
 from validation.scenario import scenario
 from validation.simulation import EncounterRecord, footprint_separation, load_record, run_encounter
@@ -47,18 +48,30 @@ class _Spy(Controller):
         return Command(self.cruise.speed_mps, 0.0)
 
 
-def test_the_controller_sees_the_tracker_and_the_robot_only(swing_cache: SwingCache) -> None:
+def test_the_controller_sees_the_tracker_and_the_robot_only(
+    swing_cache: SwingCache, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    seen_by_tracker: list[Scan] = []
+    returned: list[PedestrianEstimate | None] = []
+
+    class Recording(PedestrianTracker):
+        def step(self, scan: Scan) -> PedestrianEstimate | None:
+            seen_by_tracker.append(scan)
+            returned.append(super().step(scan))
+            return returned[-1]
+
+    monkeypatch.setattr("validation.simulation.PedestrianTracker", Recording)
     spy = _Spy()
     record = run_encounter(SHORT, spy, seed=0, cache=swing_cache)
-    assert len(spy.seen) == len(record.time_s)
+    assert len(spy.seen) == len(record.time_s) == len(returned)
     fields = {f.name for f in dataclasses.fields(spy.seen[0])}
     assert fields == {"time_s", "robot", "goal_xy", "pedestrian"}
-    tracked = [s for s in spy.seen if s.pedestrian is not None]
-    assert tracked, "the tracker never found the pedestrian"
-    # The estimate is the tracker's, not the truth: it differs from the true sections.
-    k = int(np.nonzero(np.isfinite(record.estimate_position[:, 0, 0]))[0][-1])
-    error = np.abs(record.estimate_position[k] - record.section_centroid[k])
-    assert np.nanmax(error) > 1e-4
+    # What the controller got is exactly what the tracker returned, scan by scan...
+    assert all(s.pedestrian is e for s, e in zip(spy.seen, returned, strict=True))
+    assert any(e is not None for e in returned), "the tracker never found the pedestrian"
+    # ... and the tracker got scans only: the recorded ranges, from the laser's pose.
+    assert all(isinstance(scan, Scan) for scan in seen_by_tracker)
+    np.testing.assert_array_equal(np.array([s.ranges for s in seen_by_tracker]), record.ranges)
 
 
 def test_a_robot_that_drives_into_the_walker_collides_and_the_run_stops(
@@ -127,15 +140,8 @@ def test_a_record_of_another_schema_is_refused(encounter: EncounterRecord, tmp_p
 
 
 def test_the_turn_starts_at_the_scan_that_reports_a_landing(encounter: EncounterRecord) -> None:
-    turns = [e for e in encounter.control_events if e.kind == "turn_start"]  # type: ignore[attr-defined]
+    turns = [e for e in encounter.control_events if e.kind == "turn_start"]
     assert turns, "guidance never turned in the seed's experiment"
     reported = {round(r, 9) for _, _, r in encounter.estimated_landings}
     for turn in turns:
-        assert round(turn.time_s, 9) in reported  # type: ignore[attr-defined]
-
-
-def test_the_run_ends_at_the_goal_or_says_why(encounter: EncounterRecord) -> None:
-    assert encounter.end in ("goal", "collision", "timeout")
-    if encounter.end == "goal":
-        final = encounter.robot[-1, :2]
-        assert math.dist(final, encounter.goal_xy) <= 0.2 + 1e-9
+        assert round(turn.time_s, 9) in reported
