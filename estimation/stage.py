@@ -86,6 +86,12 @@ class StageParameters:
         still_m: A measured leg that moves less than this over ``still_scans`` scans stands
             still [m].
         still_scans: Scans of stillness that make a landing.
+        slow_scans: Consecutive scans the idling leg's speed must stay below v_min for a
+            landing (1, the default: the seed's rule, at the first such scan); the landing is
+            dated to the first of them. On the accuracy report's first 20 trials, 3 raised
+            the landing recall from 43 % to 53 % but lowered the precision from 62 % to 58 %
+            and doubled the hidden-leg RMSE (the swing input then runs on through the
+            centroid's pauses), so the seed's rule stays the default.
         v_min_floor_mps: The seed's fixed v_min suits a brisk walk; a slow walker's foot may
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
             walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
@@ -100,12 +106,14 @@ class StageParameters:
     stride_range_m: tuple[float, float] = (0.2, 3.0)
     still_m: float = 0.02
     still_scans: int = 3
+    slow_scans: int = 1
     v_min_floor_mps: float = 0.2
 
     def __post_init__(self) -> None:
         check_in_range("v_min_mps", self.v_min_mps, 0.0, 3.0, "m/s", open_low=True)
         check_in_range("history", self.history, 2, 100)
         check_in_range("still_scans", self.still_scans, 2, 50)
+        check_in_range("slow_scans", self.slow_scans, 1, 50)
         check_in_range("still_m", self.still_m, 0.0, 0.5, "m", open_low=True)
         check_in_range("v_min_floor_mps", self.v_min_floor_mps, 0.0, self.v_min_mps, "m/s")
         for name, (low, high) in (
@@ -200,6 +208,8 @@ class StageEstimator:
         self._recent: dict[str, deque[tuple[float, np.ndarray]]] = {
             side: deque(maxlen=self.parameters.still_scans) for side in SIDES
         }
+        self._slow_since: float | None = None
+        self._slow_scans = 0
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
@@ -261,7 +271,9 @@ class StageEstimator:
             walking_direction: Unit vector of the pedestrian's travel.
             measured: Whether each leg was measured at this scan (default: both).
 
-        A landing is the idling leg's speed falling below v_min (the seed's rule), or its
+        A landing is the idling leg's speed falling below v_min and staying there for
+        :attr:`StageParameters.slow_scans` scans (the seed's rule, made robust to the
+        section centroid's hesitations; dated to the first of those scans), or its
         measured position standing still — within :attr:`StageParameters.still_m` over the
         last :attr:`StageParameters.still_scans` scans, as the seed reads a landing off its
         Fig. 9 — whichever comes first; a still leg's landing is dated to the start of the
@@ -291,8 +303,22 @@ class StageEstimator:
                 self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
             )
             still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
-            if speed[side] < v_min or still or overdue:
-                landed_at = recent[0][0] if still else time_s
+            # The section's centroid hesitates as the cut passes from foot to shank: a speed
+            # below v_min lands the leg only when it stays there (dated to its first scan).
+            if speed[side] < v_min:
+                if self._slow_since is None:
+                    self._slow_since = time_s
+                self._slow_scans += 1
+            else:
+                self._slow_since, self._slow_scans = None, 0
+            slow = self._slow_scans >= p.slow_scans
+            if slow or still or overdue:
+                if still:
+                    landed_at = recent[0][0]
+                elif slow and self._slow_since is not None:
+                    landed_at = self._slow_since
+                else:
+                    landed_at = time_s
                 start = self._liftoff_s if self._liftoff_s is not None else landed_at
                 duration = landed_at - start
                 shortest, longest = p.idle_time_range_s
@@ -305,13 +331,18 @@ class StageEstimator:
                         self._idle_times.append(duration)
                     self._upcoming = 3 if side == "right" else 1
                     self._idling, self._liftoff_s = None, None
-                elif speed[side] < v_min:  # a "swing" this short was noise on a standing leg
+                    self._slow_since, self._slow_scans = None, 0
+                elif slow:  # a "swing" this short was noise on a standing leg
                     self._idling, self._liftoff_s = None, None
+                    self._slow_since, self._slow_scans = None, 0
+                # Else a young swing's measured centroid paused (the cut passing from foot to
+                # shank): it is still swinging, from the same lift-off.
         if self._idling is None:
             behind = min(SIDES, key=lambda side: float(np.dot(positions[side], walking_direction)))
             if speed[behind] > v_min and (landing is None or landing.side != behind):
                 self._idling = behind
                 self._liftoff_s = time_s
+                self._slow_since, self._slow_scans = None, 0
         if self._idling is None:
             stage = 0
         else:

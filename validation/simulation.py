@@ -320,12 +320,16 @@ def run_encounter(
 RECORD_SCHEMA_VERSION = 1
 """Version of the files :meth:`EncounterRecord.save` writes."""
 
+_COLUMNS = {
+    "robot": ("robot_x_m", "robot_y_m", "robot_yaw_rad", "robot_v_mps", "robot_omega_radps"),
+    "command": ("command_v_mps", "command_omega_radps"),
+    "laser_pose": ("laser_x_m", "laser_y_m", "laser_yaw_rad"),
+}
+"""Arrays stored one column per component, the unit in each name."""
+
 _ARRAYS = (
     ("time_s", "time_s"),
-    ("robot", "robot"),
-    ("command", "command"),
     ("q", "q"),
-    ("laser_pose", "laser_pose"),
     ("ranges", "ranges_m"),
     ("section_centroid", "section_centroid_m"),
     ("estimate_position", "estimate_position_m"),
@@ -352,6 +356,10 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         columns[name] = (
             pa.array(values) if values.ndim == 1 else pa.array(list(values.reshape(n, -1)))
         )
+    for attribute, names in _COLUMNS.items():
+        values = np.asarray(getattr(record, attribute), dtype=float).reshape(n, len(names))
+        for index, name in enumerate(names):
+            columns[name] = pa.array(values[:, index])
     columns["mode"] = pa.array(record.mode, type=pa.string())
     table = pa.table(columns)
     buffer = io.BytesIO()
@@ -408,6 +416,10 @@ def load_record(folder: str | Path) -> EncounterRecord:
         for attribute, name in _ARRAYS:
             column = table.column(name).to_pylist()
             arrays[attribute] = np.array(column).reshape(meta["shapes"][name])
+        for attribute, names in _COLUMNS.items():
+            arrays[attribute] = np.column_stack(
+                [np.asarray(table.column(name).to_pylist(), dtype=float) for name in names]
+            ).reshape(len(arrays["time_s"]), len(names))
         return EncounterRecord(
             scenario=Scenario.from_dict(meta["scenario"]),
             controller=meta["controller"],
