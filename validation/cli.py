@@ -313,7 +313,12 @@ def _build_parser() -> argparse.ArgumentParser:
         "and report.html to the output folder. Runs on local processes, or on a Dask cluster "
         "with --scheduler; the same seed gives the same table either way.",
     )
-    evaluate.add_argument("--trials", type=int, default=300, help="trials (default %(default)s)")
+    evaluate.add_argument(
+        "--trials",
+        type=int,
+        default=300,
+        help="trials (default %(default)s: 1500 runs, about 26 min on two cores)",
+    )
     evaluate.add_argument(
         "--controllers",
         default="all",
