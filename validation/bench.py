@@ -174,7 +174,7 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
             per_scan,
             peer="real time (75 Hz)",
             peer_seconds=scan_s,
-            note=f"goal >= 20x real time, i.e. ratio <= 1/20; per scan: {parts}",
+            note=f"{scan_s / per_scan:.1f}x real time (goal >= 20x); per scan: {parts}",
         ),
     ]
 

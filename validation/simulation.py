@@ -317,7 +317,7 @@ def run_encounter(
     )
 
 
-RECORD_SCHEMA_VERSION = 1
+RECORD_SCHEMA_VERSION = 2
 """Version of the files :meth:`EncounterRecord.save` writes."""
 
 _COLUMNS = {

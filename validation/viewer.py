@@ -219,7 +219,8 @@ def add_encounter_animation(
 ) -> manim.Animation:
     """Add a closed-loop run and its animation; returns the animation.
 
-    The scene: the human's meshes, the PowerBot's URDF visuals, the laser's returns, the
+    The scene: the human's meshes, the PowerBot's URDF visuals, the laser's beams that
+    returned and their hits, the
     estimated legs (a solid sphere when measured, a small faint one when hidden), a plate over
     the pedestrian coloured by the estimated stage (grey double support, red and orange the
     seed's stages 1-2, green and blue 3-4), the goal and the robot's path.
@@ -267,10 +268,21 @@ def add_encounter_animation(
             )
         )
         hits = _hits_in_world(record, k)
-        vis["beams"][f"{frame:04d}"].set_object(
+        beams = vis["beams"][f"{frame:04d}"]
+        beams["hits"].set_object(
             mg.Points(
                 mg.PointsGeometry(hits.T.astype(np.float32)),
                 mg.PointsMaterial(size=0.03, color=0xE03030),
+            )
+        )
+        # The beams that returned, from the laser to their hits (pairs of points).
+        origin = np.array([*record.laser_pose[k, :2], hits[0, 2]])
+        rays = np.empty((2 * len(hits), 3))
+        rays[0::2], rays[1::2] = origin, hits
+        beams["rays"].set_object(
+            mg.LineSegments(
+                mg.PointsGeometry(rays.T.astype(np.float32)),
+                mg.LineBasicMaterial(color=0xE08080, opacity=0.35, transparent=True),
             )
         )
         with animation.at_frame(vis, frame) as frame_vis:
@@ -321,7 +333,7 @@ def _hits_in_world(record: EncounterRecord, k: int) -> np.ndarray:
 
     height = PowerBot.load().laser_height_m
     points = np.column_stack([x + r * np.cos(a), y + r * np.sin(a), np.full(len(r), height)])
-    return points if len(points) else np.zeros((1, 3))
+    return points if len(points) else np.array([[x, y, height]])  # nothing returned
 
 
 def encounter_page(record: EncounterRecord, *, fps: float = 15.0) -> str:

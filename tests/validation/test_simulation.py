@@ -18,7 +18,13 @@ from robot.base import BaseState
 from robot.laser import Scan
 from robot.model import PowerBot
 from validation.scenario import scenario
-from validation.simulation import EncounterRecord, footprint_separation, load_record, run_encounter
+from validation.simulation import (
+    RECORD_SCHEMA_VERSION,
+    EncounterRecord,
+    footprint_separation,
+    load_record,
+    run_encounter,
+)
 
 SHORT = dataclasses.replace(scenario("head-on"), timeout_s=3.0)
 """The seed's experiment cut to 3 s: the approach and the first decisions."""
@@ -134,7 +140,10 @@ def test_a_run_saves_and_loads(encounter: EncounterRecord, tmp_path: Path) -> No
 def test_a_record_of_another_schema_is_refused(encounter: EncounterRecord, tmp_path: Path) -> None:
     encounter.save(tmp_path)
     info = tmp_path / "run.json"
-    info.write_text(info.read_text().replace('"schema_version": 1', '"schema_version": 99'))
+    text = info.read_text()
+    old = f'"schema_version": {RECORD_SCHEMA_VERSION}'
+    assert old in text
+    info.write_text(text.replace(old, '"schema_version": 99'))
     with pytest.raises(ValueError, match="schema version 99"):
         load_record(tmp_path)
 
