@@ -92,7 +92,8 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     axis.set_ylabel("y [m]")
     axis.grid(alpha=0.3)
     axis.legend(loc="upper left", fontsize=8)
-    axis.set_title(f"{record.controller} in {record.scenario.name}: {record.end}")
+    outcome = encounter_outcome(record).outcome
+    axis.set_title(f"{record.controller} in {record.scenario.name}: {outcome} ({record.end})")
     plots["trajectories.png"] = figure_png(figure)
     plt.close(figure)
 
