@@ -410,8 +410,22 @@ class LaserScanner:
 
         For callers that also want the hit indices without casting twice.
         """
+        return self.scan_from_ranges(sensor_pose, self.measure(true_ranges, rng), stamp_s=stamp_s)
+
+    def scan_from_ranges(
+        self, sensor_pose: tuple[float, float, float], ranges: np.ndarray, *, stamp_s: float = 0.0
+    ) -> Scan:
+        """The scan for ranges as measured (a replay of a recorded scan): no noise is added.
+
+        Args:
+            sensor_pose: (x [m], y [m], yaw [rad]) of the sensor in the world.
+            ranges: One range per beam [m], REP-117 special values allowed.
+            stamp_s: The scan's time [s].
+        """
         spec = self.spec
-        measured = self.measure(true_ranges, rng)
+        measured = np.asarray(ranges, dtype=float)
+        if measured.shape != (spec.beams,):
+            raise ValueError(f"ranges must have shape ({spec.beams},), got {measured.shape}")
         returned = np.isfinite(measured)
         return Scan(
             stamp_s=float(stamp_s),

@@ -182,31 +182,13 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
 def _estimates(record: EncounterRecord) -> list[PedestrianEstimate | None]:
     """The tracker's estimates over a run's scans, replayed from its recorded ranges."""
     from estimation.tracker import PedestrianTracker
-    from robot.laser import Scan
 
-    spec = record.scenario.laser_spec()
+    scanner = LaserScanner(record.scenario.laser_spec())
     tracker = PedestrianTracker()
     out = []
     for k, t in enumerate(record.time_s):
-        ranges = np.asarray(record.ranges[k], dtype=np.float32)
-        scan = Scan(
-            stamp_s=float(t),
-            frame_id="laser",
-            angle_min=spec.angle_min_rad,
-            angle_max=spec.angle_min_rad + spec.angle_increment_rad * (spec.beams - 1),
-            angle_increment=spec.angle_increment_rad,
-            time_increment=spec.time_increment_s,
-            scan_time=spec.scan_time_s,
-            range_min=spec.range_min_m,
-            range_max=spec.range_max_m,
-            ranges=ranges,
-            intensities=np.isfinite(ranges).astype(np.float32),
-            sensor_pose=(
-                float(record.laser_pose[k, 0]),
-                float(record.laser_pose[k, 1]),
-                float(record.laser_pose[k, 2]),
-            ),
-        )
+        x, y, yaw = (float(value) for value in record.laser_pose[k])
+        scan = scanner.scan_from_ranges((x, y, yaw), record.ranges[k], stamp_s=float(t))
         out.append(tracker.step(scan))
     return out
 

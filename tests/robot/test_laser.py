@@ -181,3 +181,21 @@ def test_clutter_poles_hide_what_is_behind_them(rng: np.random.Generator) -> Non
     ranges, hit = scanner.true_ranges((0.0, 0.0, 0.0), leg, pole)
     assert ranges[0] == pytest.approx(1.45, abs=RANGE_AGREEMENT_M)
     assert hit[0] == len(leg)  # the first index after the segments: the pole
+
+
+def test_a_recorded_scan_replays_to_the_same_scan() -> None:
+    spec = LaserSpec.preset("sick-lms200-1deg", noise_sigma_m=0.01, dropout_probability=0.2)
+    scanner = LaserScanner(spec)
+    pose = (0.5, -0.2, 0.3)
+    legs = np.array([[[3.0, -0.1], [3.0, 0.1]], [[3.2, 0.3], [3.1, 0.4]]])
+    scan = scanner.scan(pose, legs, np.random.default_rng(4), stamp_s=1.25)
+    replay = scanner.scan_from_ranges(pose, scan.ranges, stamp_s=1.25)
+    assert replay.ranges.tobytes() == scan.ranges.tobytes()  # NaN dropouts and inf included
+    assert replay.intensities.tobytes() == scan.intensities.tobytes()
+    assert (replay.stamp_s, replay.sensor_pose, replay.angle_max) == (
+        scan.stamp_s,
+        scan.sensor_pose,
+        scan.angle_max,
+    )
+    with pytest.raises(ValueError, match=r"\(181,\)"):
+        scanner.scan_from_ranges(pose, scan.ranges[:-1])
