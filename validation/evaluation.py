@@ -42,7 +42,7 @@ __all__ = [
     "write_evaluation_report",
 ]
 
-_RATES = ("success", "collision", "blocking", "timeout")
+_RATES = ("success", "collision", "blocking", "timeout", "same_way")
 
 
 def sample_encounters(
@@ -262,7 +262,8 @@ def write_evaluation_report(
         write_atomic(folder / "timings.json", json.dumps(timings, indent=2))
     header = (
         "<tr><th>controller</th><th>runs</th><th>success</th><th>collision</th>"
-        "<th>blocking</th><th>timeout</th><th>min separation [m]</th><th>time to goal [s]</th>"
+        "<th>blocking</th><th>timeout</th><th>same-way dodge (from motion)</th>"
+        "<th>min separation [m]</th><th>time to goal [s]</th>"
         "<th>dances (mean)</th></tr>"
     )
     body_rows = []
@@ -295,9 +296,9 @@ Rates with Clopper-Pearson 95 % intervals; medians over the runs.</p>
 def format_table(summary: dict[str, dict[str, object]]) -> str:
     """The side-by-side table as Markdown (what ``pedlab evaluate`` prints)."""
     lines = [
-        "| controller | runs | success | collision | blocking | timeout | min sep [m] | "
-        "time to goal [s] |",
-        "|---|---|---|---|---|---|---|---|",
+        "| controller | runs | success | collision | blocking | timeout | same-way (motion) | "
+        "min sep [m] | time to goal [s] |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, entry in summary.items():
         cells = [name, str(entry["runs"])]

@@ -36,6 +36,7 @@ __all__ = [
     "clopper_pearson",
     "encounter_outcome",
     "passing_side",
+    "same_way_dodge",
 ]
 
 INTIMATE_M = 0.45
@@ -85,6 +86,8 @@ class EncounterOutcome:
             where it ended (1: a straight line).
         path_irregularity_rad: Mean |heading − direction to goal| [rad] (SocNavBench).
         dances: Times the pedestrian changed its side.
+        same_way: Robot and walker dodged the same way at once, from the motion alone
+            (:func:`same_way_dodge`, a cross-check of blocking).
         turn_start_s: The controller's first turn start [s] (NaN: it never turned).
         turn_after_true_landing_s: That turn's start minus the nearest true heel strike [s]
             (NaN: no turn).
@@ -118,6 +121,7 @@ class EncounterOutcome:
     path_length_ratio: float
     path_irregularity_rad: float
     dances: int
+    same_way: bool
     turn_start_s: float
     turn_after_true_landing_s: float
     turn_after_estimated_landing_scans: float
@@ -156,6 +160,49 @@ def passing_side(record: EncounterRecord) -> int:
         direction = np.array([math.cos(walking), math.sin(walking)])
     left = np.array([-direction[1], direction[0]])
     return 1 if float((robot_xy[k] - body[k]) @ left) > 0.0 else -1
+
+
+SAME_WAY_MPS = 0.1
+"""Lateral speed above which robot and walker are seen dodging [m/s]."""
+SAME_WAY_S = 0.3
+"""How long both must dodge the same way, closer than :data:`SAME_WAY_RANGE_M` [s]."""
+SAME_WAY_RANGE_M = 2.5
+"""Footprint-to-leg separation within which a same-way dodge counts [m]."""
+
+
+def same_way_dodge(record: EncounterRecord) -> bool:
+    """Whether robot and walker moved sideways the same way at once, from the motion alone.
+
+    A cross-check of the b-3/b-4 label (which is the walker's own "my side is blocked"):
+    across the robot's path (start to goal), the robot's and the walker's lateral speeds —
+    the walker's body is the mean of its sections, smoothed over 0.25 s — both exceed
+    :data:`SAME_WAY_MPS` with the same sign for :data:`SAME_WAY_S` while the separation is
+    under :data:`SAME_WAY_RANGE_M`. It needs no model of the walker, so it applies to any
+    recorded encounter.
+    """
+    time = record.time_s
+    if len(time) < 3:
+        return False
+    dt = float(np.median(np.diff(time)))
+    path = record.goal_xy - record.robot[0, :2]
+    across = np.array([-path[1], path[0]]) / max(float(np.hypot(*path)), 1e-12)
+    body = np.nanmean(record.section_centroid, axis=1) @ across
+    body = np.interp(time, time[np.isfinite(body)], body[np.isfinite(body)])
+    window = max(1, round(0.25 / dt))
+    body = np.convolve(body, np.ones(window) / window, mode="same")
+    walker = np.gradient(body, time)
+    robot = np.gradient(record.robot[:, :2] @ across, time)
+    same = (
+        (np.abs(walker) > SAME_WAY_MPS)
+        & (np.abs(robot) > SAME_WAY_MPS)
+        & (np.sign(walker) == np.sign(robot))
+        & (record.separation_m < SAME_WAY_RANGE_M)
+    )
+    longest = run = 0
+    for flag in same[window:-window] if len(same) > 2 * window else same:
+        run = run + 1 if flag else 0
+        longest = max(longest, run)
+    return bool(longest * dt >= SAME_WAY_S)
 
 
 def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
@@ -213,6 +260,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         path_length_ratio=length / straight if straight > 0 else math.nan,
         path_irregularity_rad=float(irregularity[moving].mean()) if moving.any() else 0.0,
         dances=sum(1 for d in record.decisions if d.changed) - (1 if first_side else 0),
+        same_way=same_way_dodge(record),
         turn_start_s=turn_start,
         turn_after_true_landing_s=float(after_true),
         turn_after_estimated_landing_scans=float(after_reported),

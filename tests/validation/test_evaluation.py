@@ -97,7 +97,7 @@ def test_the_report_has_the_table_the_intervals_and_the_plots(
             low, high = value["ci95"]
             assert low <= value["rate"] <= high
     table = format_table(summary)
-    assert table.count("\n") == 2 + len(CONTROLLERS)
+    assert table.count("\n") == 2 + len(CONTROLLERS)  # header, rule, one row each
     assert table == (tmp_path / "table.md").read_text()
     # The same rows give the same files, byte for byte.
     write_evaluation_report(tmp_path / "again", rows, settings={"trials": 2, "seed": 11})

@@ -15,6 +15,7 @@ from validation.outcome import (
     clopper_pearson,
     encounter_outcome,
     passing_side,
+    same_way_dodge,
 )
 from validation.pedestrian import PedestrianDecision
 from validation.simulation import EncounterRecord
@@ -83,3 +84,26 @@ def test_the_passing_side_is_where_the_robot_was_as_the_walker_went_by(
     expected = 1 if encounter.robot[k, 1] < body[k, 1] else -1
     if math.isfinite(body[k, 1]):
         assert side == expected
+
+
+def _sliding(record: EncounterRecord, robot_mps: float, walker_mps: float) -> EncounterRecord:
+    """The run with robot and walker sliding across the path at set speeds, 1 m apart."""
+    time = record.time_s
+    robot = record.robot.copy()
+    robot[:, 1] = robot_mps * time
+    centroids = record.section_centroid.copy()
+    centroids[..., 1] = walker_mps * time[:, None]
+    return dataclasses.replace(
+        record, robot=robot, section_centroid=centroids, separation_m=np.ones(len(time))
+    )
+
+
+def test_same_way_dodging_is_read_from_the_motion(encounter: EncounterRecord) -> None:
+    assert same_way_dodge(_sliding(encounter, 0.3, 0.4))
+    assert same_way_dodge(_sliding(encounter, -0.3, -0.4))
+    assert not same_way_dodge(_sliding(encounter, 0.3, -0.4))  # opposite ways: they pass
+    assert not same_way_dodge(_sliding(encounter, 0.05, 0.4))  # the robot hardly moves
+    far = dataclasses.replace(
+        _sliding(encounter, 0.3, 0.4), separation_m=np.full(len(encounter.time_s), 3.0)
+    )
+    assert not same_way_dodge(far)
