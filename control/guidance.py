@@ -39,7 +39,10 @@ right). :attr:`TurnForm.SEED` implements eq. 22 as printed, :attr:`TurnForm.CORR
 After the hold: if no collision is possible (eq. 17) the robot recovers toward the goal with
 ω = c1 θ_g (eq. 24; the seed's text says "if Eq. (18) is satisfied", but eq. 24's own condition
 is eq. 17's, which is what is used). If a collision is still possible it drives straight
-(ω = 0) and turns again at the next t_avo. Before its first turn, with a collision possible,
+(ω = 0) and turns again at the next t_avo. Eq. 17 is checked at every scan, so a recovery
+that makes a collision possible again gives way to driving straight until the next t_avo
+(as the seed's conditions say; the mode can alternate where ψ sits on a cone edge). Before
+its first turn, with a collision possible,
 it also drives straight while it waits for t_avo. The speed is the cruise speed throughout.
 A hold, once started, runs its full T whatever the estimate does (eqs. 21, 23 depend on
 ω_{k-1} only): losing the track or the walker leaving the corridor takes effect after it.
