@@ -352,7 +352,8 @@ class VoluntaryGuidance(Controller):
 
         The seed's ψ is undefined at t_avo, where the idling leg has just stopped. The landed
         foot's displacement since its own previous landing is the swing it has just completed
-        (a foot moves only while it idles); over the idling time T_i it is that swing's mean
+        (a foot moves only while it idles; if the tracker missed landings in between, as many
+        swings as cycles T have passed); over the idling time T_i it is that swing's mean
         velocity, on the same scale as an idling leg's velocity mid-swing, from two
         measurements of a foot at rest. Before the foot has landed twice (within
         :data:`MAX_STRIDE_S`), the mean of its filtered velocity over the scans it was idling,
@@ -374,7 +375,9 @@ class VoluntaryGuidance(Controller):
             and MIN_SWING_S <= landing.time_s - previous[0] <= MAX_STRIDE_S
             and idle_s > 0.0
         ):
-            velocity = (position - previous[1]) / idle_s
+            # Landings of this foot the tracker missed in between: as many more swings.
+            swings = max(1, round((landing.time_s - previous[0]) / pedestrian.stage.cycle_s))
+            velocity = (position - previous[1]) / (swings * idle_s)
         elif len(swing) >= MIN_SWING_SCANS:
             velocity = np.mean(swing, axis=0)
         else:

@@ -209,6 +209,7 @@ class StageEstimator:
             side: deque(maxlen=self.parameters.still_scans) for side in SIDES
         }
         self._slow_since: float | None = None
+        self._slow_at: np.ndarray | None = None
         self._slow_scans = 0
 
     def swap_sides(self) -> None:
@@ -308,6 +309,7 @@ class StageEstimator:
             if speed[side] < v_min:
                 if self._slow_since is None:
                     self._slow_since = time_s
+                    self._slow_at = np.asarray(positions[side], dtype=float).copy()
                 self._slow_scans += 1
             else:
                 self._slow_since, self._slow_scans = None, 0
@@ -323,7 +325,12 @@ class StageEstimator:
                 duration = landed_at - start
                 shortest, longest = p.idle_time_range_s
                 if duration >= shortest:
-                    where = recent[0][1] if still else np.asarray(positions[side]).copy()
+                    if still:
+                        where = recent[0][1]
+                    elif slow and self._slow_at is not None:
+                        where = self._slow_at  # where it was when it slowed, as dated
+                    else:
+                        where = np.asarray(positions[side]).copy()
                     landing = Landing(landed_at, side, where)
                     self._landings.append(landing)
                     self._learned = None

@@ -552,7 +552,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     }
     summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
     print(format_table(summary), end="")
-    factors = [float(cast(float, t["real_time_factor"])) for t in timings]
+    factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
     print(f"wrote {args.output / 'report.html'}")
     return 0

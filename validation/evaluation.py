@@ -81,7 +81,7 @@ def _run(
         "trial": trial,
         "controller": record.controller,
         "wall_s": record.wall_s,
-        "real_time_factor": record.real_time_factor,
+        "real_time_factor": record.real_time_factor if record.wall_s > 0 else None,
     }
     return row, timing
 

@@ -11,7 +11,9 @@ One run's :class:`EncounterOutcome`, by priority:
   robot on its left (it kept to its right), b-2 with the robot on its right;
 - ``"unpassed"``: the robot reached its goal but the pedestrian never went by it.
 
-*Success* is reaching the goal without a collision or a blocking. Separations are from the
+*Success* is b-1 or b-2: reaching the goal having passed, without a collision or a blocking
+(the success, collision, blocking and timeout rates need not add up to one: ``unpassed`` is
+none of them). Separations are from the
 robot's footprint to the nearest leg section (the legs are what the robot can hit); zones
 as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m, personal
 0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events in N
@@ -175,7 +177,8 @@ def same_way_dodge(record: EncounterRecord) -> bool:
 
     A cross-check of the b-3/b-4 label (which is the walker's own "my side is blocked"):
     across the robot's path (start to goal), the robot's and the walker's lateral speeds —
-    the walker's body is the mean of its sections, smoothed over 0.25 s — both exceed
+    the walker's body is the mean of its sections, smoothed over 0.25 s, less its initial
+    walking velocity's component across the path — both exceed
     :data:`SAME_WAY_MPS` with the same sign for :data:`SAME_WAY_S` while the separation is
     under :data:`SAME_WAY_RANGE_M`. It needs no model of the walker, so it applies to any
     recorded encounter.
@@ -190,7 +193,12 @@ def same_way_dodge(record: EncounterRecord) -> bool:
     body = np.interp(time, time[np.isfinite(body)], body[np.isfinite(body)])
     window = max(1, round(0.25 / dt))
     body = np.convolve(body, np.ones(window) / window, mode="same")
-    walker = np.gradient(body, time)
+    # The walker's own line may slant across the path: its dodge is what it adds to that.
+    _, heading = record.scenario.pedestrian_start
+    nominal = record.scenario.gait().speed_mps * float(
+        np.array([math.cos(heading), math.sin(heading)]) @ across
+    )
+    walker = np.gradient(body, time) - nominal
     robot = np.gradient(record.robot[:, :2] @ across, time)
     same = (
         (np.abs(walker) > SAME_WAY_MPS)

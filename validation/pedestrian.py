@@ -29,7 +29,9 @@ it needs no sensor):
    its right with probability ``p_right``.
 3. **Dodging by foot placement.** Each following swing lands up to
    :attr:`~PedestrianParameters.max_shift_per_step_m` sideways (the ``lateral_shift_m`` of a
-   :class:`biped.Step`) until the predicted passing offset reaches the clearance.
+   :class:`biped.Step`) until the predicted passing offset reaches the clearance; the inside
+   foot no further than :data:`MIN_STEP_WIDTH_M` short of the stance foot's line (no
+   crossover steps).
 4. **The dance.** At a later toe-off, if the robot's visible lateral motion is towards the
    side chosen and the robot is again on a collision course, the side is blocked (both
    dodged the same way, Fig. 5 b-3/b-4): the pedestrian re-decides with the same rule, and a
@@ -50,12 +52,16 @@ from biped import GaitParameters, LiveWalk, Step, Walker
 from biped.checks import check_in_range
 
 __all__ = [
+    "MIN_STEP_WIDTH_M",
     "PedestrianDecision",
     "PedestrianParameters",
     "ReactivePedestrian",
     "RobotSighting",
     "closest_approach",
 ]
+
+MIN_STEP_WIDTH_M = 0.05
+"""The inside foot of a dodge lands at least this far beside the stance foot's line [m]."""
 
 RIGHT, LEFT = -1, 1
 """Sides in the pedestrian's frame (y to its left): its right is −1, its left +1."""
@@ -65,8 +71,8 @@ RIGHT, LEFT = -1, 1
 class PedestrianParameters:
     """How the pedestrian reacts.
 
-    ``pedlab evaluate`` samples ``p_comply`` and ``p_right`` per trial (and the walker and the
-    sensor); the others are set here and changed through :class:`~validation.scenario.Scenario`.
+    ``pedlab evaluate`` samples every one of them per trial
+    (:func:`~validation.scenario.sample_scenario`), with the walker and the sensor.
 
     Attributes:
         p_comply: Probability of taking the side opposite to the robot's visible lateral
@@ -137,7 +143,7 @@ class PedestrianDecision:
         time_s: When it was taken: the toe-off after a landing (``"stop"``: the landing) [s].
         on_course: The robot was on a collision course.
         side: The side chosen (−1 right, +1 left, 0 none yet).
-        changed: The side changed at this landing (a dance when one was chosen before).
+        changed: The side changed at this decision (a dance when one was chosen before).
         blocked: The chosen side was blocked by the robot's lateral motion.
         reason: ``"comply"``, ``"natural"``, ``"prefer"``, ``"keep"``, ``"none"`` or
             ``"stop"``.
@@ -328,7 +334,14 @@ class ReactivePedestrian:
         if on_course and self.side != 0:
             # Robot offset after shifting s to the side: offset - side * s; wanted: -side * clear.
             needed = max(0.0, p.clearance_m + self.side * offset)
-            shift = self.side * min(needed, p.max_shift_per_step_m)
+            limit = p.max_shift_per_step_m
+            swinging = self.walk.swings[-1].side
+            if (swinging == "left") == (self.side == RIGHT):
+                # The inside foot (the left one when going right): it lands no closer than
+                # MIN_STEP_WIDTH_M to the stance foot's line, it does not cross over; the rest
+                # of the dodge goes to the next, outside, foot.
+                limit = min(limit, max(0.0, self.gait.step_width_m - MIN_STEP_WIDTH_M))
+            shift = self.side * min(needed, limit)
         self._record(time_s, on_course, changed, blocked, reason, cue, offset, shift)
         return shift
 

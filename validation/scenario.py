@@ -170,9 +170,11 @@ def sample_scenario(
 ) -> Scenario:
     """A random encounter around ``base`` (the head-on experiment by default).
 
+    The geometry is varied around the base's; a base with a stride keeps it.
+
     Sampled: the pedestrian's height (1.55-1.90 m), speed (1.0-1.5 m/s, with a one in five
     chance of the seed's short 0.4 m stride instead), lateral offset (±0.3 m), crossing angle
-    (±10°), start distance (4.5-5.5 m), preferred side (p_right 0.3-0.7), p_comply (0.5-1),
+    (±10°), start distance (±0.5 m), preferred side (p_right 0.3-0.7), p_comply (0.5-1),
     the range noise (0-2 cm), and the rest of the pedestrian's reaction: reaction distance
     (3.5-6 m), clearance (0.8-1 m), shift per step (0.2-0.3 m), cue threshold (0.05-0.12
     m/s), anticipation (0.5-1.5 s), ambiguity (0.1-0.3 m), re-deciding (four in five).
@@ -214,10 +216,15 @@ def sample_scenario(
         height_m=height,
         mass_kg=mass,
         speed_mps=speed,
-        stride_m=stride,
-        lateral_offset_m=offset,
-        crossing_angle_rad=angle,
-        pedestrian_distance_m=distance,
+        stride_m=base.stride_m or stride,
+        # The geometry varies around the base's (head-on: offset 0, angle 0, 5 m).
+        lateral_offset_m=float(np.clip(base.lateral_offset_m + offset, -3.0, 3.0)),
+        crossing_angle_rad=float(
+            np.clip(base.crossing_angle_rad + angle, -math.pi / 2, math.pi / 2)
+        ),
+        pedestrian_distance_m=float(
+            np.clip(base.pedestrian_distance_m - 5.0 + distance, 1.0, 30.0)
+        ),
         noise_sigma_m=noise,
         pedestrian=pedestrian,
     )

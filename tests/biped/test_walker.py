@@ -279,17 +279,24 @@ def test_a_live_swing_is_steered_once_at_its_toe_off(
     live.configuration(toe_off - 0.05)
     assert not live.can_steer(toe_off - 0.05)
     with pytest.raises(ValueError, match="toe-off"):
-        live.steer(0.1, time_s=toe_off - 0.05)
+        live.steer(-0.1, time_s=toe_off - 0.05)
     assert live.can_steer(toe_off)
     before = live.foot_placements()[-1][1].copy()
-    live.steer(0.2, time_s=toe_off)
+    live.steer(-0.1, time_s=toe_off)  # the right foot, outwards (to the right, -y)
     after = live.foot_placements()[-1][1]
-    np.testing.assert_allclose(after - before, [0.0, 0.2], atol=1e-12)  # heading +x: left is +y
-    assert live.steps[-1].lateral_shift_m == pytest.approx(0.2)
+    np.testing.assert_allclose(after - before, [0.0, -0.1], atol=1e-12)
+    assert live.steps[-1].lateral_shift_m == pytest.approx(-0.1)
     with pytest.raises(ValueError, match="once"):
         live.steer(0.1, time_s=toe_off)
-    # The foot lands where it was steered to.
+    # The foot lands where it was steered to ...
     landing = live.planned_until_s
-    q = live.configuration(landing + 0.05)
+    q = live.configuration(landing)
     sole = human.frame_positions(q, ["right_sole"])["right_sole"]
-    np.testing.assert_allclose(sole[:2], after, atol=2e-3)
+    np.testing.assert_allclose(sole[:2], after, atol=5e-3)  # heel strike: the foot is pitched
+    # ... and the next step stands on it: the next swing's stance and the double support's
+    # right-sole target are the steered placement.
+    live.plan(Step(0.7), time_s=landing)
+    assert live.swings[-1].stance_pose.xy == pytest.approx(after, abs=1e-12)
+    q = live.configuration(landing + 0.5 * walker.gait.double_support_time_s)
+    sole = human.frame_positions(q, ["right_sole"])["right_sole"]
+    np.testing.assert_allclose(sole[:2], after, atol=5e-3)  # rolling flat about its heel

@@ -413,3 +413,31 @@ def test_at_a_landing_psi_is_the_landed_foots_velocity_since_its_previous_landin
     assert controller.last_check is not None
     psi = controller.last_check.psi  # the check made at t_avo
     assert math.remainder(psi - expected, math.tau) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_stride_spanning_a_missed_landing_counts_two_swings(
+    quick_limits: DriveLimits, make_estimate: EstimateFactory, make_situation: SituationFactory
+) -> None:
+    # The left foot lands at (6.4, 0), its next landing is missed, and it lands again two
+    # cycles later at (5.0, 0.16): two swings of 0.7 m and 8 cm. With the robot moving, ψ
+    # depends on the speed: the swings' mean velocity is the displacement over 2 T_i.
+    controller = _guidance(quick_limits, c2=1.0)
+    cycle, idle = 1.1, 0.44
+    robot = BaseState(0.0, 0.0, 0.0, 0.5, 0.0)
+    for t, position, landing in ((0.0, (6.4, 0.0), "left"), (2 * cycle, (5.0, 0.16), "left")):
+        estimate = make_estimate(
+            t,
+            idling=None,
+            landing=landing,
+            left=(position, (0.0, 0.0)),
+            right=((5.35, -0.05), (0.0, 0.0)),
+            cycle_s=cycle,
+        )
+        controller.command(make_situation(t, estimate, robot=robot))
+    assert controller.psi_source == "left swing"
+    assert controller.last_check is not None
+    velocity = np.array([-1.4, 0.16]) / (2 * idle)  # the factory's T_i is 0.4 T
+    expected = math.atan2(velocity[1], velocity[0] - 0.5)
+    assert math.remainder(controller.last_check.psi - expected, math.tau) == pytest.approx(
+        0.0, abs=1e-9
+    )

@@ -100,14 +100,14 @@ def test_phase_switches_from_accelerating_to_decelerating_halfway_through_the_sw
 
 
 def _paused_swing(parameters: StageParameters) -> list:
-    """One right swing at 1.5 m/s whose speed dips to 0.3 m/s for one scan mid-swing."""
+    """A right swing at 1.5 m/s with a one-scan dip to 0.3 m/s, 0.23 s after lift-off."""
     estimator = StageEstimator(parameters)
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     landings = []
     for k in range(60):
         t = k * dt
-        speed = 0.0 if k < 5 or k >= 40 else (0.3 if k == 20 else 1.5)
+        speed = 0.0 if k < 5 or k >= 40 else (0.3 if k == 22 else 1.5)
         velocities = {"left": np.zeros(2), "right": np.array([speed, 0.0])}
         positions["right"] = positions["right"] + velocities["right"] * dt
         state = estimator.update(t, dict(positions), velocities, np.array([1.0, 0.0]))
@@ -117,8 +117,8 @@ def _paused_swing(parameters: StageParameters) -> list:
 
 
 def test_the_seeds_rule_lands_at_the_first_slow_scan_and_a_longer_rule_waits() -> None:
-    # The seed's rule (one scan below v_min) takes the mid-swing dip at scan 20 for the
+    # The seed's rule (one scan below v_min) takes the mid-swing dip at scan 22 for the
     # landing; three scans ride it out and land once, at the real stop: scan 39, where the
     # foot's position last changed (the stillness rule dates it there).
-    assert _paused_swing(StageParameters())[0] == 20
+    assert _paused_swing(StageParameters())[0] == 22
     assert _paused_swing(StageParameters(slow_scans=3)) == [39]

@@ -78,6 +78,9 @@ def test_the_controller_sees_the_tracker_and_the_robot_only(
     # ... and the tracker got scans only: the recorded ranges, from the laser's pose.
     assert all(isinstance(scan, Scan) for scan in seen_by_tracker)
     np.testing.assert_array_equal(np.array([s.ranges for s in seen_by_tracker]), record.ranges)
+    # The estimate is the tracker's, not the truth: it differs from the true sections.
+    k = int(np.nonzero(np.isfinite(record.estimate_position[:, 0, 0]))[0][-1])
+    assert np.nanmax(np.abs(record.estimate_position[k] - record.section_centroid[k])) > 1e-4
 
 
 def test_a_robot_that_drives_into_the_walker_collides_and_the_run_stops(
