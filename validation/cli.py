@@ -317,7 +317,7 @@ def _build_parser() -> argparse.ArgumentParser:
         "--trials",
         type=int,
         default=300,
-        help="trials (default %(default)s: 1500 runs, about 26 min on two cores)",
+        help="trials (default %(default)s: 1500 runs, about 25 min on two cores)",
     )
     evaluate.add_argument(
         "--controllers",
