@@ -725,11 +725,6 @@ class LiveWalk:
         return not self.stopped and time_s >= self.planned_until_s
 
     @property
-    def next_side(self) -> str:
-        """The foot that swings at the next planned step."""
-        return self._placer.next_side
-
-    @property
     def events(self) -> list[GaitEvent]:
         """The gait events planned so far (toe-off, mid-swing, heel strike), by time."""
         return sorted((e for s in self.swings for e in s.events), key=lambda e: e.time_s)
@@ -746,11 +741,6 @@ class LiveWalk:
         """A point of the walker's frame in the world [m]."""
         c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
         return self.origin_xy + np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
-
-    def direction_to_world(self, direction: np.ndarray) -> np.ndarray:
-        """A direction of the walker's frame in the world."""
-        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        return np.array([c * direction[0] - s * direction[1], s * direction[0] + c * direction[1]])
 
     @property
     def walking_heading_rad(self) -> float:

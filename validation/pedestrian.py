@@ -203,7 +203,7 @@ class ReactivePedestrian:
     side: int = 0
     dances: int = 0
     walk: LiveWalk = field(init=False)
-    _sightings: list[RobotSighting] = field(init=False, default_factory=list)
+    _sighting: RobotSighting | None = field(init=False, default=None)
 
     def __post_init__(self) -> None:
         gait = self.walker.gait
@@ -221,7 +221,7 @@ class ReactivePedestrian:
 
     def see(self, sighting: RobotSighting) -> None:
         """Record where the robot is now (called at every simulation step)."""
-        self._sightings = [sighting]
+        self._sighting = sighting
 
     def configuration(self, time_s: float) -> np.ndarray:
         """The whole-body configuration at ``time_s``, deciding first if a foot has landed.
@@ -258,9 +258,9 @@ class ReactivePedestrian:
         from its turning. A robot that keeps a straight path across the walker's shows no cue
         — its path is in the collision prediction already.
         """
-        if not self._sightings:
+        last = self._sighting
+        if last is None:
             return 0.0
-        last = self._sightings[-1]
         _, _, left = self._frame(last.time_s if time_s is None else time_s)
         velocity = np.asarray(last.velocity, dtype=float)
         turning = last.turn_rate_radps * np.array([-velocity[1], velocity[0]])
@@ -268,9 +268,9 @@ class ReactivePedestrian:
 
     def predicted_offset(self, time_s: float | None = None) -> tuple[bool, float]:
         """Whether the robot is on a collision course, and its offset at the closest approach."""
-        if not self._sightings:
+        robot = self._sighting
+        if robot is None:
             return False, math.inf
-        robot = self._sightings[-1]
         here, forward, left = self._frame(robot.time_s if time_s is None else time_s)
         relative = robot.xy - here
         distance = float(np.hypot(*relative))

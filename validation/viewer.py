@@ -231,6 +231,7 @@ def add_encounter_animation(
         fps: Frames per second of the replay (the scans are resampled to it).
     """
     from biped.model import HumanModel
+    from robot.model import PowerBot
 
     scenario = record.scenario
     human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
@@ -258,6 +259,8 @@ def add_encounter_animation(
         )
     duration = record.duration_s
     frames = max(1, int(duration * fps) + 1)
+    angles = scenario.laser_spec().angles_rad
+    laser_height_m = PowerBot.load().laser_height_m
     animation = manim.Animation(default_framerate=fps)
     for frame in range(frames):
         k = int(
@@ -267,7 +270,7 @@ def add_encounter_animation(
                 len(record.time_s) - 1,
             )
         )
-        hits = _hits_in_world(record, k)
+        hits = _hits_in_world(record, k, angles, laser_height_m)
         beams = vis["beams"][f"{frame:04d}"]
         beams["hits"].set_object(
             mg.Points(
@@ -321,17 +324,14 @@ def _rot_x_90() -> np.ndarray:
     return transform
 
 
-def _hits_in_world(record: EncounterRecord, k: int) -> np.ndarray:
+def _hits_in_world(
+    record: EncounterRecord, k: int, angles: np.ndarray, height: float
+) -> np.ndarray:
     """The scan's finite returns at scan k as world points at the laser's height (P, 3)."""
     ranges = record.ranges[k]
-    spec = record.scenario.laser_spec()
-    angles = spec.angles_rad[: len(ranges)]
     finite = np.isfinite(ranges)
     x, y, yaw = record.laser_pose[k]
     r, a = ranges[finite], angles[finite] + yaw
-    from robot.model import PowerBot
-
-    height = PowerBot.load().laser_height_m
     points = np.column_stack([x + r * np.cos(a), y + r * np.sin(a), np.full(len(r), height)])
     return points if len(points) else np.array([[x, y, height]])  # nothing returned
 
