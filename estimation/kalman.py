@@ -43,6 +43,21 @@ __all__ = [
 ]
 
 _H = np.hstack([np.eye(2), np.zeros((2, 2))])
+_H_VELOCITY = np.hstack([np.zeros((2, 2)), np.eye(2)])
+_EYE2 = np.eye(2)
+_EYE4 = np.eye(4)
+
+
+def _inverse2(matrix: np.ndarray) -> np.ndarray:
+    """The inverse of a 2 × 2 matrix in closed form (numpy's solver costs ~10 µs a call)."""
+    a, b, c, d = matrix[0, 0], matrix[0, 1], matrix[1, 0], matrix[1, 1]
+    determinant = a * d - b * c
+    return np.array([[d, -b], [-c, a]]) / determinant
+
+
+def _mahalanobis2(innovation: np.ndarray, covariance: np.ndarray) -> float:
+    """νᵀ S⁻¹ ν for a 2-vector and a symmetric positive definite 2 × 2 S."""
+    return float(innovation @ _inverse2(covariance) @ innovation)
 
 
 @functools.lru_cache(maxsize=64)
@@ -98,7 +113,7 @@ class FilterParameters:
     @property
     def measurement_covariance(self) -> np.ndarray:
         """R = σ² I [m²]."""
-        return self.measurement_sigma_m**2 * np.eye(2)
+        return self.measurement_sigma_m**2 * _EYE2
 
     def process_covariance(self, dt_s: float, density_m2ps3: float | None = None) -> np.ndarray:
         """Q for a step of Δt [s] (module docstring), with q by default the idling one."""
@@ -174,6 +189,7 @@ class LegFilter:
         K: Gain of the last update.
         nis: νᵀ S⁻¹ ν of the last update (NaN before any).
         hidden_steps: Consecutive predictions without an update.
+        updated_s: Time of the last update (or of the first measurement) [s].
     """
 
     def __init__(
@@ -193,6 +209,7 @@ class LegFilter:
         self.K = np.full((4, 2), np.nan)
         self.nis = float("nan")
         self.hidden_steps = 0
+        self.updated_s = float(time_s)
 
     @property
     def position(self) -> np.ndarray:
@@ -243,7 +260,21 @@ class LegFilter:
     def mahalanobis2(self, measurement: np.ndarray) -> float:
         """νᵀ S⁻¹ ν for a candidate measurement (χ² with 2 dof under the model) [-]."""
         innovation, covariance = self.innovation_for(measurement)
-        return float(innovation @ np.linalg.solve(covariance, innovation))
+        return _mahalanobis2(innovation, covariance)
+
+    def stopped_mahalanobis2(self, measurement: np.ndarray) -> float:
+        """νᵀ S⁻¹ ν against the hypothesis that the leg stopped where it was last measured."""
+        innovation = np.asarray(measurement, dtype=float) - self.x_post[:2]
+        covariance = self.P[:2, :2] + self.parameters.measurement_covariance
+        return _mahalanobis2(innovation, covariance)
+
+    def stop(self, velocity_sigma_mps: float) -> None:
+        """Take the stopped hypothesis: back where last measured, at rest, before an update."""
+        self.x = np.array([*self.x_post[:2], 0.0, 0.0])
+        P = np.zeros((4, 4))
+        P[:2, :2] = self.P[:2, :2]
+        P[2:, 2:] = velocity_sigma_mps**2 * np.eye(2)
+        self.P = P
 
     def update_zero_velocity(self, sigma_mps: float) -> None:
         """A pseudo-measurement v = 0 with σ [m/s]: the seed's supporting foot is at rest.
@@ -251,12 +282,12 @@ class LegFilter:
         The same Joseph-form update with H = [0 I] and R = σ² I (pedestrian dead reckoning calls
         it a zero-velocity update). It leaves the last position innovation and NIS as they are.
         """
-        H = np.hstack([np.zeros((2, 2)), np.eye(2)])
-        R = sigma_mps**2 * np.eye(2)
+        H = _H_VELOCITY
+        R = sigma_mps**2 * _EYE2
         S = H @ self.P @ H.T + R
-        K = np.linalg.solve(S, H @ self.P).T
+        K = self.P @ H.T @ _inverse2(S)
         self.x = self.x + K @ (np.zeros(2) - H @ self.x)
-        joseph = np.eye(4) - K @ H
+        joseph = _EYE4 - K @ H
         self.P = joseph @ self.P @ joseph.T + K @ R @ K.T
         self.P = 0.5 * (self.P + self.P.T)
 
@@ -264,12 +295,13 @@ class LegFilter:
         """Correct with a measured centre (eqs. 14-16), Joseph form."""
         R = self.parameters.measurement_covariance
         innovation, S = self.innovation_for(measurement)
-        K = np.linalg.solve(S, _H @ self.P).T  # P Hᵀ S⁻¹ (S is symmetric)
+        K = self.P @ _H.T @ _inverse2(S)  # P Hᵀ S⁻¹
         self.x = self.x + K @ innovation
-        joseph = np.eye(4) - K @ _H
+        joseph = _EYE4 - K @ _H
         self.P = joseph @ self.P @ joseph.T + K @ R @ K.T
         self.P = 0.5 * (self.P + self.P.T)
         self.innovation, self.S, self.K = innovation, S, K
-        self.nis = float(innovation @ np.linalg.solve(S, innovation))
+        self.nis = _mahalanobis2(innovation, S)
         self.x_post, self.P_post = self.x.copy(), self.P.copy()
         self.hidden_steps = 0
+        self.updated_s = self.time_s

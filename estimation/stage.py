@@ -14,8 +14,15 @@ The seed's rules (§3.4):
 - the **Stage**: the idling leg behind the supporting one (along the walking direction) is
   accelerating, Stage 1 (right) or 3 (left); past it, decelerating, Stage 2 or 4; no idling leg
   is double support, which the seed's model does not have (0 here);
-- a **landing** (the seed's t_avo) is the idling leg's speed falling below v_min (or, for a
-  leg hidden all its swing, the longest plausible swing having passed);
+- a **landing** (the seed's t_avo) is, by the seed's rule (:attr:`LandingRule.SPEED`), the
+  idling leg's speed falling below v_min. pedlab's default (:attr:`LandingRule.FOOTPRINT`)
+  reads it off the measurements instead: the idling leg's measured centres settling into a
+  footprint. The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as
+  the cut passes from foot to shank and overshoots at the heel strike (the laser sees the
+  front of a dorsiflexed foot), so the filtered speed both dips before and stays high after
+  the real landing; on the accuracy report's 50 walkers the footprint rule finds 0.85-0.9 of
+  the heel strikes against the seed rule's 0.5. Either way, a leg hidden all its swing lands
+  when the longest plausible swing has passed;
 - T_i (the mean idling time) and d (the mean stride: landing to landing of the same foot) are
   learned from successive landings, with general averages until then, giving A_ave (eq. 13,
   as written or in the consistent form) and the time of the next landing.
@@ -26,6 +33,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from enum import Enum
 from itertools import pairwise
 
 import numpy as np
@@ -36,6 +44,7 @@ from estimation.kalman import LegPhase
 
 __all__ = [
     "Landing",
+    "LandingRule",
     "StageEstimator",
     "StageParameters",
     "StageState",
@@ -44,6 +53,8 @@ __all__ = [
 ]
 
 SIDES = ("left", "right")
+OBSERVATIONS_KEPT = 60
+"""Measured centres kept per leg for the footprint rule (0.8 s at 75 Hz)."""
 
 
 def side_by_eq19(idling: np.ndarray, supporting: np.ndarray, robot_yaw_rad: float) -> str:
@@ -65,6 +76,18 @@ def side_by_walking_direction(
     delta = np.asarray(idling, dtype=float) - np.asarray(supporting, dtype=float)
     cross = walking_direction[0] * delta[1] - walking_direction[1] * delta[0]
     return "left" if cross > 0.0 else "right"
+
+
+class LandingRule(Enum):
+    """How a landing is recognised."""
+
+    SPEED = "speed"
+    """The seed's rule: the idling leg's filtered speed falls below v_min (for
+    :attr:`StageParameters.slow_scans` scans), or its filtered position stands still."""
+    FOOTPRINT = "footprint"
+    """The idling leg's measured centres stay within :attr:`StageParameters.footprint_m`
+    of their mean for :attr:`StageParameters.footprint_s`: dated back to the first of its
+    measurements, before those, that was not behind the footprint."""
 
 
 @dataclass(frozen=True)
@@ -96,6 +119,11 @@ class StageParameters:
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
             walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
             [m/s].
+        landing_rule: The seed's speed rule or the footprint rule (the default).
+        footprint_s: How long the measured centres must stay put to make a footprint [s]:
+            the detection waits this long after the landing (the landing itself is dated
+            back). Mid-swing pauses of the section's centroid last 2-4 scans (27-53 ms).
+        footprint_m: Radius within which they stay [m]: 4 σ of the laser's 5 mm noise.
     """
 
     v_min_mps: float = 0.6
@@ -108,6 +136,9 @@ class StageParameters:
     still_scans: int = 3
     slow_scans: int = 1
     v_min_floor_mps: float = 0.2
+    landing_rule: LandingRule = LandingRule.FOOTPRINT
+    footprint_s: float = 0.08
+    footprint_m: float = 0.02
 
     def __post_init__(self) -> None:
         check_in_range("v_min_mps", self.v_min_mps, 0.0, 3.0, "m/s", open_low=True)
@@ -116,6 +147,8 @@ class StageParameters:
         check_in_range("slow_scans", self.slow_scans, 1, 50)
         check_in_range("still_m", self.still_m, 0.0, 0.5, "m", open_low=True)
         check_in_range("v_min_floor_mps", self.v_min_floor_mps, 0.0, self.v_min_mps, "m/s")
+        check_in_range("footprint_s", self.footprint_s, 0.0, 1.0, "s", open_low=True)
+        check_in_range("footprint_m", self.footprint_m, 0.0, 0.5, "m", open_low=True)
         for name, (low, high) in (
             ("idle_time_range_s", self.idle_time_range_s),
             ("stride_range_m", self.stride_range_m),
@@ -211,6 +244,9 @@ class StageEstimator:
         self._slow_since: float | None = None
         self._slow_at: np.ndarray | None = None
         self._slow_scans = 0
+        self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
+            side: deque(maxlen=OBSERVATIONS_KEPT) for side in SIDES
+        }
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
@@ -218,6 +254,7 @@ class StageEstimator:
         if self._idling is not None:
             self._idling = other[self._idling]
         self._recent = {"left": self._recent["right"], "right": self._recent["left"]}
+        self._observed = {"left": self._observed["right"], "right": self._observed["left"]}
         self._landings = deque(
             (Landing(x.time_s, other[x.side], x.position) for x in self._landings),
             maxlen=self.parameters.history,
@@ -251,6 +288,38 @@ class StageEstimator:
         cycle = float(np.mean(cycles)) if cycles else prior.period_s
         return idle, stride, cycle
 
+    def _footprint(self, side: str, direction: np.ndarray) -> tuple[float, np.ndarray] | None:
+        """(landing time, footprint centre) once the idling leg's measurements have settled.
+
+        The footprint is the mean of the measured centres of the last
+        :attr:`StageParameters.footprint_s`, all within :attr:`StageParameters.footprint_m` of
+        it. The landing is dated to the earliest measurement since lift-off from which on none
+        was behind the footprint by more than that radius: the heel strike, before the
+        centroid's overshoot settles back.
+        """
+        p = self.parameters
+        if self._liftoff_s is None:
+            return None
+        seen = [(t, q) for t, q in self._observed[side] if t > self._liftoff_s]
+        if len(seen) < 3:
+            return None
+        now = seen[-1][0]
+        start = next(k for k, (t, _) in enumerate(seen) if t >= now - p.footprint_s)
+        window = seen[start:]
+        if len(window) < 3 or now - window[0][0] < 0.75 * p.footprint_s:
+            return None
+        points = np.array([q for _, q in window])
+        centre = points.mean(axis=0)
+        if float(np.max(np.hypot(*(points - centre).T))) > p.footprint_m:
+            return None
+        level = float(np.dot(centre, direction))
+        landed_at = window[0][0]
+        for t, q in reversed(seen[:start]):
+            if float(np.dot(q, direction)) < level - p.footprint_m:
+                break
+            landed_at = t
+        return landed_at, centre
+
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
         return self._state(time_s, self._stage_now, None)
@@ -262,6 +331,7 @@ class StageEstimator:
         velocities: dict[str, np.ndarray],
         walking_direction: np.ndarray,
         measured: dict[str, bool] | None = None,
+        observed: dict[str, np.ndarray | None] | None = None,
     ) -> StageState:
         """Advance to a scan with both legs' estimated positions and velocities.
 
@@ -271,14 +341,18 @@ class StageEstimator:
             velocities: Each leg's estimated velocity [m/s].
             walking_direction: Unit vector of the pedestrian's travel.
             measured: Whether each leg was measured at this scan (default: both).
+            observed: Each leg's measured centre at this scan, ``None`` where it has none or
+                only a share of a merged cluster (for the footprint rule; without them it
+                never fires and only the longest swing lands a leg).
 
-        A landing is the idling leg's speed falling below v_min and staying there for
-        :attr:`StageParameters.slow_scans` scans (the seed's rule, made robust to the
-        section centroid's hesitations; dated to the first of those scans), or its
-        measured position standing still — within :attr:`StageParameters.still_m` over the
-        last :attr:`StageParameters.still_scans` scans, as the seed reads a landing off its
-        Fig. 9 — whichever comes first; a still leg's landing is dated to the start of the
-        stillness. A lift-off needs the speed above v_min and the leg behind the other one.
+        By the seed's speed rule, a landing is the idling leg's speed falling below v_min
+        and staying there for :attr:`StageParameters.slow_scans` scans (dated to the first of
+        those scans), or its filtered position standing still — within
+        :attr:`StageParameters.still_m` over the last :attr:`StageParameters.still_scans`
+        scans, as the seed reads a landing off its Fig. 9 — whichever comes first; a still
+        leg's landing is dated to the start of the stillness. By the footprint rule, it is
+        the idling leg's measured centres settling (:meth:`_footprint`). A lift-off needs
+        the speed above v_min and the leg behind the other one.
         """
         p = self.parameters
         measured = measured if measured is not None else dict.fromkeys(SIDES, True)
@@ -288,6 +362,9 @@ class StageEstimator:
         v_min = min(p.v_min_mps, max(p.v_min_floor_mps, self._body_speed))
         speed = {side: float(np.hypot(*velocities[side])) for side in SIDES}
         for side in SIDES:
+            seen = observed.get(side) if observed is not None else None
+            if seen is not None:
+                self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
             if measured[side]:
                 self._recent[side].append((time_s, np.asarray(positions[side], dtype=float).copy()))
         landing = None
@@ -304,6 +381,10 @@ class StageEstimator:
                 self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
             )
             still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
+            footprint = None
+            if p.landing_rule is LandingRule.FOOTPRINT:
+                footprint = self._footprint(side, walking_direction)
+                still = footprint is not None
             # The section's centroid hesitates as the cut passes from foot to shank: a speed
             # below v_min lands the leg only when it stays there (dated to its first scan).
             if speed[side] < v_min:
@@ -313,9 +394,11 @@ class StageEstimator:
                 self._slow_scans += 1
             else:
                 self._slow_since, self._slow_scans = None, 0
-            slow = self._slow_scans >= p.slow_scans
+            slow = self._slow_scans >= p.slow_scans and p.landing_rule is LandingRule.SPEED
             if slow or still or overdue:
-                if still:
+                if footprint is not None:
+                    landed_at = footprint[0]
+                elif still:
                     landed_at = recent[0][0]
                 elif slow and self._slow_since is not None:
                     landed_at = self._slow_since
@@ -325,7 +408,9 @@ class StageEstimator:
                 duration = landed_at - start
                 shortest, longest = p.idle_time_range_s
                 if duration >= shortest:
-                    if still:
+                    if footprint is not None:
+                        where = footprint[1]
+                    elif still:
                         where = recent[0][1]
                     elif slow and self._slow_at is not None:
                         where = self._slow_at  # where it was when it slowed, as dated

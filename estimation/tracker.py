@@ -3,8 +3,10 @@
 Per scan: detect leg candidates (:mod:`estimation.legs`); without a track, look for a walking
 pair (:class:`~estimation.association.TrackInitiator`); with one, predict both legs with the
 seed's stage-dependent acceleration input (eqs. 9-13) from the last stage estimate, associate
-candidates near the pedestrian within the χ² gate, update the legs that got one (the others
-stay predicted: hidden), then update the stage, the landings and the learned T_i and d
+candidates near the pedestrian within the χ² gate — a leg that was swinging may also take one
+as having stopped, its heel strike (:func:`~estimation.association.associate_with_stops`) —,
+update the legs that got one (the others stay predicted: hidden), then update the stage, the
+landings (from the legs' measured centres settling into footprints) and the learned T_i and d
 (:mod:`estimation.stage`). A track whose legs' position σ both exceed 0.9 m is dropped.
 
 With ``use_stage_input=False`` the same tracker runs the constant-velocity baseline (u = 0).
@@ -17,7 +19,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from estimation.association import AssociationParameters, TrackInitiator, associate
+from estimation.association import (
+    AssociationParameters,
+    TrackInitiator,
+    associate,
+    associate_with_stops,
+)
 from estimation.errors import EstimationError
 from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
@@ -49,10 +56,15 @@ class TrackerParameters:
         use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
             baseline (``False``).
         zero_velocity_sigma_mps: σ of the zero-velocity pseudo-measurement given to the
-            supporting leg at each scan while the other one idles [m/s].
+            supporting leg at each scan while the other one idles [m/s]. Loose: the stage
+            machine's landing comes a footprint's time after the real one, and by then the
+            supporting leg may be lifting off (0.1 m/s held it back and lost it).
         max_leg_separation_m: Two feet of one walker are never farther apart than this [m]; a
             hidden leg that is, was lost (far away the legs merge into one cluster, and the
             other leg took it) and restarts where the seen leg is.
+        stop_hypothesis: Let a leg take a candidate outside its gate as having stopped
+            (:func:`~estimation.association.associate_with_stops`).
+        stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
     """
 
     detector: DetectorParameters = field(default_factory=DetectorParameters)
@@ -60,8 +72,10 @@ class TrackerParameters:
     filter: FilterParameters = field(default_factory=FilterParameters)
     stage: StageParameters = field(default_factory=StageParameters)
     use_stage_input: bool = True
-    zero_velocity_sigma_mps: float = 0.1
+    zero_velocity_sigma_mps: float = 0.5
     max_leg_separation_m: float = 1.2
+    stop_hypothesis: bool = True
+    stop_velocity_sigma_mps: float = 0.3
 
 
 @dataclass(frozen=True)
@@ -187,13 +201,32 @@ class PedestrianTracker:
         body = 0.5 * (legs["left"].position + legs["right"].position)
         radius = self.parameters.association.search_radius_m
         nearby = [c for c in self.candidates if float(np.hypot(*(c.position - body))) <= radius]
-        assignment = associate(legs, nearby, self.parameters.association.gate)
-        _reacquire(legs, nearby, assignment, self.parameters.association.reacquire_m)
+        gate = self.parameters.association.gate
+        stopped: set[str] = set()
+        if self.parameters.stop_hypothesis:
+            # A foot lands ahead of the other one: only a leg last seen there may stop.
+            stoppable = {
+                side
+                for side, other in (("left", "right"), ("right", "left"))
+                if float(np.dot(legs[side].x_post[:2] - legs[other].position, self._direction))
+                > 0.0
+            }
+            assignment, stopped = associate_with_stops(legs, nearby, gate, stoppable)
+        else:
+            assignment = associate(legs, nearby, gate)
+        halted = _reacquire(legs, nearby, assignment, self.parameters.association.reacquire_m)
+        if self.parameters.stop_hypothesis:
+            stopped |= halted
         hidden = {}
         nis = {}
+        observed: dict[str, np.ndarray | None] = dict.fromkeys(SIDES)
         for side, index in assignment.items():
+            if index is not None and not nearby[index].merged:
+                observed[side] = nearby[index].position
             hidden[side] = index is None
             if index is not None:
+                if side in stopped:
+                    legs[side].stop(self.parameters.stop_velocity_sigma_mps)
                 legs[side].update(nearby[index].position)
                 nis[side] = legs[side].nis
             else:
@@ -202,10 +235,17 @@ class PedestrianTracker:
         if self._check_sides(legs):  # rename everything that is kept by side
             hidden = {"left": hidden["right"], "right": hidden["left"]}
             nis = {"left": nis["right"], "right": nis["left"]}
+            observed = {"left": observed["right"], "right": observed["left"]}
             self._stage.swap_sides()
-        # The supporting foot is at rest (the seed's model: its velocity is zero since landing).
+        # The supporting foot is at rest (the seed's model: its velocity is zero since landing)
+        # — as far as anyone knows: not after a whole swing's time unseen.
+        longest_swing = self.parameters.stage.idle_time_range_s[1]
         for side, leg in legs.items():
-            if previous.idling is not None and previous.idling != side:
+            if (
+                previous.idling is not None
+                and previous.idling != side
+                and t - leg.updated_s <= longest_swing
+            ):
                 leg.update_zero_velocity(self.parameters.zero_velocity_sigma_mps)
         velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
         if float(np.hypot(*velocity)) > 0.2:
@@ -216,6 +256,7 @@ class PedestrianTracker:
             {side: leg.velocity for side, leg in legs.items()},
             self._direction,
             {side: not hidden[side] for side in legs},
+            observed,
         )
         estimate = PedestrianEstimate(
             time_s=t,
@@ -254,12 +295,17 @@ def _reacquire(
     candidates: list[LegCandidate],
     assignment: dict[str, int | None],
     radius_m: float,
-) -> None:
+) -> set[str]:
     """Give a leg lost for a few scans the nearest free candidate within ``radius_m``.
 
     A foot that lands stops within a scan or two; its prediction can overshoot the χ² gate
     while its position σ is still small. The candidate where it landed is then the nearest.
+
+    Returns:
+        The legs that took theirs as having stopped: nearer where they were last measured
+        than where they are predicted.
     """
+    stopped = set()
     taken = {j for j in assignment.values() if j is not None}
     for side, index in assignment.items():
         if index is not None or legs[side].hidden_steps < 3:
@@ -273,6 +319,10 @@ def _reacquire(
             nearest = min(distances)[1]
             assignment[side] = nearest
             taken.add(nearest)
+            leg, where = legs[side], candidates[nearest].position
+            if leg.stopped_mahalanobis2(where) < leg.mahalanobis2(where):
+                stopped.add(side)
+    return stopped
 
 
 def _unit(vector: np.ndarray, *, rotate: bool = False) -> np.ndarray:

@@ -59,6 +59,8 @@ class EstimatorRun:
         true_velocity: True leg velocities, per side (n, 2) [m/s].
         true_stage: True stage (n,).
         landings: Estimated landings (time [s], side).
+        reported_s: When each estimated landing was reported: the scan that detected it,
+            which may come after the time it is dated to [s].
         heel_strikes: True heel strikes (time [s], side) within the tracked time.
         scans: Scans processed in the trial (with or without an estimate).
     """
@@ -74,6 +76,7 @@ class EstimatorRun:
     true_velocity: dict[str, np.ndarray]
     true_stage: np.ndarray
     landings: list[tuple[float, str]] = field(default_factory=list)
+    reported_s: list[float] = field(default_factory=list)
     heel_strikes: list[tuple[float, str]] = field(default_factory=list)
     scans: int = 0
 
@@ -120,6 +123,7 @@ class LandingScore:
         recall: Matched / true (NaN with no true landings).
         estimated: Number of estimated landings.
         true: Number of true landings.
+        matches: (estimated index, true index) of each match, in the order of the latencies.
     """
 
     latencies_s: np.ndarray
@@ -127,6 +131,7 @@ class LandingScore:
     recall: float
     estimated: int
     true: int
+    matches: list[tuple[int, int]] = field(default_factory=list)
 
 
 def landing_score(
@@ -134,6 +139,7 @@ def landing_score(
 ) -> LandingScore:
     """Match estimated landings to true heel strikes of the same foot within ± ``window_s``."""
     latencies: list[float] = []
+    matches: list[tuple[int, int]] = []
     if estimated and truth:
         from scipy.optimize import linear_sum_assignment
 
@@ -144,11 +150,8 @@ def landing_score(
                 if side == true_side and abs(time - true_time) <= window_s:
                     cost[i, k] = abs(time - true_time)
         rows, columns = linear_sum_assignment(cost)
-        latencies = [
-            estimated[i][0] - truth[k][0]
-            for i, k in zip(rows, columns, strict=True)
-            if cost[i, k] < big
-        ]
+        matches = [(int(i), int(k)) for i, k in zip(rows, columns, strict=True) if cost[i, k] < big]
+        latencies = [estimated[i][0] - truth[k][0] for i, k in matches]
     matched = len(latencies)
     return LandingScore(
         latencies_s=np.array(latencies),
@@ -156,6 +159,7 @@ def landing_score(
         recall=matched / len(truth) if truth else float("nan"),
         estimated=len(estimated),
         true=len(truth),
+        matches=matches,
     )
 
 

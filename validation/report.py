@@ -1,11 +1,12 @@
-"""The estimator accuracy report: sampled walkers, scanned, tracked three ways, scored.
+"""The estimator accuracy report: sampled walkers, scanned, tracked four ways, scored.
 
 For each trial a walker (height, speed, or the seed's Fig. 4 strides) walks towards a standing
 PowerBot; its legs are scanned at the laser's rate with the chosen sensor noise; the scans go
-through three trackers — the seed's filter with A_ave as eq. 13 writes it, the same with the
-kinematically consistent A_ave, and the constant-velocity baseline (u = 0) — and each is
-scored against the ground truth with :mod:`validation.metrics`. The report is ``report.html``
-(plots embedded), the plots as PNG, and ``metrics.json``.
+through four trackers — the seed's filter with A_ave as eq. 13 writes it, the same with the
+kinematically consistent A_ave, the constant-velocity baseline (u = 0), and the seed's filter
+with the seed's landing rule instead of pedlab's footprint rule — and each is scored against
+the ground truth with :mod:`validation.metrics`. The report is ``report.html`` (plots
+embedded), the plots as PNG, and ``metrics.json``.
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from biped.gait import AccelerationForm, GaitParameters
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 from biped.walker import Walker
-from estimation.stage import StageParameters
+from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters
 from robot.base import BaseState
 from robot.laser import LaserSpec
@@ -56,8 +57,11 @@ VARIANTS: dict[str, TrackerParameters] = {
     "seed eq. 13": TrackerParameters(stage=StageParameters(form=AccelerationForm.SEED)),
     "consistent A_ave": TrackerParameters(stage=StageParameters(form=AccelerationForm.CONSISTENT)),
     "constant velocity": TrackerParameters(use_stage_input=False),
+    "seed landing rule": TrackerParameters(stage=StageParameters(landing_rule=LandingRule.SPEED)),
 }
-"""The trackers compared."""
+"""The trackers compared: the seed's filter with A_ave as written and consistent, the
+constant-velocity baseline — all three with pedlab's footprint landing rule — and the seed's
+filter with the seed's own landing rule (speed below v_min)."""
 
 GOALS = {
     "hidden_position_rmse_m": 0.03,
@@ -189,6 +193,7 @@ def _track(
     tracker = PedestrianTracker(parameters)
     rows = []
     landings = []
+    reported = []
     for walk_scan in scans:
         estimate = tracker.step(walk_scan.scan)
         if estimate is None:
@@ -196,6 +201,7 @@ def _track(
         rows.append(estimate)
         if estimate.stage.landing is not None:
             landings.append((estimate.stage.landing.time_s, estimate.stage.landing.side))
+            reported.append(estimate.time_s)
     times = np.array([e.time_s for e in rows])
     if len(rows) == 0:
         empty = {side: np.zeros((0, 2)) for side in SIDES}
@@ -210,9 +216,7 @@ def _track(
             empty,
             empty,
             np.zeros(0, int),
-            [],
-            [],
-            len(scans),
+            scans=len(scans),
         )
     position, velocity, stage = _truth_at(walk, times)
     start, end = times[0], times[-1]
@@ -231,6 +235,7 @@ def _track(
         true_velocity=velocity,
         true_stage=stage,
         landings=landings,
+        reported_s=reported,
         heel_strikes=strikes,
         scans=len(scans),
     )
@@ -254,6 +259,13 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
     estimated = sum(s.estimated for s in landings)
     true = sum(s.true for s in landings)
     matched = len(latencies)
+    delays = np.array(
+        [
+            run.reported_s[i] - run.heel_strikes[k][0]
+            for run, score in zip(runs, landings, strict=True)
+            for i, k in score.matches
+        ]
+    )
     nis = np.concatenate([r.nis[s][np.isfinite(r.nis[s])] for r in runs for s in SIDES])
     nees = np.concatenate([r.nees(s) for r in runs for s in SIDES])
     swaps = [swaps_per_100_scans(r) for r in runs]
@@ -277,6 +289,7 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         if matched
         else float("nan"),
         "landing_latencies_s": latencies.tolist(),
+        "landing_report_delay_median_s": float(np.median(delays)) if matched else float("nan"),
         "landing_precision": matched / estimated if estimated else float("nan"),
         "landing_recall": matched / true if true else float("nan"),
         "swaps_per_100_scans": float(np.nanmean(swaps)) if swaps else float("nan"),
@@ -391,6 +404,13 @@ def _verdict(name: str, value: float) -> str:
     return "meets" if ok else "misses"
 
 
+def _gain(summaries: dict[str, dict[str, object]]) -> float:
+    """1 - (the seed filter's hidden-leg RMSE) / (the constant-velocity one's); goal ≥ 0.3."""
+    seed = float(summaries["seed eq. 13"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
+    cv = float(summaries["constant velocity"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
+    return 1.0 - seed / cv if cv > 0 else float("nan")
+
+
 def write_estimator_report(
     folder: str | os.PathLike[str],
     trials: list[EstimatorTrial],
@@ -408,6 +428,7 @@ def write_estimator_report(
         "trials": [asdict(t) for t in trials],
         "variants": summaries,
         "goals": GOALS,
+        "hidden_gain_over_constant_velocity": _gain(summaries),
     }
     write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
     rows = []
@@ -421,6 +442,7 @@ def write_estimator_report(
         ("landing_latency_median_s", "landing |latency|, median [s]"),
         ("landing_bias_median_s", "landing latency, signed median (bias) [s]"),
         ("landing_latency_p90_s", "landing |latency|, 90th percentile [s]"),
+        ("landing_report_delay_median_s", "landing reported after the heel strike, median [s]"),
         ("landing_precision", "landing precision (±100 ms)"),
         ("landing_recall", "landing recall (±100 ms)"),
         ("swaps_per_100_scans", "left/right swaps per 100 scans"),
@@ -449,7 +471,10 @@ def write_estimator_report(
 <h1>Estimator accuracy</h1>
 <p>{len(trials)} trials; the robot stands {ROBOT_AHEAD_M} m ahead of each walker's start,
 facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
-≤ 40 ms, precision and recall ≥ 98 %.</p>
+≤ 40 ms, precision and recall ≥ 98 %, the seed filter ≥ 30 % better than constant velocity
+while hidden (here: {100 * _gain(summaries):.0f} %). A
+landing's latency is the time it is dated to minus the heel strike's; the footprint rule
+reports it a footprint's time later (the row "reported after the heel strike").</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
 <h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
 <th>laser</th></tr>{trial_rows}</table>{images}</body></html>"""

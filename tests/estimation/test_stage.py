@@ -10,6 +10,7 @@ import pytest
 from biped.gait import AccelerationForm, seed_acceleration_magnitude
 from estimation.kalman import LegPhase
 from estimation.stage import (
+    LandingRule,
     StageEstimator,
     StageParameters,
     side_by_eq19,
@@ -54,12 +55,17 @@ def _walk_states(
             positions[moving] = positions[moving] + velocities[moving] * dt
         if seen is not None:
             seen.append({side: p.copy() for side, p in positions.items()})
-        states.append(estimator.update(t, dict(positions), velocities, np.array([1.0, 0.0])))
+        states.append(
+            estimator.update(
+                t, dict(positions), velocities, np.array([1.0, 0.0]), observed=dict(positions)
+            )
+        )
     return states
 
 
-def test_landings_are_found_and_the_gait_is_learned() -> None:
-    estimator = StageEstimator(StageParameters(v_min_mps=0.6))
+@pytest.mark.parametrize("rule", list(LandingRule))
+def test_landings_are_found_and_the_gait_is_learned(rule: LandingRule) -> None:
+    estimator = StageEstimator(StageParameters(v_min_mps=0.6, landing_rule=rule))
     states = _walk_states(estimator)
     landings = [s.landing for s in states if s.landing is not None]
     assert [landing.side for landing in landings[:4]] == ["right", "left", "right", "left"]
@@ -99,20 +105,32 @@ def test_phase_switches_from_accelerating_to_decelerating_halfway_through_the_sw
     assert state.phase("left", t0) is LegPhase.SUPPORTING
 
 
-def _paused_swing(parameters: StageParameters) -> list:
-    """A right swing at 1.5 m/s with a one-scan dip to 0.3 m/s, 0.23 s after lift-off."""
+def _paused_swing(
+    parameters: StageParameters, *, pause: int = 1, overshoot_m: float = 0.0
+) -> list[tuple[int, int]]:
+    """A right swing at 1.5 m/s that pauses for ``pause`` scans at 0.3 m/s from scan 22.
+
+    The foot stops at scan 40; with ``overshoot_m``, its measured centre runs on that far for
+    three scans and then steps back (the 0.1 m section of a dorsiflexed foot at heel strike).
+    Returns (scan the landing is dated to, scan it was reported at) for each landing.
+    """
     estimator = StageEstimator(parameters)
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     landings = []
-    for k in range(60):
+    for k in range(75):
         t = k * dt
-        speed = 0.0 if k < 5 or k >= 40 else (0.3 if k == 22 else 1.5)
+        speed = 0.0 if k < 5 or k >= 40 else (0.3 if 22 <= k < 22 + pause else 1.5)
         velocities = {"left": np.zeros(2), "right": np.array([speed, 0.0])}
         positions["right"] = positions["right"] + velocities["right"] * dt
-        state = estimator.update(t, dict(positions), velocities, np.array([1.0, 0.0]))
+        seen = dict(positions)
+        if 40 <= k < 43:
+            seen["right"] = positions["right"] + np.array([overshoot_m * (k - 39) / 3, 0.0])
+        state = estimator.update(
+            t, dict(positions), velocities, np.array([1.0, 0.0]), observed=seen
+        )
         if state.landing is not None:
-            landings.append(round(state.landing.time_s / dt))
+            landings.append((round(state.landing.time_s / dt), k))
     return landings
 
 
@@ -120,5 +138,41 @@ def test_the_seeds_rule_lands_at_the_first_slow_scan_and_a_longer_rule_waits() -
     # The seed's rule (one scan below v_min) takes the mid-swing dip at scan 22 for the
     # landing; three scans ride it out and land once, at the real stop: scan 39, where the
     # foot's position last changed (the stillness rule dates it there).
-    assert _paused_swing(StageParameters())[0] == 22
-    assert _paused_swing(StageParameters(slow_scans=3)) == [39]
+    speed = StageParameters(landing_rule=LandingRule.SPEED)
+    assert _paused_swing(speed)[0] == (22, 22)
+    assert _paused_swing(StageParameters(landing_rule=LandingRule.SPEED, slow_scans=3)) == [
+        (39, 41)
+    ]
+
+
+def test_the_footprint_rule_rides_out_pauses_and_dates_the_landing_before_the_overshoot() -> None:
+    parameters = StageParameters()  # the footprint rule: 80 ms within 2 cm
+    assert parameters.landing_rule is LandingRule.FOOTPRINT
+    # A pause of three scans (40 ms) mid-swing is not a footprint: one landing, at the stop
+    # (scan 39 is the last step of 2 cm; the dating goes back to the first centre within 2 cm
+    # of the footprint: scan 38 or 39), reported 80 ms (6 scans) later.
+    ((dated, reported),) = _paused_swing(parameters, pause=3)
+    assert dated in (38, 39)
+    assert reported - dated == pytest.approx(0.08 * 75, abs=1.5)
+    # The measured centre runs 6 cm past the stop, then steps back: the landing is still
+    # dated to the stop, not to the end of the overshoot.
+    ((dated, reported),) = _paused_swing(parameters, pause=3, overshoot_m=0.06)
+    assert dated in (38, 39)
+    assert reported > 43
+    # The seed's rule takes the same pause for a landing.
+    assert _paused_swing(StageParameters(landing_rule=LandingRule.SPEED), pause=3)[0][0] == 22
+
+
+def test_without_measurements_the_footprint_rule_falls_back_on_the_longest_swing() -> None:
+    estimator = StageEstimator(StageParameters(idle_time_range_s=(0.2, 0.6)))
+    dt = 1 / 75
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    landings = []
+    for k in range(75):
+        velocities = {"left": np.zeros(2), "right": np.array([1.5 if k >= 5 else 0.0, 0.0])}
+        state = estimator.update(k * dt, dict(positions), velocities, np.array([1.0, 0.0]))
+        if state.landing is not None:
+            landings.append(k)
+    # Lift-off at scan 5, overdue 0.6 s (45 scans) later: one landing, at scan 50 or 51.
+    assert len(landings) == 1
+    assert landings[0] - 5 == pytest.approx(0.6 * 75, abs=1)

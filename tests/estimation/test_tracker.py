@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from biped.trajectory import GaitTrajectory
-from estimation.association import CHI2_2DOF_99, TrackInitiator, associate
+from estimation.association import (
+    CHI2_2DOF_99,
+    TrackInitiator,
+    associate,
+    associate_with_stops,
+)
 from estimation.kalman import LegFilter
 from estimation.legs import LegCandidate
 from estimation.tracker import PedestrianTracker, TimestampError
@@ -123,6 +128,48 @@ def test_gated_assignment_prefers_the_nearer_candidate_and_leaves_far_ones() -> 
     assert associate(legs, [far], CHI2_2DOF_99) == {"left": None, "right": None}
 
 
+def _swinging_leg() -> LegFilter:
+    """A leg measured at 3 m/s along +x for 10 scans, then predicted two scans on."""
+    dt = 1 / 75
+    leg = LegFilter(np.array([0.0, 0.0]), 0.0)
+    for k in range(1, 11):
+        leg.predict(k * dt)
+        leg.update(np.array([3.0 * k * dt, 0.0]))
+    leg.predict(11 * dt)
+    leg.predict(12 * dt)  # one scan without its measurement
+    return leg
+
+
+def test_a_leg_that_stopped_takes_its_candidate_outside_the_moving_gate() -> None:
+    leg = _swinging_leg()
+    last = leg.x_post[:2].copy()
+    # The foot stopped at its last measurement and its centre stepped back 5 cm (the heel
+    # strike's overshoot settling).
+    landed = LegCandidate(last - np.array([0.05, 0.0]), 0.1, np.zeros((1, 2)), False, 0)
+    assert leg.mahalanobis2(landed.position) > CHI2_2DOF_99  # the moving prediction loses it
+    assert associate({"right": leg}, [landed], CHI2_2DOF_99) == {"right": None}
+    assignment, stopped = associate_with_stops({"right": leg}, [landed], CHI2_2DOF_99, {"right"})
+    assert assignment == {"right": 0} and stopped == {"right"}
+    # Only a leg allowed to stop does; a candidate the moving prediction explains is taken
+    # as moving.
+    assert associate_with_stops({"right": leg}, [landed], CHI2_2DOF_99, set()) == (
+        {"right": None},
+        set(),
+    )
+    ahead = LegCandidate(leg.position, 0.1, np.zeros((1, 2)), False, 0)
+    assert associate_with_stops({"right": leg}, [ahead], CHI2_2DOF_99, {"right"}) == (
+        {"right": 0},
+        set(),
+    )
+    # Taking the hypothesis restarts the filter at rest where the leg was last measured.
+    leg.stop(0.3)
+    np.testing.assert_allclose(leg.x, [*last, 0.0, 0.0])
+    assert np.linalg.eigvalsh(leg.P).min() > 0
+    leg.update(landed.position)
+    assert float(np.hypot(*leg.velocity)) < 0.5
+    assert np.all(np.isfinite(leg.x))
+
+
 def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> None:
     initiator = TrackInitiator()
     born = None
@@ -157,5 +204,5 @@ def test_landings_are_found_near_the_true_heel_strikes(walk: GaitTrajectory) -> 
     assert score.recall >= RECALL_FLOOR and score.precision >= PRECISION_FLOOR
 
 
-RECALL_FLOOR = 0.5
-PRECISION_FLOOR = 0.5
+RECALL_FLOOR = 0.8  # the footprint rule finds 5 of 5 here (1 extra), the seed's rule 4 of 5
+PRECISION_FLOOR = 0.8

@@ -264,7 +264,12 @@ def test_report_estimator_writes_the_page_the_plots_and_the_metrics(tmp_path: Pa
         "timeline.png",
     ]
     metrics = json.loads((tmp_path / "r" / "metrics.json").read_text())
-    assert set(metrics["variants"]) == {"seed eq. 13", "consistent A_ave", "constant velocity"}
+    assert set(metrics["variants"]) == {
+        "seed eq. 13",
+        "consistent A_ave",
+        "constant velocity",
+        "seed landing rule",
+    }
     assert metrics["trials"][0]["stride_m"] == pytest.approx(0.7)
     html = (tmp_path / "r" / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 3
