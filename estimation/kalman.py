@@ -49,9 +49,15 @@ _EYE4 = np.eye(4)
 
 
 def _inverse2(matrix: np.ndarray) -> np.ndarray:
-    """The inverse of a 2 × 2 matrix in closed form (numpy's solver costs ~10 µs a call)."""
+    """The inverse of a 2 × 2 matrix in closed form (numpy's solver costs ~10 µs a call).
+
+    The innovation covariances it inverts are at least R = σ² I; a determinant that is not
+    clearly positive goes to numpy, which raises for a singular matrix.
+    """
     a, b, c, d = matrix[0, 0], matrix[0, 1], matrix[1, 0], matrix[1, 1]
     determinant = a * d - b * c
+    if not determinant > 1e-12 * max(abs(a * d), abs(b * c), 1e-300):
+        return np.linalg.inv(matrix)
     return np.array([[d, -b], [-c, a]]) / determinant
 
 
@@ -263,7 +269,11 @@ class LegFilter:
         return _mahalanobis2(innovation, covariance)
 
     def stopped_mahalanobis2(self, measurement: np.ndarray) -> float:
-        """νᵀ S⁻¹ ν against the hypothesis that the leg stopped where it was last measured."""
+        """νᵀ S⁻¹ ν against the hypothesis that the leg stopped where it was last measured.
+
+        S takes the current (predicted) position covariance: the foot may have moved on for a
+        scan or two before it stopped, and the longer it has been unseen, the less is known.
+        """
         innovation = np.asarray(measurement, dtype=float) - self.x_post[:2]
         covariance = self.P[:2, :2] + self.parameters.measurement_covariance
         return _mahalanobis2(innovation, covariance)

@@ -20,8 +20,10 @@ The seed's rules (§3.4):
   footprint. The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as
   the cut passes from foot to shank and overshoots at the heel strike (the laser sees the
   front of a dorsiflexed foot), so the filtered speed both dips before and stays high after
-  the real landing; on the accuracy report's 50 walkers the footprint rule finds 0.85-0.9 of
-  the heel strikes against the seed rule's 0.5. Either way, a leg hidden all its swing lands
+  the real landing. On the accuracy report's 50 walkers the footprint rule finds 90 % of the
+  heel strikes within ± 100 ms (90 % of its landings are real), the seed's rule 62 % (81 %);
+  the footprint's price is its wait, a landing is reported about 0.14 s after the heel strike
+  (and dated to within a median 21 ms of it). Either way, a leg hidden all its swing lands
   when the longest plausible swing has passed;
 - T_i (the mean idling time) and d (the mean stride: landing to landing of the same foot) are
   learned from successive landings, with general averages until then, giving A_ave (eq. 13,
@@ -53,8 +55,11 @@ __all__ = [
 ]
 
 SIDES = ("left", "right")
-OBSERVATIONS_KEPT = 60
-"""Measured centres kept per leg for the footprint rule (0.8 s at 75 Hz)."""
+UNSEEN_LIFTOFF_S = 0.05
+"""A leg not measured this long after its lift-off may have swung unseen [s]."""
+OBSERVATIONS_KEPT = 90
+"""Measured centres kept per leg for the footprint rule (1.2 s at 75 Hz, more than the
+longest swing)."""
 
 
 def side_by_eq19(idling: np.ndarray, supporting: np.ndarray, robot_yaw_rad: float) -> str:
@@ -103,27 +108,31 @@ class StageParameters:
         prior: General averages until the walk has been measured (T_i is its swing time, d its
             stride).
         history: Landings kept to learn T_i and d.
-        idle_time_range_s: A swing shorter than the low end is noise (no landing is reported);
-            idle times outside the range are not learned [s].
+        idle_time_range_s: A swing shorter than the low end is noise (no landing is reported;
+            by the footprint rule, only when the leg never left its footprint — else it is a
+            pause and the swing goes on); a swing longer than the high end lands when it has
+            passed; idle times outside the range are not learned [s].
         stride_range_m: Strides outside this range are not learned [m].
-        still_m: A measured leg that moves less than this over ``still_scans`` scans stands
-            still [m].
-        still_scans: Scans of stillness that make a landing.
-        slow_scans: Consecutive scans the idling leg's speed must stay below v_min for a
-            landing (1, the default: the seed's rule, at the first such scan); the landing is
-            dated to the first of them. On the accuracy report's first 20 trials, 3 raised
-            the landing recall from 43 % to 53 % but lowered the precision from 62 % to 58 %
-            and doubled the hidden-leg RMSE (the swing input then runs on through the
-            centroid's pauses), so the seed's rule stays the default.
+        still_m: By the speed rule, a measured leg that moves less than this over
+            ``still_scans`` scans stands still [m].
+        still_scans: By the speed rule, scans of stillness that make a landing.
+        slow_scans: By the speed rule, consecutive scans the idling leg's speed must stay
+            below v_min for a landing (1, the default: the seed's rule, at the first such
+            scan); the landing is dated to the first of them. With the earlier tracker, on the
+            accuracy report's first 20 trials, 3 raised the landing recall from 43 % to 53 %
+            but lowered the precision from 62 % to 58 % and doubled the hidden-leg RMSE.
         v_min_floor_mps: The seed's fixed v_min suits a brisk walk; a slow walker's foot may
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
             walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
             [m/s].
         landing_rule: The seed's speed rule or the footprint rule (the default).
-        footprint_s: How long the measured centres must stay put to make a footprint [s]:
-            the detection waits this long after the landing (the landing itself is dated
-            back). Mid-swing pauses of the section's centroid last 2-4 scans (27-53 ms).
-        footprint_m: Radius within which they stay [m]: 4 σ of the laser's 5 mm noise.
+        footprint_s: How long the measured centres must stay put to make a footprint [s]
+            (at 75 Hz, 0.065 s is 6 scans): the detection waits this long after the foot has
+            settled (the landing itself is dated back). Mid-swing pauses of the section's
+            centroid last 2-4 scans (27-53 ms); 0.08 s finds as many landings, 13 ms later.
+        footprint_m: Radius within which they stay [m]. A standing leg's measured centre
+            wanders by a few millimetres with the LMS200's 5 mm range noise, more as the foot
+            settles and the section changes; 3 cm finds 4-8 % fewer landings on the report.
     """
 
     v_min_mps: float = 0.6
@@ -137,7 +146,7 @@ class StageParameters:
     slow_scans: int = 1
     v_min_floor_mps: float = 0.2
     landing_rule: LandingRule = LandingRule.FOOTPRINT
-    footprint_s: float = 0.08
+    footprint_s: float = 0.065
     footprint_m: float = 0.02
 
     def __post_init__(self) -> None:
@@ -147,7 +156,7 @@ class StageParameters:
         check_in_range("slow_scans", self.slow_scans, 1, 50)
         check_in_range("still_m", self.still_m, 0.0, 0.5, "m", open_low=True)
         check_in_range("v_min_floor_mps", self.v_min_floor_mps, 0.0, self.v_min_mps, "m/s")
-        check_in_range("footprint_s", self.footprint_s, 0.0, 1.0, "s", open_low=True)
+        check_in_range("footprint_s", self.footprint_s, 0.0, 0.5, "s", open_low=True)
         check_in_range("footprint_m", self.footprint_m, 0.0, 0.5, "m", open_low=True)
         for name, (low, high) in (
             ("idle_time_range_s", self.idle_time_range_s),
@@ -164,7 +173,9 @@ class Landing:
     """A detected landing of the idling leg (the seed's avoidance starting point t_avo).
 
     Attributes:
-        time_s: When the leg's speed fell below v_min [s].
+        time_s: When the leg landed: the start of its footprint (footprint rule) or when its
+            speed fell below v_min (the seed's rule) [s]. It may be earlier than the scan that
+            reports it.
         side: Which leg landed.
         position: Where (x, y) [m].
     """
@@ -288,37 +299,40 @@ class StageEstimator:
         cycle = float(np.mean(cycles)) if cycles else prior.period_s
         return idle, stride, cycle
 
-    def _footprint(self, side: str, direction: np.ndarray) -> tuple[float, np.ndarray] | None:
-        """(landing time, footprint centre) once the idling leg's measurements have settled.
+    def _footprint(self, side: str, direction: np.ndarray) -> tuple[float, np.ndarray, bool] | None:
+        """(landing time, footprint centre, moved) once the idling leg's measurements settled.
 
-        The footprint is the mean of the measured centres of the last
-        :attr:`StageParameters.footprint_s`, all within :attr:`StageParameters.footprint_m` of
-        it. The landing is dated to the earliest measurement since lift-off from which on none
-        was behind the footprint by more than that radius: the heel strike, before the
-        centroid's overshoot settles back.
+        The footprint is the mean of the measured centres since the last one at least
+        :attr:`StageParameters.footprint_s` old (at any scan rate), all within
+        :attr:`StageParameters.footprint_m` of it. The landing is dated to the earliest
+        measurement since lift-off from which on none was behind the footprint by more than
+        that radius: the heel strike, before the centroid's overshoot settles back. ``moved``
+        is whether the leg was seen off its footprint: a measurement since lift-off behind it,
+        or none in the first 50 ms after the lift-off (hidden at first, it may have swung
+        unseen). If it was not, the leg never left its footprint and the lift-off was noise.
         """
         p = self.parameters
         if self._liftoff_s is None:
             return None
         seen = [(t, q) for t, q in self._observed[side] if t > self._liftoff_s]
-        if len(seen) < 3:
+        if len(seen) < 2:
             return None
         now = seen[-1][0]
-        start = next(k for k, (t, _) in enumerate(seen) if t >= now - p.footprint_s)
-        window = seen[start:]
-        if len(window) < 3 or now - window[0][0] < 0.75 * p.footprint_s:
+        old = [k for k, (t, _) in enumerate(seen) if t <= now - p.footprint_s + 1e-6]
+        if not old:
             return None
-        points = np.array([q for _, q in window])
+        start = old[-1]
+        points = np.array([q for _, q in seen[start:]])
         centre = points.mean(axis=0)
         if float(np.max(np.hypot(*(points - centre).T))) > p.footprint_m:
             return None
         level = float(np.dot(centre, direction))
-        landed_at = window[0][0]
+        landed_at = seen[start][0]
         for t, q in reversed(seen[:start]):
             if float(np.dot(q, direction)) < level - p.footprint_m:
-                break
+                return landed_at, centre, True
             landed_at = t
-        return landed_at, centre
+        return landed_at, centre, seen[0][0] - self._liftoff_s > UNSEEN_LIFTOFF_S
 
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
@@ -384,7 +398,18 @@ class StageEstimator:
             footprint = None
             if p.landing_rule is LandingRule.FOOTPRINT:
                 footprint = self._footprint(side, walking_direction)
+                noise = False
+                if overdue and footprint is not None:
+                    # Overdue, a leg that never left its footprint was noise on a standing
+                    # leg; one that did lands now if its footprint is too young to be dated.
+                    noise = not footprint[2]
+                    if footprint[0] - (self._liftoff_s or 0.0) < p.idle_time_range_s[0]:
+                        footprint = None
                 still = footprint is not None
+                if noise:
+                    self._idling, self._liftoff_s = None, None
+                    self._slow_since, self._slow_scans = None, 0
+                    still = overdue = False
             # The section's centroid hesitates as the cut passes from foot to shank: a speed
             # below v_min lands the leg only when it stays there (dated to its first scan).
             if speed[side] < v_min:

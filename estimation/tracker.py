@@ -203,6 +203,7 @@ class PedestrianTracker:
         nearby = [c for c in self.candidates if float(np.hypot(*(c.position - body))) <= radius]
         gate = self.parameters.association.gate
         stopped: set[str] = set()
+        stoppable: set[str] = set()
         if self.parameters.stop_hypothesis:
             # A foot lands ahead of the other one: only a leg last seen there may stop.
             stoppable = {
@@ -216,7 +217,7 @@ class PedestrianTracker:
             assignment = associate(legs, nearby, gate)
         halted = _reacquire(legs, nearby, assignment, self.parameters.association.reacquire_m)
         if self.parameters.stop_hypothesis:
-            stopped |= halted
+            stopped |= halted & stoppable
         hidden = {}
         nis = {}
         observed: dict[str, np.ndarray | None] = dict.fromkeys(SIDES)
@@ -232,7 +233,9 @@ class PedestrianTracker:
             else:
                 nis[side] = float("nan")
         _rejoin(legs, hidden, self.parameters.max_leg_separation_m, t)
+        idling = previous.idling
         if self._check_sides(legs):  # rename everything that is kept by side
+            idling = {"left": "right", "right": "left", None: None}[idling]
             hidden = {"left": hidden["right"], "right": hidden["left"]}
             nis = {"left": nis["right"], "right": nis["left"]}
             observed = {"left": observed["right"], "right": observed["left"]}
@@ -241,11 +244,7 @@ class PedestrianTracker:
         # — as far as anyone knows: not after a whole swing's time unseen.
         longest_swing = self.parameters.stage.idle_time_range_s[1]
         for side, leg in legs.items():
-            if (
-                previous.idling is not None
-                and previous.idling != side
-                and t - leg.updated_s <= longest_swing
-            ):
+            if idling is not None and idling != side and t - leg.updated_s <= longest_swing:
                 leg.update_zero_velocity(self.parameters.zero_velocity_sigma_mps)
         velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
         if float(np.hypot(*velocity)) > 0.2:

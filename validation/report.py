@@ -263,6 +263,7 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         [
             run.reported_s[i] - run.heel_strikes[k][0]
             for run, score in zip(runs, landings, strict=True)
+            if len(run.reported_s) == len(run.landings)
             for i, k in score.matches
         ]
     )
@@ -289,7 +290,7 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         if matched
         else float("nan"),
         "landing_latencies_s": latencies.tolist(),
-        "landing_report_delay_median_s": float(np.median(delays)) if matched else float("nan"),
+        "landing_report_delay_median_s": float(np.median(delays)) if len(delays) else float("nan"),
         "landing_precision": matched / estimated if estimated else float("nan"),
         "landing_recall": matched / true if true else float("nan"),
         "swaps_per_100_scans": float(np.nanmean(swaps)) if swaps else float("nan"),

@@ -163,6 +163,53 @@ def test_the_footprint_rule_rides_out_pauses_and_dates_the_landing_before_the_ov
     assert _paused_swing(StageParameters(landing_rule=LandingRule.SPEED), pause=3)[0][0] == 22
 
 
+def test_a_standing_leg_with_one_fast_scan_is_noise_not_a_landing() -> None:
+    # One scan of 0.8 m/s on a standing right leg (behind): a lift-off by the speed, but its
+    # measured centre never leaves its footprint. No landing, no learned swing time, and the
+    # machine lets go of it once the longest swing has passed.
+    parameters = StageParameters()
+    estimator = StageEstimator(parameters)
+    dt = 1 / 75
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    states = []
+    for k in range(150):
+        velocities = {"left": np.zeros(2), "right": np.array([0.8 if k == 10 else 0.0, 0.0])}
+        states.append(
+            estimator.update(
+                k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=positions
+            )
+        )
+    assert states[10].idling == "right"
+    assert all(s.landing is None for s in states)
+    assert states[-1].idling is None
+    assert estimator.learned()[0] == parameters.prior.swing_time_s
+
+
+@pytest.mark.parametrize("rate_hz", [18.75, 37.5, 40.0, 75.0])
+def test_the_footprint_rule_lands_once_at_every_scan_rate(rate_hz: float) -> None:
+    # A right swing at 1.5 m/s from 0.1 s to 0.5 s, then standing: one landing, dated within a
+    # scan of the stop and reported a footprint's time (or up to a scan more) after it.
+    parameters = StageParameters()
+    estimator = StageEstimator(parameters)
+    dt = 1 / rate_hz
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    landings = []
+    for k in range(int(1.2 * rate_hz)):
+        t = k * dt
+        moving = 0.1 <= t < 0.5
+        velocities = {"left": np.zeros(2), "right": np.array([1.5 if moving else 0.0, 0.0])}
+        positions["right"] = positions["right"] + velocities["right"] * dt
+        state = estimator.update(
+            t, dict(positions), velocities, np.array([1.0, 0.0]), observed=dict(positions)
+        )
+        if state.landing is not None:
+            landings.append((state.landing.time_s, t))
+    assert len(landings) == 1
+    dated, reported = landings[0]
+    assert abs(dated - 0.5) <= 1.5 * dt
+    assert parameters.footprint_s <= reported - dated <= parameters.footprint_s + 2 * dt
+
+
 def test_without_measurements_the_footprint_rule_falls_back_on_the_longest_swing() -> None:
     estimator = StageEstimator(StageParameters(idle_time_range_s=(0.2, 0.6)))
     dt = 1 / 75

@@ -26,6 +26,8 @@ def test_landings_match_once_within_the_window_on_the_same_foot() -> None:
     np.testing.assert_allclose(sorted(score.latencies_s), [0.03, 0.05])
     assert score.precision == pytest.approx(2 / 5)
     assert score.recall == pytest.approx(2 / 3)
+    # Which estimate went with which heel strike: the first left one, then the last.
+    assert sorted(score.matches) == [(0, 0), (4, 2)]
 
 
 def test_stage_confusion_counts_true_rows_and_estimated_columns() -> None:
