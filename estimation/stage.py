@@ -133,6 +133,11 @@ class StageParameters:
         footprint_m: Radius within which they stay [m]. A standing leg's measured centre
             wanders by a few millimetres with the LMS200's 5 mm range noise, more as the foot
             settles and the section changes; 3 cm finds 4-8 % fewer landings on the report.
+        settle_scans: By the footprint rule, after this many scans of stillness the idling leg
+            counts as supporting for its filter's input while the footprint is confirmed (on
+            the report: hidden-leg RMSE 17.8 → 16.8 cm, stage accuracy 0.74 → 0.76). A
+            swing's slow start (2 cm a scan, 1.5 m/s at 75 Hz) may count as settling for a
+            scan or two: its prediction is then at constant velocity.
     """
 
     v_min_mps: float = 0.6
@@ -148,6 +153,7 @@ class StageParameters:
     landing_rule: LandingRule = LandingRule.FOOTPRINT
     footprint_s: float = 0.065
     footprint_m: float = 0.02
+    settle_scans: int = 3
 
     def __post_init__(self) -> None:
         check_in_range("v_min_mps", self.v_min_mps, 0.0, 3.0, "m/s", open_low=True)
@@ -158,6 +164,7 @@ class StageParameters:
         check_in_range("v_min_floor_mps", self.v_min_floor_mps, 0.0, self.v_min_mps, "m/s")
         check_in_range("footprint_s", self.footprint_s, 0.0, 0.5, "s", open_low=True)
         check_in_range("footprint_m", self.footprint_m, 0.0, 0.5, "m", open_low=True)
+        check_in_range("settle_scans", self.settle_scans, 2, 50)
         for name, (low, high) in (
             ("idle_time_range_s", self.idle_time_range_s),
             ("stride_range_m", self.stride_range_m),
@@ -201,6 +208,9 @@ class StageState:
         cycle_s: T, learned or prior [s].
         a_ave_mps2: A_ave for the chosen form [m/s²].
         liftoff_s: When the idling leg left the floor [s], ``None`` in double support.
+        settling: The idling leg's measured centres have stood still for
+            :attr:`StageParameters.settle_scans` scans: it is landing, though its footprint
+            is not confirmed yet; its acceleration input stops.
     """
 
     idling: str | None
@@ -214,15 +224,16 @@ class StageState:
     cycle_s: float
     a_ave_mps2: float
     liftoff_s: float | None
+    settling: bool = False
 
     def phase(self, side: str, time_s: float) -> LegPhase:
         """The leg's phase for the filter's acceleration input (eqs. 9-12) at ``time_s``.
 
         By time since lift-off, as eqs. 1-4 cut the swing: accelerating for T_i/2,
         decelerating for the next T_i/2, and supporting once a whole T_i has passed (the
-        landing is due, the foot has stopped).
+        landing is due, the foot has stopped) or once the leg is settling.
         """
-        if self.idling != side or self.liftoff_s is None:
+        if self.idling != side or self.liftoff_s is None or self.settling:
             return LegPhase.SUPPORTING
         elapsed = time_s - self.liftoff_s
         if elapsed < self.idle_time_s / 2:
@@ -255,6 +266,7 @@ class StageEstimator:
         self._slow_since: float | None = None
         self._slow_at: np.ndarray | None = None
         self._slow_scans = 0
+        self._settling_now = False
         self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
             side: deque(maxlen=OBSERVATIONS_KEPT) for side in SIDES
         }
@@ -333,6 +345,25 @@ class StageEstimator:
                 return landed_at, centre, True
             landed_at = t
         return landed_at, centre, seen[0][0] - self._liftoff_s > UNSEEN_LIFTOFF_S
+
+    def _settling(self) -> bool:
+        """Whether the idling leg has stood still for ``settle_scans`` measured centres.
+
+        All of them since its lift-off, within :attr:`StageParameters.footprint_m` of their mean.
+        """
+        p = self.parameters
+        if p.landing_rule is not LandingRule.FOOTPRINT or self._idling is None:
+            return False
+        recent = list(self._observed[self._idling])[-p.settle_scans :]
+        if (
+            self._liftoff_s is None
+            or len(recent) < p.settle_scans
+            or recent[0][0] <= self._liftoff_s
+        ):
+            return False
+        points = np.array([q for _, q in recent])
+        spread = float(np.max(np.hypot(*(points - points.mean(axis=0)).T)))
+        return spread <= p.footprint_m
 
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
@@ -468,6 +499,7 @@ class StageEstimator:
             first = 1 if self._idling == "right" else 3
             stage = first if ahead < 0.0 else first + 1
         self._stage_now = stage
+        self._settling_now = self._settling()
         return self._state(time_s, stage, landing)
 
     def _state(self, time_s: float, stage: int, landing: Landing | None) -> StageState:
@@ -493,4 +525,5 @@ class StageEstimator:
             cycle_s=cycle,
             a_ave_mps2=a_ave,
             liftoff_s=self._liftoff_s,
+            settling=self._settling_now,
         )

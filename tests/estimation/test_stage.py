@@ -210,6 +210,28 @@ def test_the_footprint_rule_lands_once_at_every_scan_rate(rate_hz: float) -> Non
     assert parameters.footprint_s <= reported - dated <= parameters.footprint_s + 2 * dt
 
 
+def test_a_settling_leg_stops_its_swing_input_before_its_footprint_is_confirmed() -> None:
+    estimator = StageEstimator()
+    dt = 1 / 75
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    states = []
+    for k in range(60):
+        velocities = {"left": np.zeros(2), "right": np.array([3.0 if 5 <= k < 25 else 0.0, 0.0])}
+        positions["right"] = positions["right"] + velocities["right"] * dt
+        states.append(
+            estimator.update(
+                k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=dict(positions)
+            )
+        )
+    landed = next(k for k, s in enumerate(states) if s.landing is not None)
+    settled = next(k for k, s in enumerate(states) if s.settling)
+    # Still from scan 24; three still centres at scan 26; the footprint confirmed at 29.
+    assert settled == 26 and landed == 29
+    assert all(s.idling == "right" for s in states[settled:landed])
+    assert states[settled].phase("right", settled * dt) is LegPhase.SUPPORTING
+    assert states[settled - 1].phase("right", (settled - 1) * dt) is not LegPhase.SUPPORTING
+
+
 def test_without_measurements_the_footprint_rule_falls_back_on_the_longest_swing() -> None:
     estimator = StageEstimator(StageParameters(idle_time_range_s=(0.2, 0.6)))
     dt = 1 / 75
