@@ -4,7 +4,8 @@ Scans in, a :class:`PedestrianEstimate` per scan out (:class:`PedestrianTracker`
 candidates from range jumps and width gates (:func:`detect_legs`), a track born from a moving
 pair and fed by a χ²-gated global nearest neighbour (:mod:`estimation.association`), one
 Kalman filter per leg with the seed's stage-dependent acceleration input (eqs. 5-16,
-:class:`LegFilter`), and the gait stage, landings and learned T_i and d
+:class:`LegFilter`), and the gait stage, landings — from the legs' measured centres settling
+into footprints, or by the seed's speed rule (:class:`LandingRule`) — and learned T_i and d
 (:class:`StageEstimator`). The estimator sees scans and the sensor pose only.
 """
 
@@ -14,6 +15,7 @@ from estimation.association import (
     AssociationParameters,
     TrackInitiator,
     associate,
+    associate_with_stops,
 )
 from estimation.errors import EstimationError
 from estimation.kalman import (
@@ -26,6 +28,7 @@ from estimation.kalman import (
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
 from estimation.stage import (
     Landing,
+    LandingRule,
     StageEstimator,
     StageParameters,
     StageState,
@@ -48,6 +51,7 @@ __all__ = [
     "EstimationError",
     "FilterParameters",
     "Landing",
+    "LandingRule",
     "LegCandidate",
     "LegEstimate",
     "LegFilter",
@@ -61,6 +65,7 @@ __all__ = [
     "TrackInitiator",
     "TrackerParameters",
     "associate",
+    "associate_with_stops",
     "detect_legs",
     "seed_acceleration_input",
     "side_by_eq19",

@@ -20,10 +20,10 @@ The seed's rules (§3.4):
   footprint. The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as
   the cut passes from foot to shank and overshoots at the heel strike (the laser sees the
   front of a dorsiflexed foot), so the filtered speed both dips before and stays high after
-  the real landing. On the accuracy report's 50 walkers the footprint rule finds 90 % of the
-  heel strikes within ± 100 ms (90 % of its landings are real), the seed's rule 62 % (81 %);
+  the real landing. On the accuracy report's 50 walkers the footprint rule finds 92 % of the
+  heel strikes within ± 100 ms (91 % of its landings are real), the seed's rule 63 % (83 %);
   the footprint's price is its wait, a landing is reported about 0.14 s after the heel strike
-  (and dated to within a median 21 ms of it). Either way, a leg hidden all its swing lands
+  (and dated to within a median 24 ms of it). Either way, a leg hidden all its swing lands
   when the longest plausible swing has passed;
 - T_i (the mean idling time) and d (the mean stride: landing to landing of the same foot) are
   learned from successive landings, with general averages until then, giving A_ave (eq. 13,
