@@ -56,10 +56,9 @@ __all__ = [
 
 SIDES = ("left", "right")
 UNSEEN_LIFTOFF_S = 0.05
-"""A leg not measured this long after its lift-off may have swung unseen [s]."""
-OBSERVATIONS_KEPT = 90
-"""Measured centres kept per leg for the footprint rule (1.2 s at 75 Hz, more than the
-longest swing)."""
+"""A leg not measured this long (or 1.5 scans) after its lift-off may have swung unseen [s]."""
+OBSERVATIONS_KEPT_S = 0.5
+"""Measured centres are kept for the longest swing and this long more [s]."""
 
 
 def side_by_eq19(idling: np.ndarray, supporting: np.ndarray, robot_yaw_rad: float) -> str:
@@ -108,10 +107,11 @@ class StageParameters:
         prior: General averages until the walk has been measured (T_i is its swing time, d its
             stride).
         history: Landings kept to learn T_i and d.
-        idle_time_range_s: A swing shorter than the low end is noise (no landing is reported;
-            by the footprint rule, only when the leg never left its footprint — else it is a
-            pause and the swing goes on); a swing longer than the high end lands when it has
-            passed; idle times outside the range are not learned [s].
+        idle_time_range_s: By the speed rule, a swing shorter than the low end is noise (no
+            landing is reported). By the footprint rule, a footprint that young is a pause
+            mid-swing, and a leg that never left its footprint is noise once the high end has
+            passed. A swing longer than the high end lands then; idle times outside the range
+            are not learned [s].
         stride_range_m: Strides outside this range are not learned [m].
         still_m: By the speed rule, a measured leg that moves less than this over
             ``still_scans`` scans stands still [m].
@@ -127,7 +127,8 @@ class StageParameters:
             [m/s].
         landing_rule: The seed's speed rule or the footprint rule (the default).
         footprint_s: How long the measured centres must stay put to make a footprint [s]
-            (at 75 Hz, 0.065 s is 6 scans): the detection waits this long after the foot has
+            (at 75 Hz, 0.065 s is 6 centres spanning 67 ms; at least 3 at any rate): the
+            detection waits this long after the foot has
             settled (the landing itself is dated back). Mid-swing pauses of the section's
             centroid last 2-4 scans (27-53 ms); 0.08 s finds as many landings, 13 ms later.
         footprint_m: Radius within which they stay [m]. A standing leg's measured centre
@@ -268,8 +269,10 @@ class StageEstimator:
         self._slow_scans = 0
         self._settling_now = False
         self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
-            side: deque(maxlen=OBSERVATIONS_KEPT) for side in SIDES
+            side: deque() for side in SIDES
         }
+        self._last_time: float | None = None
+        self._scan_s = 0.0  # the last interval between updates
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
@@ -334,6 +337,8 @@ class StageEstimator:
         if not old:
             return None
         start = old[-1]
+        if len(seen) - start < 3:
+            return None
         points = np.array([q for _, q in seen[start:]])
         centre = points.mean(axis=0)
         if float(np.max(np.hypot(*(points - centre).T))) > p.footprint_m:
@@ -344,7 +349,60 @@ class StageEstimator:
             if float(np.dot(q, direction)) < level - p.footprint_m:
                 return landed_at, centre, True
             landed_at = t
-        return landed_at, centre, seen[0][0] - self._liftoff_s > UNSEEN_LIFTOFF_S
+        unseen = max(UNSEEN_LIFTOFF_S, 1.5 * self._scan_s)
+        return landed_at, centre, seen[0][0] - self._liftoff_s > unseen
+
+    def _land(self, landing: Landing, idle_time_s: float | None) -> None:
+        """Record a landing (and the swing's idle time, if it is to be learned)."""
+        self._landings.append(landing)
+        self._learned = None
+        if idle_time_s is not None:
+            self._idle_times.append(idle_time_s)
+        self._upcoming = 3 if landing.side == "right" else 1
+        self._idling, self._liftoff_s = None, None
+        self._slow_since, self._slow_scans = None, 0
+
+    def _footprint_landing(
+        self,
+        side: str,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        direction: np.ndarray,
+    ) -> Landing | None:
+        """The footprint rule's decision for the idling ``side`` at this scan.
+
+        - A leg that has stood on the footprint it lifted off from ever since was noise on a
+          standing leg, once the longest swing has passed (no landing). Until then it idles:
+          a real swing that follows such a false lift-off is timed from it (moving the
+          lift-off up, or ending the noise sooner, lost more real landings than it saved on
+          the accuracy report).
+        - A footprint lands the leg at its date, where it is; one younger than the shortest
+          swing is a pause mid-swing, unless the longest swing has passed (then it lands, and
+          its idle time is not learned).
+        - With no footprint once the longest swing has passed (hidden all along), the leg
+          lands now, where it is estimated.
+        """
+        p = self.parameters
+        shortest, longest = p.idle_time_range_s
+        assert self._liftoff_s is not None
+        overdue = time_s - self._liftoff_s > longest
+        footprint = self._footprint(side, direction)
+        if footprint is not None and not footprint[2] and overdue:
+            self._idling, self._liftoff_s = None, None
+            return None
+        if footprint is None:
+            if not overdue:
+                return None
+            landing = Landing(time_s, side, np.asarray(positions[side], dtype=float).copy())
+            self._land(landing, None)
+            return landing
+        landed_at, where, _ = footprint
+        duration = landed_at - self._liftoff_s
+        if duration < shortest and not overdue:
+            return None
+        landing = Landing(landed_at, side, where)
+        self._land(landing, duration if shortest <= duration <= longest else None)
+        return landing
 
     def _settling(self) -> bool:
         """Whether the idling leg has stood still for ``settle_scans`` measured centres.
@@ -359,6 +417,7 @@ class StageEstimator:
             self._liftoff_s is None
             or len(recent) < p.settle_scans
             or recent[0][0] <= self._liftoff_s
+            or recent[-1][0] != self._last_time  # measured at this scan, not stale
         ):
             return False
         points = np.array([q for _, q in recent])
@@ -406,10 +465,15 @@ class StageEstimator:
         self._body_speed += 0.03 * (body - self._body_speed)
         v_min = min(p.v_min_mps, max(p.v_min_floor_mps, self._body_speed))
         speed = {side: float(np.hypot(*velocities[side])) for side in SIDES}
+        self._scan_s = time_s - self._last_time if self._last_time is not None else 0.0
+        self._last_time = time_s
+        oldest = time_s - p.idle_time_range_s[1] - OBSERVATIONS_KEPT_S
         for side in SIDES:
             seen = observed.get(side) if observed is not None else None
             if seen is not None:
                 self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
+            while self._observed[side] and self._observed[side][0][0] < oldest:
+                self._observed[side].popleft()
             if measured[side]:
                 self._recent[side].append((time_s, np.asarray(positions[side], dtype=float).copy()))
         landing = None
@@ -426,21 +490,9 @@ class StageEstimator:
                 self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
             )
             still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
-            footprint = None
             if p.landing_rule is LandingRule.FOOTPRINT:
-                footprint = self._footprint(side, walking_direction)
-                noise = False
-                if overdue and footprint is not None:
-                    # Overdue, a leg that never left its footprint was noise on a standing
-                    # leg; one that did lands now if its footprint is too young to be dated.
-                    noise = not footprint[2]
-                    if footprint[0] - (self._liftoff_s or 0.0) < p.idle_time_range_s[0]:
-                        footprint = None
-                still = footprint is not None
-                if noise:
-                    self._idling, self._liftoff_s = None, None
-                    self._slow_since, self._slow_scans = None, 0
-                    still = overdue = False
+                landing = self._footprint_landing(side, time_s, positions, walking_direction)
+                still = overdue = False
             # The section's centroid hesitates as the cut passes from foot to shank: a speed
             # below v_min lands the leg only when it stays there (dated to its first scan).
             if speed[side] < v_min:
@@ -452,9 +504,7 @@ class StageEstimator:
                 self._slow_since, self._slow_scans = None, 0
             slow = self._slow_scans >= p.slow_scans and p.landing_rule is LandingRule.SPEED
             if slow or still or overdue:
-                if footprint is not None:
-                    landed_at = footprint[0]
-                elif still:
+                if still:
                     landed_at = recent[0][0]
                 elif slow and self._slow_since is not None:
                     landed_at = self._slow_since
@@ -464,22 +514,14 @@ class StageEstimator:
                 duration = landed_at - start
                 shortest, longest = p.idle_time_range_s
                 if duration >= shortest:
-                    if footprint is not None:
-                        where = footprint[1]
-                    elif still:
+                    if still:
                         where = recent[0][1]
                     elif slow and self._slow_at is not None:
                         where = self._slow_at  # where it was when it slowed, as dated
                     else:
                         where = np.asarray(positions[side]).copy()
                     landing = Landing(landed_at, side, where)
-                    self._landings.append(landing)
-                    self._learned = None
-                    if duration <= longest:
-                        self._idle_times.append(duration)
-                    self._upcoming = 3 if side == "right" else 1
-                    self._idling, self._liftoff_s = None, None
-                    self._slow_since, self._slow_scans = None, 0
+                    self._land(landing, duration if duration <= longest else None)
                 elif slow:  # a "swing" this short was noise on a standing leg
                     self._idling, self._liftoff_s = None, None
                     self._slow_since, self._slow_scans = None, 0

@@ -146,14 +146,14 @@ def test_the_seeds_rule_lands_at_the_first_slow_scan_and_a_longer_rule_waits() -
 
 
 def test_the_footprint_rule_rides_out_pauses_and_dates_the_landing_before_the_overshoot() -> None:
-    parameters = StageParameters()  # the footprint rule: 80 ms within 2 cm
+    parameters = StageParameters()  # the footprint rule: 65 ms within 2 cm
     assert parameters.landing_rule is LandingRule.FOOTPRINT
     # A pause of three scans (40 ms) mid-swing is not a footprint: one landing, at the stop
     # (scan 39 is the last step of 2 cm; the dating goes back to the first centre within 2 cm
-    # of the footprint: scan 38 or 39), reported 80 ms (6 scans) later.
+    # of the footprint: scan 38 or 39), reported a footprint's time (5 scans) later.
     ((dated, reported),) = _paused_swing(parameters, pause=3)
     assert dated in (38, 39)
-    assert reported - dated == pytest.approx(0.08 * 75, abs=1.5)
+    assert reported - dated == pytest.approx(parameters.footprint_s * 75, abs=1.5)
     # The measured centre runs 6 cm past the stop, then steps back: the landing is still
     # dated to the stop, not to the end of the overshoot.
     ((dated, reported),) = _paused_swing(parameters, pause=3, overshoot_m=0.06)
@@ -163,16 +163,16 @@ def test_the_footprint_rule_rides_out_pauses_and_dates_the_landing_before_the_ov
     assert _paused_swing(StageParameters(landing_rule=LandingRule.SPEED), pause=3)[0][0] == 22
 
 
-def test_a_standing_leg_with_one_fast_scan_is_noise_not_a_landing() -> None:
+@pytest.mark.parametrize("rate_hz", [18.75, 75.0, 100.0])
+def test_a_standing_leg_with_one_fast_scan_is_noise_not_a_landing(rate_hz: float) -> None:
     # One scan of 0.8 m/s on a standing right leg (behind): a lift-off by the speed, but its
-    # measured centre never leaves its footprint. No landing, no learned swing time, and the
-    # machine lets go of it once the longest swing has passed.
-    parameters = StageParameters()
-    estimator = StageEstimator(parameters)
-    dt = 1 / 75
+    # measured centre never leaves its footprint. No landing, and the machine lets go of it
+    # once the longest swing has passed.
+    estimator = StageEstimator()
+    dt = 1 / rate_hz
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     states = []
-    for k in range(150):
+    for k in range(int(2.0 * rate_hz)):
         velocities = {"left": np.zeros(2), "right": np.array([0.8 if k == 10 else 0.0, 0.0])}
         states.append(
             estimator.update(
@@ -181,8 +181,61 @@ def test_a_standing_leg_with_one_fast_scan_is_noise_not_a_landing() -> None:
         )
     assert states[10].idling == "right"
     assert all(s.landing is None for s in states)
-    assert states[-1].idling is None
-    assert estimator.learned()[0] == parameters.prior.swing_time_s
+    assert states[-1].idling is None and states[-1].last_landing is None
+
+
+def _swing_seen_late(unseen_s: float) -> list:
+    """The states of a right leg that lifts off at scan 5, unseen for ``unseen_s``.
+
+    Then it is measured standing where it landed.
+    """
+    estimator = StageEstimator()
+    dt = 1 / 75
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    landed = np.array([0.6, -0.05])
+    states = []
+    for k in range(120):
+        t = k * dt
+        velocities = {"left": np.zeros(2), "right": np.array([3.0 if k == 5 else 0.0, 0.0])}
+        seen = {"left": positions["left"], "right": None}
+        if k < 5:
+            seen["right"] = positions["right"]
+        elif t >= 5 * dt + unseen_s:
+            seen["right"] = landed
+        states.append(
+            estimator.update(t, dict(positions), velocities, np.array([1.0, 0.0]), observed=seen)
+        )
+    return states
+
+
+def test_a_leg_unseen_after_its_lift_off_lands_where_it_is_next_seen() -> None:
+    # Unseen for 0.1 s, then standing 0.9 m ahead: it swung unseen. Its footprint is younger
+    # than the shortest swing, so it counts as a pause until the longest swing has passed;
+    # then it lands once, dated to the first sighting, and its idle time is not learned.
+    states = _swing_seen_late(0.1)
+    landings = [s.landing for s in states if s.landing is not None]
+    assert len(landings) == 1
+    assert landings[0].time_s == pytest.approx(5 / 75 + 0.1, abs=1 / 75)
+    np.testing.assert_allclose(landings[0].position, [0.6, -0.05])
+    assert states.index(next(s for s in states if s.landing is not None)) == 5 + 75 + 1
+    assert all(not s.settling for s in states[6 : 5 + 8])  # unseen: not settling
+
+
+def test_settling_needs_a_measurement_at_this_scan() -> None:
+    estimator = StageEstimator()
+    dt = 1 / 75
+    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
+    settling = []
+    for k in range(20):
+        velocities = {"left": np.zeros(2), "right": np.array([3.0 if 5 <= k < 9 else 0.0, 0.0])}
+        positions["right"] = positions["right"] + velocities["right"] * dt
+        seen = dict(positions) if k < 13 else {"left": positions["left"], "right": None}
+        state = estimator.update(
+            k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=seen
+        )
+        settling.append(state.settling)
+    assert settling[11] and settling[12]  # three still centres: 8, 9, 10 ... 12
+    assert not any(settling[13:])  # no measurement: not settling on old ones
 
 
 @pytest.mark.parametrize("rate_hz", [18.75, 37.5, 40.0, 75.0])

@@ -92,10 +92,16 @@ def _robot_yellow(pixels: np.ndarray) -> np.ndarray:
 
 @pytest.mark.browser
 def test_encounter_replay_shows_the_robot_and_the_walker_moving(
-    encounter_page: Path, tmp_path: Path, screenshot: Callable[..., np.ndarray]
+    encounter: EncounterRecord,
+    encounter_page: Path,
+    tmp_path: Path,
+    screenshot: Callable[..., np.ndarray],
 ) -> None:
+    # Two moments while both are in the open: 1.5 s in, and two thirds of the way (at the
+    # end the walker may be beside the robot, behind it from the camera).
+    later_ms = max(2500, int(1000 * (2 / 3) * encounter.duration_s))
     early = screenshot(encounter_page, tmp_path / "early.png", virtual_time_ms=1500)
-    later = screenshot(encounter_page, tmp_path / "later.png", virtual_time_ms=4000)
+    later = screenshot(encounter_page, tmp_path / "later.png", virtual_time_ms=later_ms)
     for pixels in (early, later):
         red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
         greenish = (green > red + 40) & (green > blue + 20)
