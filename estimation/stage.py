@@ -136,7 +136,8 @@ class StageParameters:
             settles and the section changes; 3 cm finds 4-8 % fewer landings on the report.
         settle_scans: By the footprint rule, after this many scans of stillness the idling leg
             counts as supporting for its filter's input while the footprint is confirmed (on
-            the report: hidden-leg RMSE 17.8 → 16.8 cm, stage accuracy 0.74 → 0.76). A
+            the report, when it was added: hidden-leg RMSE 17.8 → 16.8 cm, stage accuracy
+            0.74 → 0.76). A
             swing's slow start (2 cm a scan, 1.5 m/s at 75 Hz) may count as settling for a
             scan or two: its prediction is then at constant velocity.
     """
