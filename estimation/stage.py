@@ -128,18 +128,17 @@ class StageParameters:
         landing_rule: The seed's speed rule or the footprint rule (the default).
         footprint_s: How long the measured centres must stay put to make a footprint [s]
             (at 75 Hz, 0.065 s is 6 centres spanning 67 ms; at least 3 at any rate): the
-            detection waits this long after the foot has
-            settled (the landing itself is dated back). Mid-swing pauses of the section's
-            centroid last 2-4 scans (27-53 ms); 0.08 s finds as many landings, 13 ms later.
+            detection waits this long after the foot has settled (the landing itself is dated
+            back). Mid-swing pauses of the section's centroid last 2-4 scans (27-53 ms);
+            0.08 s finds as many landings, 13 ms later.
         footprint_m: Radius within which they stay [m]. A standing leg's measured centre
             wanders by a few millimetres with the LMS200's 5 mm range noise, more as the foot
             settles and the section changes; 3 cm finds 4-8 % fewer landings on the report.
         settle_scans: By the footprint rule, after this many scans of stillness the idling leg
             counts as supporting for its filter's input while the footprint is confirmed (on
             the report, when it was added: hidden-leg RMSE 17.8 → 16.8 cm, stage accuracy
-            0.74 → 0.76). A
-            swing's slow start (2 cm a scan, 1.5 m/s at 75 Hz) may count as settling for a
-            scan or two: its prediction is then at constant velocity.
+            0.74 → 0.76). A swing's slow start (up to 2 cm a scan, 1.5 m/s at 75 Hz) counts as
+            settling too: its prediction is then at constant velocity.
     """
 
     v_min_mps: float = 0.6
@@ -324,8 +323,9 @@ class StageEstimator:
         measurement since lift-off from which on none was behind the footprint by more than
         that radius: the heel strike, before the centroid's overshoot settles back. ``moved``
         is whether the leg was seen off its footprint: a measurement since lift-off behind it,
-        or none in the first 50 ms after the lift-off (hidden at first, it may have swung
-        unseen). If it was not, the leg never left its footprint and the lift-off was noise.
+        or none in the first 50 ms (or 1.5 scans) after the lift-off (hidden at first, it may
+        have swung unseen). If it was not, the leg never left its footprint and the lift-off
+        was noise.
         """
         p = self.parameters
         if self._liftoff_s is None:
