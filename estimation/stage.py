@@ -14,17 +14,20 @@ The seed's rules (§3.4):
 - the **Stage**: the idling leg behind the supporting one (along the walking direction) is
   accelerating, Stage 1 (right) or 3 (left); past it, decelerating, Stage 2 or 4; no idling leg
   is double support, which the seed's model does not have (0 here);
-- a **landing** (the seed's t_avo) is, by the seed's rule (:attr:`LandingRule.SPEED`), the
-  idling leg's speed falling below v_min. pedlab's default (:attr:`LandingRule.FOOTPRINT`)
-  reads it off the measurements instead: the idling leg's measured centres settling into a
+- a **landing** (the seed's t_avo) is, by the seed's rule (:attr:`LandingRule.SPEED`, the
+  default), the idling leg's speed falling below v_min. :attr:`LandingRule.FOOTPRINT` reads
+  it off the measurements instead: the idling leg's measured centres settling into a
   footprint. The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as
   the cut passes from foot to shank and overshoots at the heel strike (the laser sees the
   front of a dorsiflexed foot), so the filtered speed both dips before and stays high after
   the real landing. On the accuracy report's 50 walkers the footprint rule finds 92 % of the
-  heel strikes within ± 100 ms (91 % of its landings are real), the seed's rule 63 % (83 %);
-  the footprint's price is its wait, a landing is reported about 0.14 s after the heel strike
-  (and dated to within a median 24 ms of it). Either way, a leg hidden all its swing lands
-  when the longest plausible swing has passed;
+  heel strikes within ± 100 ms (91 % of its landings are real), the seed's rule 63 % (83 %).
+  But the footprint's price is its wait: it reports a landing a median 0.14 s after the heel
+  strike (the seed's rule 0.05 s), after the walker has chosen its next step at the toe-off,
+  and the voluntary guidance needs the landing before that: in ``pedlab evaluate`` (300
+  trials) guidance collides in 7.0 % with the seed's rule and 15.7 % with the footprint rule,
+  so the seed's rule is the default. Either way, a leg hidden all its swing lands when the
+  longest plausible swing has passed;
 - T_i (the mean idling time) and d (the mean stride: landing to landing of the same foot) are
   learned from successive landings, with general averages until then, giving A_ave (eq. 13,
   as written or in the consistent form) and the time of the next landing.
@@ -125,7 +128,8 @@ class StageParameters:
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
             walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
             [m/s].
-        landing_rule: The seed's speed rule or the footprint rule (the default).
+        landing_rule: The seed's speed rule (the default: it reports landings soonest) or the
+            footprint rule (it finds more of them, later).
         footprint_s: How long the measured centres must stay put to make a footprint [s]
             (at 75 Hz, 0.065 s is 6 centres spanning 67 ms; at least 3 at any rate): the
             detection waits this long after the foot has settled (the landing itself is dated
@@ -151,7 +155,7 @@ class StageParameters:
     still_scans: int = 3
     slow_scans: int = 1
     v_min_floor_mps: float = 0.2
-    landing_rule: LandingRule = LandingRule.FOOTPRINT
+    landing_rule: LandingRule = LandingRule.SPEED
     footprint_s: float = 0.065
     footprint_m: float = 0.02
     settle_scans: int = 3

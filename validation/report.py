@@ -4,7 +4,7 @@ For each trial a walker (height, speed, or the seed's Fig. 4 strides) walks towa
 PowerBot; its legs are scanned at the laser's rate with the chosen sensor noise; the scans go
 through four trackers — the seed's filter with A_ave as eq. 13 writes it, the same with the
 kinematically consistent A_ave, the constant-velocity baseline (u = 0), and the seed's filter
-with the seed's landing rule instead of pedlab's footprint rule — and each is scored against
+with pedlab's footprint landing rule instead of the seed's — and each is scored against
 the ground truth with :mod:`validation.metrics`. The report is ``report.html`` (plots
 embedded), the plots as PNG, and ``metrics.json``.
 """
@@ -57,11 +57,13 @@ VARIANTS: dict[str, TrackerParameters] = {
     "seed eq. 13": TrackerParameters(stage=StageParameters(form=AccelerationForm.SEED)),
     "consistent A_ave": TrackerParameters(stage=StageParameters(form=AccelerationForm.CONSISTENT)),
     "constant velocity": TrackerParameters(use_stage_input=False),
-    "seed landing rule": TrackerParameters(stage=StageParameters(landing_rule=LandingRule.SPEED)),
+    "footprint landing rule": TrackerParameters(
+        stage=StageParameters(landing_rule=LandingRule.FOOTPRINT)
+    ),
 }
 """The trackers compared: the seed's filter with A_ave as written and consistent, the
-constant-velocity baseline — all three with pedlab's footprint landing rule — and the seed's
-filter with the seed's own landing rule (speed below v_min)."""
+constant-velocity baseline — all three with the seed's landing rule (speed below v_min) —
+and the seed's filter with pedlab's footprint landing rule."""
 
 GOALS = {
     "hidden_position_rmse_m": 0.03,
@@ -474,8 +476,8 @@ def write_estimator_report(
 facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
 ≤ 40 ms, precision and recall ≥ 98 %, the seed filter ≥ 30 % better than constant velocity
 while hidden (here: {100 * _gain(summaries):.0f} %). A
-landing's latency is the time it is dated to minus the heel strike's; the footprint rule
-reports it a footprint's time later (the row "reported after the heel strike").</p>
+landing's latency is the time it is dated to minus the heel strike's; the row "reported after
+the heel strike" is when the tracker says so.</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
 <h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
 <th>laser</th></tr>{trial_rows}</table>{images}</body></html>"""

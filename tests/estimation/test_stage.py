@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -16,6 +17,8 @@ from estimation.stage import (
     side_by_eq19,
     side_by_walking_direction,
 )
+
+FOOTPRINT = StageParameters(landing_rule=LandingRule.FOOTPRINT)
 
 
 def test_eq19_reads_right_and_left_from_the_robot_for_a_pedestrian_facing_it() -> None:
@@ -146,8 +149,8 @@ def test_the_seeds_rule_lands_at_the_first_slow_scan_and_a_longer_rule_waits() -
 
 
 def test_the_footprint_rule_rides_out_pauses_and_dates_the_landing_before_the_overshoot() -> None:
-    parameters = StageParameters()  # the footprint rule: 65 ms within 2 cm
-    assert parameters.landing_rule is LandingRule.FOOTPRINT
+    parameters = FOOTPRINT  # 65 ms within 2 cm
+    assert parameters.footprint_s == 0.065
     # A pause of three scans (40 ms) mid-swing is not a footprint: one landing, at the stop
     # (scan 39 is the last step of 2 cm; the dating goes back to the first centre within 2 cm
     # of the footprint: scan 38 or 39), reported a footprint's time (5 scans) later.
@@ -168,7 +171,7 @@ def test_a_standing_leg_with_one_fast_scan_is_noise_not_a_landing(rate_hz: float
     # One scan of 0.8 m/s on a standing right leg (behind): a lift-off by the speed, but its
     # measured centre never leaves its footprint. No landing, and the machine lets go of it
     # once the longest swing has passed.
-    estimator = StageEstimator()
+    estimator = StageEstimator(FOOTPRINT)
     dt = 1 / rate_hz
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     states = []
@@ -189,7 +192,7 @@ def _swing_seen_late(unseen_s: float) -> list:
 
     Then it is measured standing where it landed.
     """
-    estimator = StageEstimator()
+    estimator = StageEstimator(FOOTPRINT)
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     landed = np.array([0.6, -0.05])
@@ -222,7 +225,7 @@ def test_a_leg_unseen_after_its_lift_off_lands_where_it_is_next_seen() -> None:
 
 
 def test_settling_needs_a_measurement_at_this_scan() -> None:
-    estimator = StageEstimator()
+    estimator = StageEstimator(FOOTPRINT)
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     settling = []
@@ -242,7 +245,7 @@ def test_settling_needs_a_measurement_at_this_scan() -> None:
 def test_the_footprint_rule_lands_once_at_every_scan_rate(rate_hz: float) -> None:
     # A right swing at 1.5 m/s from 0.1 s to 0.5 s, then standing: one landing, dated within a
     # scan of the stop and reported a footprint's time (or up to a scan more) after it.
-    parameters = StageParameters()
+    parameters = FOOTPRINT
     estimator = StageEstimator(parameters)
     dt = 1 / rate_hz
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
@@ -264,7 +267,7 @@ def test_the_footprint_rule_lands_once_at_every_scan_rate(rate_hz: float) -> Non
 
 
 def test_a_settling_leg_stops_its_swing_input_before_its_footprint_is_confirmed() -> None:
-    estimator = StageEstimator()
+    estimator = StageEstimator(FOOTPRINT)
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     states = []
@@ -286,7 +289,7 @@ def test_a_settling_leg_stops_its_swing_input_before_its_footprint_is_confirmed(
 
 
 def test_without_measurements_the_footprint_rule_falls_back_on_the_longest_swing() -> None:
-    estimator = StageEstimator(StageParameters(idle_time_range_s=(0.2, 0.6)))
+    estimator = StageEstimator(replace(FOOTPRINT, idle_time_range_s=(0.2, 0.6)))
     dt = 1 / 75
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
     landings = []

@@ -16,7 +16,8 @@ from estimation.association import (
 )
 from estimation.kalman import LegFilter
 from estimation.legs import LegCandidate
-from estimation.tracker import PedestrianTracker, TimestampError
+from estimation.stage import LandingRule, StageParameters
+from estimation.tracker import PedestrianTracker, TimestampError, TrackerParameters
 from robot.base import BaseState
 from robot.laser import Clutter, LaserSpec, Scan
 from robot.survey import scan_walk
@@ -187,9 +188,16 @@ def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> Non
     assert left[1] < 0 < right[1]  # walking towards -x, the walker's left is -y
 
 
-def test_landings_are_found_near_the_true_heel_strikes(walk: GaitTrajectory) -> None:
+@pytest.mark.parametrize(
+    ("rule", "floor"),
+    [(LandingRule.SPEED, 0.6), (LandingRule.FOOTPRINT, 0.8)],
+)
+def test_landings_are_found_near_the_true_heel_strikes(
+    walk: GaitTrajectory, rule: LandingRule, floor: float
+) -> None:
+    # Here the seed's rule finds 4 of 5 heel strikes (1 extra), the footprint rule 5 of 5.
     scans = _scans(walk)
-    tracker = PedestrianTracker()
+    tracker = PedestrianTracker(TrackerParameters(stage=StageParameters(landing_rule=rule)))
     landings = []
     first = None
     for scan in scans:
@@ -201,8 +209,4 @@ def test_landings_are_found_near_the_true_heel_strikes(walk: GaitTrajectory) -> 
     assert first is not None
     truth = [(e.time_s, e.side) for e in walk.events_of("heel_strike") if e.time_s > first + 0.5]
     score = landing_score(landings, truth, window_s=0.1)
-    assert score.recall >= RECALL_FLOOR and score.precision >= PRECISION_FLOOR
-
-
-RECALL_FLOOR = 0.8  # the footprint rule finds 5 of 5 here (1 extra), the seed's rule 4 of 5
-PRECISION_FLOOR = 0.8
+    assert score.recall >= floor and score.precision >= floor

@@ -268,7 +268,7 @@ def test_report_estimator_writes_the_page_the_plots_and_the_metrics(tmp_path: Pa
         "seed eq. 13",
         "consistent A_ave",
         "constant velocity",
-        "seed landing rule",
+        "footprint landing rule",
     }
     assert metrics["trials"][0]["stride_m"] == pytest.approx(0.7)
     html = (tmp_path / "r" / "report.html").read_text()
