@@ -19,8 +19,10 @@
   seed's own model: a landed leg's velocity is zero); if that explains it better, the leg
   takes it and its filter restarts at rest. Without this the landed foot's measurements fall
   outside the gate, the prediction runs on, and the other leg's filter takes the footprint: on
-  the accuracy report (50 walkers, seed 0) the hidden-leg RMSE is 42 cm without it and 17 cm
-  with it, the left/right swaps 0.72 and 0.15 per 100 scans, landing recall 0.73 and 0.92.
+  the accuracy report (50 walkers, seed 0, the seed's landing rule) the hidden-leg RMSE is
+  28 cm without it and 17 cm with it, the left/right swaps 0.34 and 0.09 per 100 scans,
+  landing recall 0.44 and 0.63 (with the footprint rule: 42 and 17 cm, 0.72 and 0.15, 0.73
+  and 0.92).
 """
 
 from __future__ import annotations

@@ -58,9 +58,9 @@ class TrackerParameters:
         zero_velocity_sigma_mps: σ of the zero-velocity pseudo-measurement given to the
             supporting leg at each scan while the other one idles [m/s]. Loose: the stage
             machine's landing comes a footprint's time after the real one, and by then the
-            supporting leg may be lifting off (0.1 m/s held it back and lost it: on the
-            accuracy report, hidden-leg RMSE 29 cm against 17 cm, landing recall 0.85 against
-            0.92).
+            supporting leg may be lifting off (with the footprint rule, 0.1 m/s held it back
+            and lost it: on the accuracy report, hidden-leg RMSE 29 cm against 17 cm, landing
+            recall 0.85 against 0.92; with the seed's rule the two are alike).
         max_leg_separation_m: Two feet of one walker are never farther apart than this [m]; a
             hidden leg that is, was lost (far away the legs merge into one cluster, and the
             other leg took it) and restarts where the seen leg is.
