@@ -137,6 +137,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     track.add_argument("--baseline", action="store_true", help="constant-velocity filter (u = 0)")
     track.add_argument(
+        "--landing-rule",
+        choices=["speed", "footprint"],
+        default="speed",
+        help="speed: the seed's (speed below v_min; reported soonest, the default); footprint: "
+        "the legs' measured centres settling (finds more landings, reports them ~0.1 s later)",
+    )
+    track.add_argument(
         "-o",
         "--output",
         type=Path,
@@ -667,13 +674,15 @@ def _run_dataset(args: argparse.Namespace) -> int:
 
 
 def _run_track(args: argparse.Namespace) -> int:
+    from estimation.stage import LandingRule, StageParameters
     from estimation.tracker import PedestrianTracker, TrackerParameters
     from robot.log import read_scans
     from validation.tracks import write_tracks
 
     if not args.log.is_file():
         raise ValueError(f"log must be an existing MCAP file, got {args.log}")
-    tracker = PedestrianTracker(TrackerParameters(use_stage_input=not args.baseline))
+    stage = StageParameters(landing_rule=LandingRule(args.landing_rule))
+    tracker = PedestrianTracker(TrackerParameters(stage=stage, use_stage_input=not args.baseline))
     logged = read_scans(args.log)
     estimates = [tracker.step(item.scan) for item in logged]
     path, rows, landings = write_tracks(args.output, estimates)

@@ -228,14 +228,18 @@ def test_gait_step_length_error_names_the_step_length(
     assert "step_length_m must be in (0, 2.5] m" in capsys.readouterr().err
 
 
-def test_track_on_a_scan_log_finds_the_walks_landings(walk: GaitTrajectory, tmp_path: Path) -> None:
+@pytest.mark.parametrize("rule", ["speed", "footprint"])
+def test_track_on_a_scan_log_finds_the_walks_landings(
+    walk: GaitTrajectory, tmp_path: Path, rule: str
+) -> None:
     import pyarrow.parquet as pq
 
     from validation.metrics import landing_score
 
     source = walk.save(tmp_path / "w.parquet")
     assert main(["scan", "--gait", str(source), "-o", str(tmp_path / "s.mcap")]) == 0
-    assert main(["track", str(tmp_path / "s.mcap"), "-o", str(tmp_path / "t.parquet")]) == 0
+    command = ["track", str(tmp_path / "s.mcap"), "-o", str(tmp_path / "t.parquet")]
+    assert main([*command, "--landing-rule", rule]) == 0
     table = pq.read_table(tmp_path / "t.parquet").to_pydict()
     assert {"t_s", "left_x_m", "right_vy_mps", "stage", "landing_side"} <= set(table)
     landings = [
@@ -245,10 +249,14 @@ def test_track_on_a_scan_log_finds_the_walks_landings(walk: GaitTrajectory, tmp_
     ]
     start = table["t_s"][0] + 0.5
     truth = [(e.time_s, e.side) for e in walk.events_of("heel_strike") if e.time_s > start]
-    # The window is ± 100 ms; the tracker dates landings up to ~100 ms after the heel
-    # strike (it sees the foot stop once it is flat), so this checks within ± 200 ms.
-    score = landing_score(landings, truth, window_s=0.2)
-    assert score.recall >= 0.6 and score.precision >= 0.5
+    # The window is ± 100 ms. The footprint rule meets it here; the seed's rule dates
+    # landings up to ~130 ms off the heel strike on this walk, so it is checked within ± 200 ms.
+    if rule == "footprint":
+        score = landing_score(landings, truth, window_s=0.1)
+        assert score.recall >= 0.8 and score.precision >= 0.6
+    else:
+        score = landing_score(landings, truth, window_s=0.2)
+        assert score.recall >= 0.6 and score.precision >= 0.5
 
 
 def test_report_estimator_writes_the_page_the_plots_and_the_metrics(tmp_path: Path) -> None:
