@@ -90,13 +90,7 @@ def associate(
     Returns:
         For each leg, the index of its candidate, or ``None``.
     """
-    names = list(legs)
-    cost = {
-        (name, j): legs[name].mahalanobis2(candidate.position)
-        for name in names
-        for j, candidate in enumerate(candidates)
-    }
-    return _assign(names, len(candidates), cost, gate)
+    return associate_with_stops(legs, candidates, gate, set())[0]
 
 
 def associate_with_stops(

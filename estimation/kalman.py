@@ -283,7 +283,7 @@ class LegFilter:
         self.x = np.array([*self.x_post[:2], 0.0, 0.0])
         P = np.zeros((4, 4))
         P[:2, :2] = self.P[:2, :2]
-        P[2:, 2:] = velocity_sigma_mps**2 * np.eye(2)
+        P[2:, 2:] = velocity_sigma_mps**2 * _EYE2
         self.P = P
 
     def update_zero_velocity(self, sigma_mps: float) -> None:

@@ -318,6 +318,63 @@ class StageEstimator:
         cycle = float(np.mean(cycles)) if cycles else prior.period_s
         return idle, stride, cycle
 
+    def _speed_landing(
+        self,
+        side: str,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        speed: dict[str, float],
+        v_min: float,
+    ) -> Landing | None:
+        """The seed's speed rule's decision for the idling ``side`` at this scan."""
+        p = self.parameters
+        recent = list(self._recent[side])[-p.still_scans :]
+        still = (
+            len(recent) == p.still_scans
+            and self._liftoff_s is not None
+            and recent[0][0] > self._liftoff_s
+            and max(float(np.hypot(*(q - recent[0][1]))) for _, q in recent) < p.still_m
+        )
+        overdue = self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
+        still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
+        # The section's centroid hesitates as the cut passes from foot to shank: a speed
+        # below v_min lands the leg only when it stays there (dated to its first scan).
+        if speed[side] < v_min:
+            if self._slow_since is None:
+                self._slow_since = time_s
+                self._slow_at = np.asarray(positions[side], dtype=float).copy()
+            self._slow_scans += 1
+        else:
+            self._slow_since, self._slow_scans = None, 0
+        slow = self._slow_scans >= p.slow_scans
+        if not (slow or still or overdue):
+            return None
+        if still:
+            landed_at = recent[0][0]
+        elif slow and self._slow_since is not None:
+            landed_at = self._slow_since
+        else:
+            landed_at = time_s
+        start = self._liftoff_s if self._liftoff_s is not None else landed_at
+        duration = landed_at - start
+        shortest, longest = p.idle_time_range_s
+        if duration >= shortest:
+            if still:
+                where = recent[0][1]
+            elif slow and self._slow_at is not None:
+                where = self._slow_at  # where it was when it slowed, as dated
+            else:
+                where = np.asarray(positions[side]).copy()
+            landing = Landing(landed_at, side, where)
+            self._land(landing, duration if duration <= longest else None)
+            return landing
+        if slow:  # a "swing" this short was noise on a standing leg
+            self._idling, self._liftoff_s = None, None
+            self._slow_since, self._slow_scans = None, 0
+        # Else a young swing's measured centroid paused (the cut passing from foot to shank):
+        # it is still swinging, from the same lift-off.
+        return None
+
     def _footprint(self, side: str, direction: np.ndarray) -> tuple[float, np.ndarray, bool] | None:
         """(landing time, footprint centre, moved) once the idling leg's measurements settled.
 
@@ -473,65 +530,23 @@ class StageEstimator:
         self._scan_s = time_s - self._last_time if self._last_time is not None else 0.0
         self._last_time = time_s
         oldest = time_s - p.idle_time_range_s[1] - OBSERVATIONS_KEPT_S
+        footprints = p.landing_rule is LandingRule.FOOTPRINT
         for side in SIDES:
             seen = observed.get(side) if observed is not None else None
-            if seen is not None:
+            if footprints and seen is not None:
                 self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
             while self._observed[side] and self._observed[side][0][0] < oldest:
                 self._observed[side].popleft()
-            if measured[side]:
+            if not footprints and measured[side]:
                 self._recent[side].append((time_s, np.asarray(positions[side], dtype=float).copy()))
         landing = None
         if self._idling is not None:
-            side = self._idling
-            recent = list(self._recent[side])[-p.still_scans :]
-            still = (
-                len(recent) == p.still_scans
-                and self._liftoff_s is not None
-                and recent[0][0] > self._liftoff_s
-                and max(float(np.hypot(*(q - recent[0][1]))) for _, q in recent) < p.still_m
-            )
-            overdue = (
-                self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
-            )
-            still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
             if p.landing_rule is LandingRule.FOOTPRINT:
-                landing = self._footprint_landing(side, time_s, positions, walking_direction)
-                still = overdue = False
-            # The section's centroid hesitates as the cut passes from foot to shank: a speed
-            # below v_min lands the leg only when it stays there (dated to its first scan).
-            if speed[side] < v_min:
-                if self._slow_since is None:
-                    self._slow_since = time_s
-                    self._slow_at = np.asarray(positions[side], dtype=float).copy()
-                self._slow_scans += 1
+                landing = self._footprint_landing(
+                    self._idling, time_s, positions, walking_direction
+                )
             else:
-                self._slow_since, self._slow_scans = None, 0
-            slow = self._slow_scans >= p.slow_scans and p.landing_rule is LandingRule.SPEED
-            if slow or still or overdue:
-                if still:
-                    landed_at = recent[0][0]
-                elif slow and self._slow_since is not None:
-                    landed_at = self._slow_since
-                else:
-                    landed_at = time_s
-                start = self._liftoff_s if self._liftoff_s is not None else landed_at
-                duration = landed_at - start
-                shortest, longest = p.idle_time_range_s
-                if duration >= shortest:
-                    if still:
-                        where = recent[0][1]
-                    elif slow and self._slow_at is not None:
-                        where = self._slow_at  # where it was when it slowed, as dated
-                    else:
-                        where = np.asarray(positions[side]).copy()
-                    landing = Landing(landed_at, side, where)
-                    self._land(landing, duration if duration <= longest else None)
-                elif slow:  # a "swing" this short was noise on a standing leg
-                    self._idling, self._liftoff_s = None, None
-                    self._slow_since, self._slow_scans = None, 0
-                # Else a young swing's measured centroid paused (the cut passing from foot to
-                # shank): it is still swinging, from the same lift-off.
+                landing = self._speed_landing(self._idling, time_s, positions, speed, v_min)
         if self._idling is None:
             behind = min(SIDES, key=lambda side: float(np.dot(positions[side], walking_direction)))
             if speed[behind] > v_min and (landing is None or landing.side != behind):

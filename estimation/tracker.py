@@ -16,15 +16,11 @@ The tracker sees scans and the sensor pose only, never ground truth.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 import numpy as np
 
-from estimation.association import (
-    AssociationParameters,
-    TrackInitiator,
-    associate,
-    associate_with_stops,
-)
+from estimation.association import AssociationParameters, TrackInitiator, associate_with_stops
 from estimation.errors import EstimationError
 from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
@@ -38,6 +34,9 @@ __all__ = [
     "TimestampError",
     "TrackerParameters",
 ]
+
+
+T = TypeVar("T")
 
 
 class TimestampError(EstimationError, ValueError):
@@ -203,23 +202,18 @@ class PedestrianTracker:
         body = 0.5 * (legs["left"].position + legs["right"].position)
         radius = self.parameters.association.search_radius_m
         nearby = [c for c in self.candidates if float(np.hypot(*(c.position - body))) <= radius]
-        gate = self.parameters.association.gate
-        stopped: set[str] = set()
-        stoppable: set[str] = set()
-        if self.parameters.stop_hypothesis:
-            # A foot lands ahead of the other one: only a leg last seen there may stop.
-            stoppable = {
-                side
-                for side, other in (("left", "right"), ("right", "left"))
-                if float(np.dot(legs[side].x_post[:2] - legs[other].position, self._direction))
-                > 0.0
-            }
-            assignment, stopped = associate_with_stops(legs, nearby, gate, stoppable)
-        else:
-            assignment = associate(legs, nearby, gate)
+        # A foot lands ahead of the other one: only a leg last seen there may stop.
+        stoppable = {
+            side
+            for side, other in (("left", "right"), ("right", "left"))
+            if self.parameters.stop_hypothesis
+            and float(np.dot(legs[side].x_post[:2] - legs[other].position, self._direction)) > 0.0
+        }
+        assignment, stopped = associate_with_stops(
+            legs, nearby, self.parameters.association.gate, stoppable
+        )
         halted = _reacquire(legs, nearby, assignment, self.parameters.association.reacquire_m)
-        if self.parameters.stop_hypothesis:
-            stopped |= halted & stoppable
+        stopped |= halted & stoppable
         hidden = {}
         nis = {}
         observed: dict[str, np.ndarray | None] = dict.fromkeys(SIDES)
@@ -238,9 +232,7 @@ class PedestrianTracker:
         idling = previous.idling
         if self._check_sides(legs):  # rename everything that is kept by side
             idling = {"left": "right", "right": "left", None: None}[idling]
-            hidden = {"left": hidden["right"], "right": hidden["left"]}
-            nis = {"left": nis["right"], "right": nis["left"]}
-            observed = {"left": observed["right"], "right": observed["left"]}
+            hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
             self._stage.swap_sides()
         # The supporting foot is at rest (the seed's model: its velocity is zero since landing)
         # — as far as anyone knows: not after a whole swing's time unseen.
@@ -324,6 +316,11 @@ def _reacquire(
             if leg.stopped_mahalanobis2(where) < leg.mahalanobis2(where):
                 stopped.add(side)
     return stopped
+
+
+def _swapped(by_side: dict[str, T]) -> dict[str, T]:
+    """The same values under the other side's name."""
+    return {"left": by_side["right"], "right": by_side["left"]}
 
 
 def _unit(vector: np.ndarray, *, rotate: bool = False) -> np.ndarray:

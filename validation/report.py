@@ -427,11 +427,12 @@ def write_estimator_report(
     plots = _plots(trials, walks, runs, summaries)
     for name, data in plots.items():
         write_atomic(folder / name, data)
+    gain = _gain(summaries)
     metrics: dict[str, object] = {
         "trials": [asdict(t) for t in trials],
         "variants": summaries,
         "goals": GOALS,
-        "hidden_gain_over_constant_velocity": _gain(summaries),
+        "hidden_gain_over_constant_velocity": gain,
     }
     write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
     rows = []
@@ -475,7 +476,7 @@ def write_estimator_report(
 <p>{len(trials)} trials; the robot stands {ROBOT_AHEAD_M} m ahead of each walker's start,
 facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
 ≤ 40 ms, precision and recall ≥ 98 %, the seed filter ≥ 30 % better than constant velocity
-while hidden (here: {100 * _gain(summaries):.0f} %). A
+while hidden (here: {100 * gain:.0f} %). A
 landing's latency is the time it is dated to minus the heel strike's; the row "reported after
 the heel strike" is when the tracker says so.</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import replace
 
 import numpy as np
@@ -224,19 +225,40 @@ def test_a_leg_unseen_after_its_lift_off_lands_where_it_is_next_seen() -> None:
     assert all(not s.settling for s in states[6 : 5 + 8])  # unseen: not settling
 
 
-def test_settling_needs_a_measurement_at_this_scan() -> None:
+def _right_swing(
+    scans: int,
+    speed: Callable[[float], float],
+    *,
+    rate_hz: float = 75.0,
+    seen_until: int | None = None,
+) -> list:
+    """The footprint rule's states for a right foot moving at ``speed(t)`` along +x.
+
+    The left foot stands; both are measured where they are, the right one only before scan
+    ``seen_until`` when it is given.
+    """
     estimator = StageEstimator(FOOTPRINT)
-    dt = 1 / 75
+    dt = 1 / rate_hz
     positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
-    settling = []
-    for k in range(20):
-        velocities = {"left": np.zeros(2), "right": np.array([3.0 if 5 <= k < 9 else 0.0, 0.0])}
+    states = []
+    for k in range(scans):
+        velocities = {"left": np.zeros(2), "right": np.array([speed(k * dt), 0.0])}
         positions["right"] = positions["right"] + velocities["right"] * dt
-        seen = dict(positions) if k < 13 else {"left": positions["left"], "right": None}
-        state = estimator.update(
-            k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=seen
+        seen: dict[str, np.ndarray | None] = dict(positions)
+        if seen_until is not None and k >= seen_until:
+            seen["right"] = None
+        states.append(
+            estimator.update(
+                k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=seen
+            )
         )
-        settling.append(state.settling)
+    return states
+
+
+def test_settling_needs_a_measurement_at_this_scan() -> None:
+    dt = 1 / 75
+    states = _right_swing(20, lambda t: 3.0 if 5 * dt <= t < 8.5 * dt else 0.0, seen_until=13)
+    settling = [s.settling for s in states]
     assert settling[11] and settling[12]  # three still centres: 8, 9, 10 ... 12
     assert not any(settling[13:])  # no measurement: not settling on old ones
 
@@ -245,40 +267,21 @@ def test_settling_needs_a_measurement_at_this_scan() -> None:
 def test_the_footprint_rule_lands_once_at_every_scan_rate(rate_hz: float) -> None:
     # A right swing at 1.5 m/s from 0.1 s to 0.5 s, then standing: one landing, dated within a
     # scan of the stop and reported a footprint's time (or up to a scan more) after it.
-    parameters = FOOTPRINT
-    estimator = StageEstimator(parameters)
     dt = 1 / rate_hz
-    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
-    landings = []
-    for k in range(int(1.2 * rate_hz)):
-        t = k * dt
-        moving = 0.1 <= t < 0.5
-        velocities = {"left": np.zeros(2), "right": np.array([1.5 if moving else 0.0, 0.0])}
-        positions["right"] = positions["right"] + velocities["right"] * dt
-        state = estimator.update(
-            t, dict(positions), velocities, np.array([1.0, 0.0]), observed=dict(positions)
-        )
-        if state.landing is not None:
-            landings.append((state.landing.time_s, t))
+    states = _right_swing(
+        int(1.2 * rate_hz), lambda t: 1.5 if 0.1 <= t < 0.5 else 0.0, rate_hz=rate_hz
+    )
+    landings = [(s.landing.time_s, k * dt) for k, s in enumerate(states) if s.landing is not None]
     assert len(landings) == 1
     dated, reported = landings[0]
     assert abs(dated - 0.5) <= 1.5 * dt
-    assert parameters.footprint_s <= reported - dated <= parameters.footprint_s + 2 * dt
+    footprint = FOOTPRINT.footprint_s
+    assert footprint <= reported - dated <= footprint + 2 * dt
 
 
 def test_a_settling_leg_stops_its_swing_input_before_its_footprint_is_confirmed() -> None:
-    estimator = StageEstimator(FOOTPRINT)
     dt = 1 / 75
-    positions = {"left": np.array([0.3, 0.05]), "right": np.array([-0.3, -0.05])}
-    states = []
-    for k in range(60):
-        velocities = {"left": np.zeros(2), "right": np.array([3.0 if 5 <= k < 25 else 0.0, 0.0])}
-        positions["right"] = positions["right"] + velocities["right"] * dt
-        states.append(
-            estimator.update(
-                k * dt, dict(positions), velocities, np.array([1.0, 0.0]), observed=dict(positions)
-            )
-        )
+    states = _right_swing(60, lambda t: 3.0 if 5 * dt <= t < 24.5 * dt else 0.0)
     landed = next(k for k, s in enumerate(states) if s.landing is not None)
     settled = next(k for k, s in enumerate(states) if s.settling)
     # Still from scan 24; three still centres at scan 26; the footprint confirmed at 29.
