@@ -1,23 +1,29 @@
-"""estimation: leg detection, association and the seed's stage-switched Kalman filter.
+"""estimation: leg detection, the static world, many persons, the seed's stage-switched KF.
 
-Scans in, a :class:`PedestrianEstimate` per scan out (:class:`PedestrianTracker`): leg
-candidates from range jumps and width gates (:func:`detect_legs`), a track born from a moving
-pair and fed by a χ²-gated global nearest neighbour (:mod:`estimation.association`), one
-Kalman filter per leg with the seed's stage-dependent acceleration input (eqs. 5-16,
-:class:`LegFilter`), and the gait stage, landings — from the legs' measured centres settling
-into footprints, or by the seed's speed rule (:class:`LandingRule`) — and learned T_i and d
-(:class:`StageEstimator`). The estimator sees scans and the sensor pose only.
+Scans in, one :class:`PedestrianEstimate` per person per scan out
+(:class:`MultiPersonTracker`; :class:`PedestrianTracker` is the one-person view). The parts,
+each with one job and visited once per scan: :func:`detect_legs` (range jumps, width gates),
+:class:`StaticWorldModel` (the background learned online in the fixed frame),
+:class:`Person` (the seed's two legs: one Kalman filter per leg with the stage-dependent
+acceleration input, eqs. 5-16, :class:`LegFilter`, and the gait stage, landings and learned
+T_i and d, :class:`StageEstimator`), :func:`assign` (χ²-gated global assignment of candidates
+to every person's legs), :class:`PersonInitiator` (a person only from walking evidence) and
+:class:`PersonDeleter`. The estimator sees scans and the sensor pose only.
 """
 
 from estimation.association import (
     CHI2_2DOF_95,
     CHI2_2DOF_99,
     AssociationParameters,
-    TrackInitiator,
+    assign,
     associate,
     associate_with_stops,
+    leg_costs,
 )
+from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import EstimationError
+from estimation.initiation import InitiationParameters, PersonInitiator
 from estimation.kalman import (
     FilterParameters,
     LegFilter,
@@ -26,6 +32,7 @@ from estimation.kalman import (
     transition_matrices,
 )
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
+from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
 from estimation.stage import (
     Landing,
     LandingRule,
@@ -36,8 +43,7 @@ from estimation.stage import (
     side_by_walking_direction,
 )
 from estimation.tracker import (
-    LegEstimate,
-    PedestrianEstimate,
+    MultiPersonTracker,
     PedestrianTracker,
     TimestampError,
     TrackerParameters,
@@ -47,26 +53,36 @@ __all__ = [
     "CHI2_2DOF_95",
     "CHI2_2DOF_99",
     "AssociationParameters",
+    "BackgroundParameters",
+    "DeletionParameters",
     "DetectorParameters",
     "EstimationError",
     "FilterParameters",
+    "InitiationParameters",
     "Landing",
     "LandingRule",
     "LegCandidate",
     "LegEstimate",
     "LegFilter",
     "LegPhase",
+    "MultiPersonTracker",
     "PedestrianEstimate",
     "PedestrianTracker",
+    "Person",
+    "PersonDeleter",
+    "PersonInitiator",
+    "PersonParameters",
     "StageEstimator",
     "StageParameters",
     "StageState",
+    "StaticWorldModel",
     "TimestampError",
-    "TrackInitiator",
     "TrackerParameters",
+    "assign",
     "associate",
     "associate_with_stops",
     "detect_legs",
+    "leg_costs",
     "seed_acceleration_input",
     "side_by_eq19",
     "side_by_walking_direction",

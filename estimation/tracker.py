@@ -1,42 +1,54 @@
-"""The pedestrian tracker: scans in, one :class:`PedestrianEstimate` per scan out.
+"""The tracker: scans in, one :class:`PedestrianEstimate` per person per scan out.
 
-Per scan: detect leg candidates (:mod:`estimation.legs`); without a track, look for a walking
-pair (:class:`~estimation.association.TrackInitiator`); with one, predict both legs with the
-seed's stage-dependent acceleration input (eqs. 9-13) from the last stage estimate, associate
-candidates near the pedestrian within the χ² gate — a leg that was swinging may also take one
-as having stopped, its heel strike (:func:`~estimation.association.associate_with_stops`) —,
-update the legs that got one (the others stay predicted: hidden), then update the stage, the
-landings (from the legs' measured centres settling into footprints) and the learned T_i and d
-(:mod:`estimation.stage`). A track whose legs' position σ both exceed 0.9 m is dropped.
+The data path visits each part once per scan, in this order (Stone Soup's split of a tracker):
 
-With ``use_stage_input=False`` the same tracker runs the constant-velocity baseline (u = 0).
-The tracker sees scans and the sensor pose only, never ground truth.
+1. **detection** — leg candidates from range jumps and width gates (:mod:`estimation.legs`);
+2. **background** — which candidates lie on the static world learned so far
+   (:mod:`estimation.background`);
+3. **prediction** — every person's two legs (:meth:`Person.predict`);
+4. **association** — candidates to the legs of all persons at once, χ²-gated, least total d²
+   (:func:`~estimation.association.assign`); then a leg hidden for 3 scans or more may take the
+   nearest free candidate within :attr:`AssociationParameters.reacquire_m`;
+5. **update** — each person's filters, stage machine and landings (:meth:`Person.correct`);
+6. **initiation** — new persons from walking evidence among the free foreground candidates
+   (:mod:`estimation.initiation`), each associated and updated at once;
+7. **mapping** — the scan teaches the background map;
+8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
+
+:class:`MultiPersonTracker` returns every person; :class:`PedestrianTracker` is the one-person
+view for existing users (the person nearest the sensor). With ``use_stage_input=False`` the
+same tracker runs the constant-velocity baseline (u = 0). The tracker sees scans and the sensor
+pose only, never ground truth. :meth:`TrackerParameters.to_toml` and
+:meth:`TrackerParameters.from_toml` write and read every parameter as TOML.
 """
 
 from __future__ import annotations
 
+import tomllib
 from dataclasses import dataclass, field
-from typing import TypeVar
 
 import numpy as np
 
-from estimation.association import AssociationParameters, TrackInitiator, associate_with_stops
+from estimation.association import AssociationParameters, assign
+from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.config import from_mapping, to_toml
+from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import EstimationError
-from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
+from estimation.initiation import InitiationParameters, PersonInitiator
+from estimation.kalman import FilterParameters
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
-from estimation.stage import SIDES, Landing, StageEstimator, StageParameters, StageState
+from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
+from estimation.stage import SIDES, StageParameters
 from robot.laser import Scan
 
 __all__ = [
     "LegEstimate",
+    "MultiPersonTracker",
     "PedestrianEstimate",
     "PedestrianTracker",
     "TimestampError",
     "TrackerParameters",
 ]
-
-
-T = TypeVar("T")
 
 
 class TimestampError(EstimationError, ValueError):
@@ -49,27 +61,26 @@ class TrackerParameters:
 
     Attributes:
         detector: Segmentation and width gates.
-        association: Gates, birth and death.
+        background: How the static world is learned.
+        association: Gates.
+        initiation: Walking evidence that starts a person.
+        deletion: When a person is deleted.
         filter: Noise levels of each leg's filter.
         stage: Thresholds, priors and the A_ave form.
         use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
             baseline (``False``).
-        zero_velocity_sigma_mps: σ of the zero-velocity pseudo-measurement given to the
-            supporting leg at each scan while the other one idles [m/s]. Loose: the stage
-            machine's landing comes a footprint's time after the real one, and by then the
-            supporting leg may be lifting off (with the footprint rule, 0.1 m/s held it back
-            and lost it: on the accuracy report, hidden-leg RMSE 29 cm against 17 cm, landing
-            recall 0.85 against 0.92; with the seed's rule the two are alike).
-        max_leg_separation_m: Two feet of one walker are never farther apart than this [m]; a
-            hidden leg that is, was lost (far away the legs merge into one cluster, and the
-            other leg took it) and restarts where the seen leg is.
-        stop_hypothesis: Let a leg take a candidate outside its gate as having stopped
-            (:func:`~estimation.association.associate_with_stops`).
+        zero_velocity_sigma_mps: σ of the supporting leg's zero-velocity update [m/s]
+            (:class:`~estimation.person.PersonParameters`).
+        max_leg_separation_m: Two feet of one walker are never farther apart [m].
+        stop_hypothesis: Let a leg take a candidate outside its gate as having stopped.
         stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
     """
 
     detector: DetectorParameters = field(default_factory=DetectorParameters)
+    background: BackgroundParameters = field(default_factory=BackgroundParameters)
     association: AssociationParameters = field(default_factory=AssociationParameters)
+    initiation: InitiationParameters = field(default_factory=InitiationParameters)
+    deletion: DeletionParameters = field(default_factory=DeletionParameters)
     filter: FilterParameters = field(default_factory=FilterParameters)
     stage: StageParameters = field(default_factory=StageParameters)
     use_stage_input: bool = True
@@ -78,52 +89,43 @@ class TrackerParameters:
     stop_hypothesis: bool = True
     stop_velocity_sigma_mps: float = 0.3
 
-
-@dataclass(frozen=True)
-class LegEstimate:
-    """One leg at one scan.
-
-    Attributes:
-        position: (x, y) in the world [m].
-        velocity: (v_x, v_y) [m/s].
-        covariance: 4 × 4 state covariance.
-        hidden: No measurement was associated at this scan (prediction only).
-    """
-
-    position: np.ndarray
-    velocity: np.ndarray
-    covariance: np.ndarray
-    hidden: bool
-
-
-@dataclass(frozen=True)
-class PedestrianEstimate:
-    """The tracker's estimate at one scan.
-
-    Attributes:
-        time_s: The scan's time [s].
-        legs: ``{"left": LegEstimate, "right": LegEstimate}``.
-        stage: Stage and landing state.
-        body_position: Mean of the legs' positions [m].
-        body_velocity: Mean of the legs' velocities [m/s].
-        nis: The legs' normalised innovation squared at this scan (NaN when hidden).
-    """
-
-    time_s: float
-    legs: dict[str, LegEstimate]
-    stage: StageState
-    body_position: np.ndarray
-    body_velocity: np.ndarray
-    nis: dict[str, float]
+    def __post_init__(self) -> None:
+        self.person  # noqa: B018 — validates the person-level fields
 
     @property
-    def last_landing(self) -> Landing | None:
-        """The latest landing so far."""
-        return self.stage.last_landing
+    def person(self) -> PersonParameters:
+        """The two-leg model's parameters."""
+        return PersonParameters(
+            filter=self.filter,
+            stage=self.stage,
+            use_stage_input=self.use_stage_input,
+            zero_velocity_sigma_mps=self.zero_velocity_sigma_mps,
+            max_leg_separation_m=self.max_leg_separation_m,
+            stop_hypothesis=self.stop_hypothesis,
+            stop_velocity_sigma_mps=self.stop_velocity_sigma_mps,
+        )
+
+    def to_toml(self) -> str:
+        """Every parameter as a TOML document (:meth:`from_toml` reads it back)."""
+        return to_toml(self, "pedlab tracker parameters (pedlab track --params FILE.toml)")
+
+    @classmethod
+    def from_toml(cls, text: str) -> TrackerParameters:
+        """Parameters from a TOML document; fields it leaves out keep their defaults.
+
+        Raises:
+            ValueError: If the text is not TOML, names an unknown field (the message lists
+                the valid ones) or gives a value out of its range.
+        """
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise ValueError(f"not valid TOML: {err}") from err
+        return from_mapping(cls, data)
 
 
-class PedestrianTracker:
-    """Tracks one pedestrian's legs from a stream of scans.
+class MultiPersonTracker:
+    """Tracks every walking person in a stream of scans (module docstring).
 
     Args:
         parameters: Tuning; the defaults are the seed's filter with A_ave as eq. 13 writes it.
@@ -131,40 +133,24 @@ class PedestrianTracker:
 
     def __init__(self, parameters: TrackerParameters | None = None) -> None:
         self.parameters = parameters if parameters is not None else TrackerParameters()
-        self._initiator = TrackInitiator(self.parameters.association)
-        self._legs: dict[str, LegFilter] | None = None
-        self._stage = StageEstimator(self.parameters.stage)
-        self._direction = np.array([1.0, 0.0])
+        p = self.parameters
+        self._person_parameters = p.person
+        self.world = StaticWorldModel(p.background)
+        self._initiator = PersonInitiator(p.initiation)
+        self._deleter = PersonDeleter(p.deletion)
+        self.persons: list[Person] = []
+        self._next_id = 1
         self._last_time: float | None = None
-        self._wrong_side = 0
         self.candidates: list[LegCandidate] = []
+        self.background: list[bool] = []
 
-    def _check_sides(self, legs: dict[str, LegFilter]) -> bool:
-        """Swap the legs' names when the left one has stayed right of the walking line.
-
-        A track born from one cluster (far away, or legs together) names its legs at random;
-        once they part, the walking direction tells which is which.
-        """
-        offset = legs["left"].position - legs["right"].position
-        lateral = self._direction[0] * offset[1] - self._direction[1] * offset[0]
-        self._wrong_side = self._wrong_side + 1 if lateral < -0.04 else 0
-        if self._wrong_side >= 20:
-            legs["left"], legs["right"] = legs["right"], legs["left"]
-            self._wrong_side = 0
-            return True
-        return False
-
-    @property
-    def tracking(self) -> bool:
-        """Whether a pedestrian is being tracked."""
-        return self._legs is not None
-
-    def step(self, scan: Scan) -> PedestrianEstimate | None:
-        """Process one scan; returns the estimate, or ``None`` while there is no track.
+    def step(self, scan: Scan) -> list[PedestrianEstimate]:
+        """Process one scan; returns the estimate of each person tracked at it, by id.
 
         Raises:
             TimestampError: If the scan is older than the previous one.
         """
+        p = self.parameters
         t = float(scan.stamp_s)
         if self._last_time is not None and t < self._last_time:
             raise TimestampError(
@@ -172,161 +158,143 @@ class PedestrianTracker:
                 "scans must come in time order"
             )
         self._last_time = t
-        self.candidates = detect_legs(scan, self.parameters.detector)
-        if self._legs is None:
-            born = self._initiator.update(t, self.candidates)
-            if born is None:
-                return None
-            self._legs = {
-                side: LegFilter(position, t, self.parameters.filter)
-                for side, position in zip(SIDES, born, strict=True)
-            }
-            self._stage = StageEstimator(self.parameters.stage)
-            self._direction = _unit(np.asarray(born[0]) - np.asarray(born[1]), rotate=True)
-        legs = self._legs
-        previous = self._stage.current(t)
-        for side, leg in legs.items():
-            phase = previous.phase(side, t)
-            u = (
-                seed_acceleration_input(self._direction, phase, previous.a_ave_mps2)
-                if self.parameters.use_stage_input
-                else np.zeros(2)
-            )
-            filters = self.parameters.filter
-            density = (
-                filters.supporting_density_m2ps3
-                if previous.idling is not None and previous.idling != side
-                else filters.acceleration_density_m2ps3
-            )
-            leg.predict(t, u, density)
-        body = 0.5 * (legs["left"].position + legs["right"].position)
-        radius = self.parameters.association.search_radius_m
-        nearby = [c for c in self.candidates if float(np.hypot(*(c.position - body))) <= radius]
-        # A foot lands ahead of the other one: only a leg last seen there may stop.
-        stoppable = {
-            side
-            for side, other in (("left", "right"), ("right", "left"))
-            if self.parameters.stop_hypothesis
-            and float(np.dot(legs[side].x_post[:2] - legs[other].position, self._direction)) > 0.0
-        }
-        assignment, stopped = associate_with_stops(
-            legs, nearby, self.parameters.association.gate, stoppable
-        )
-        halted = _reacquire(legs, nearby, assignment, self.parameters.association.reacquire_m)
-        stopped |= halted & stoppable
-        hidden = {}
-        nis = {}
-        observed: dict[str, np.ndarray | None] = dict.fromkeys(SIDES)
-        for side, index in assignment.items():
-            if index is not None and not nearby[index].merged:
-                observed[side] = nearby[index].position
-            hidden[side] = index is None
-            if index is not None:
-                if side in stopped:
-                    legs[side].stop(self.parameters.stop_velocity_sigma_mps)
-                legs[side].update(nearby[index].position)
-                nis[side] = legs[side].nis
-            else:
-                nis[side] = float("nan")
-        _rejoin(legs, hidden, self.parameters.max_leg_separation_m, t)
-        idling = previous.idling
-        if self._check_sides(legs):  # rename everything that is kept by side
-            idling = {"left": "right", "right": "left", None: None}[idling]
-            hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
-            self._stage.swap_sides()
-        # The supporting foot is at rest (the seed's model: its velocity is zero since landing)
-        # — as far as anyone knows: not after a whole swing's time unseen.
-        longest_swing = self.parameters.stage.idle_time_range_s[1]
-        for side, leg in legs.items():
-            if idling is not None and idling != side and t - leg.updated_s <= longest_swing:
-                leg.update_zero_velocity(self.parameters.zero_velocity_sigma_mps)
-        velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
-        if float(np.hypot(*velocity)) > 0.2:
-            self._direction = velocity / np.hypot(*velocity)
-        stage = self._stage.update(
-            t,
-            {side: leg.position for side, leg in legs.items()},
-            {side: leg.velocity for side, leg in legs.items()},
-            self._direction,
-            {side: not hidden[side] for side in legs},
-            observed,
-        )
-        estimate = PedestrianEstimate(
-            time_s=t,
-            legs={
-                side: LegEstimate(leg.position, leg.velocity, leg.P.copy(), hidden[side])
-                for side, leg in legs.items()
-            },
-            stage=stage,
-            body_position=0.5 * (legs["left"].position + legs["right"].position),
-            body_velocity=velocity,
-            nis=nis,
-        )
-        death = self.parameters.association.death_sigma_m
-        if all(leg.position_sigma_m > death for leg in legs.values()):
-            self._legs = None
-            self._initiator.reset()
-        return estimate
-
-
-def _rejoin(
-    legs: dict[str, LegFilter], hidden: dict[str, bool], limit_m: float, time_s: float
-) -> None:
-    """Restart a hidden leg at the seen one when the two are impossibly far apart."""
-    left, right = legs["left"], legs["right"]
-    if float(np.hypot(*(left.position - right.position))) <= limit_m:
-        return
-    for lost, seen in (("left", "right"), ("right", "left")):
-        if hidden[lost] and not hidden[seen]:
-            legs[lost] = LegFilter(legs[seen].position, time_s, legs[lost].parameters)
-            legs[lost].hidden_steps = 1
-            return
-
-
-def _reacquire(
-    legs: dict[str, LegFilter],
-    candidates: list[LegCandidate],
-    assignment: dict[str, int | None],
-    radius_m: float,
-) -> set[str]:
-    """Give a leg lost for a few scans the nearest free candidate within ``radius_m``.
-
-    A foot that lands stops within a scan or two; its prediction can overshoot the χ² gate
-    while its position σ is still small. The candidate where it landed is then the nearest.
-
-    Returns:
-        The legs that took theirs as having stopped: nearer where they were last measured
-        than where they are predicted.
-    """
-    stopped = set()
-    taken = {j for j in assignment.values() if j is not None}
-    for side, index in assignment.items():
-        if index is not None or legs[side].hidden_steps < 3:
-            continue
-        distances = [
-            (float(np.hypot(*(c.position - legs[side].position))), j)
+        candidates = detect_legs(scan, p.detector)
+        background = self.world.occupied_since(candidates)
+        self.candidates = candidates
+        self.background = [bool(np.isfinite(t)) for t in background]
+        for person in self.persons:
+            person.predict(t)
+        taken: set[int] = set()
+        estimates = self._associate_and_correct(self.persons, t, candidates, background, taken)
+        free = [
+            j
             for j, c in enumerate(candidates)
-            if j not in taken
+            if j not in taken and not self.background[j] and not self._near_a_person(c)
         ]
-        if distances and min(distances)[0] <= radius_m:
-            nearest = min(distances)[1]
-            assignment[side] = nearest
-            taken.add(nearest)
-            leg, where = legs[side], candidates[nearest].position
-            if leg.stopped_mahalanobis2(where) < leg.mahalanobis2(where):
-                stopped.add(side)
-    return stopped
+        for legs in self._initiator.update(t, [candidates[j] for j in free]):
+            person = Person(self._next_id, legs, t, self._person_parameters, p.association.hold_m)
+            self._next_id += 1
+            person.predict(t)
+            estimates += self._associate_and_correct([person], t, candidates, background, taken)
+            self.persons.append(person)
+        self.world.update(scan)
+        self.persons = self._deleter.survivors(self.persons, t)
+        return sorted(estimates, key=lambda e: e.person_id)
+
+    def _near_a_person(self, candidate: LegCandidate) -> bool:
+        limit = self.parameters.initiation.exclusion_m
+        return any(
+            float(np.hypot(*(candidate.position - leg.position))) <= limit
+            for person in self.persons
+            for leg in person.legs.values()
+        )
+
+    def _associate_and_correct(
+        self,
+        persons: list[Person],
+        time_s: float,
+        candidates: list[LegCandidate],
+        background: list[float],
+        taken: set[int],
+    ) -> list[PedestrianEstimate]:
+        """Assign the candidates not yet ``taken`` to the persons' legs, then update them."""
+        association = self.parameters.association
+        if not persons:
+            return []
+        rows = [person.costs(candidates, background, association) for person in persons]
+        cost = np.vstack([c for c, _ in rows]).reshape(2 * len(persons), len(candidates))
+        halted = np.vstack([h for _, h in rows]).reshape(cost.shape)
+        if taken:
+            cost[:, sorted(taken)] = np.inf
+        best = assign(cost, association.gate)
+        taken |= {j for j in best if j is not None}
+        estimates = []
+        for k, person in enumerate(persons):
+            assignment = {side: best[2 * k + r] for r, side in enumerate(SIDES)}
+            stopped = {
+                side
+                for r, side in enumerate(SIDES)
+                if assignment[side] is not None and halted[2 * k + r, assignment[side]]
+            }
+            stopped |= self._reacquire(person, candidates, background, assignment, taken)
+            estimates.append(person.correct(time_s, candidates, assignment, stopped))
+        return estimates
+
+    def _reacquire(
+        self,
+        person: Person,
+        candidates: list[LegCandidate],
+        background: list[float],
+        assignment: dict[str, int | None],
+        taken: set[int],
+    ) -> set[str]:
+        """Give a leg lost for a few scans the nearest free candidate within ``reacquire_m``.
+
+        A foot that lands stops within a scan or two; its prediction can overshoot the χ² gate
+        while its position σ is still small. The candidate where it landed is then the nearest.
+
+        Returns:
+            The stoppable legs that took theirs as having stopped: nearer where they were last
+            measured than where they are predicted.
+        """
+        association = self.parameters.association
+        stopped = set()
+        stoppable = person.stoppable
+        for side, index in assignment.items():
+            leg = person.legs[side]
+            if index is not None or leg.hidden_steps < 3:
+                continue
+            distances = [
+                (float(np.hypot(*(c.position - leg.position))), j)
+                for j, c in enumerate(candidates)
+                if j not in taken and person.may_take(side, c, background[j], association)
+            ]
+            if distances and min(distances)[0] <= association.reacquire_m:
+                nearest = min(distances)[1]
+                assignment[side] = nearest
+                taken.add(nearest)
+                where = candidates[nearest].position
+                if side in stoppable and leg.stopped_mahalanobis2(where) < leg.mahalanobis2(where):
+                    stopped.add(side)
+        return stopped
 
 
-def _swapped(by_side: dict[str, T]) -> dict[str, T]:
-    """The same values under the other side's name."""
-    return {"left": by_side["right"], "right": by_side["left"]}
+class PedestrianTracker:
+    """The one-person view: the person nearest the sensor, from a :class:`MultiPersonTracker`.
 
+    Args:
+        parameters: Tuning; the defaults are the seed's filter with A_ave as eq. 13 writes it.
+    """
 
-def _unit(vector: np.ndarray, *, rotate: bool = False) -> np.ndarray:
-    """Unit vector; ``rotate`` turns it -90° (left-minus-right to the walking direction)."""
-    norm = float(np.hypot(*vector))
-    if norm == 0.0:
-        return np.array([1.0, 0.0])
-    unit = vector / norm
-    return np.array([unit[1], -unit[0]]) if rotate else unit
+    def __init__(self, parameters: TrackerParameters | None = None) -> None:
+        self.tracker = MultiPersonTracker(parameters)
+
+    @property
+    def parameters(self) -> TrackerParameters:
+        """The tracker's parameters."""
+        return self.tracker.parameters
+
+    @property
+    def candidates(self) -> list[LegCandidate]:
+        """The last scan's leg candidates."""
+        return self.tracker.candidates
+
+    @property
+    def tracking(self) -> bool:
+        """Whether a pedestrian is being tracked."""
+        return bool(self.tracker.persons)
+
+    def step(self, scan: Scan) -> PedestrianEstimate | None:
+        """Process one scan; the nearest person's estimate, or ``None`` while there is none.
+
+        Raises:
+            TimestampError: If the scan is older than the previous one.
+        """
+        estimates = self.tracker.step(scan)
+        if not estimates:
+            return None
+        sensor = np.array(scan.sensor_pose[:2])
+        return min(
+            estimates,
+            key=lambda e: (float(np.hypot(*(e.body_position - sensor))), e.person_id),
+        )

@@ -8,8 +8,9 @@ Topics written:
   the world frame W, here called ``odom``) at each scan;
 - ``/tf_static``: ``base_footprint`` → ``laser`` once, from the PowerBot URDF.
 
-:func:`read_scans` reads ``/scan`` back into :class:`~robot.laser.Scan` objects, taking the
-sensor pose from ``/tf`` when it is there (a real robot's log gives the same).
+:func:`read_scans` reads the scans back into :class:`~robot.laser.Scan` objects, taking the
+sensor pose from tf when it is there, through :func:`robot.recording.read_log` (which reads
+real robots' ROS 1 and ROS 2 bags too).
 """
 
 from __future__ import annotations
@@ -20,15 +21,14 @@ import os
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
-from mcap_ros2.reader import read_ros2_messages
 from mcap_ros2.writer import Writer
 
 from biped.files import write_atomic
 from robot.base import BaseState
 from robot.laser import Scan
+from robot.recording import read_log
 
 __all__ = [
     "LASER_SCAN_MSGDEF",
@@ -209,61 +209,14 @@ def mcap_bytes(
 
 
 def read_scans(path: str | os.PathLike[str]) -> list[LoggedScan]:
-    """Read ``/scan`` (and ``/tf``, ``/tf_static`` when present) from an MCAP file.
+    """Read the log's LaserScan topic (``/scan`` in pedlab's logs) with the robot's poses.
 
-    The sensor pose of each scan is ``odom → base_footprint`` at or before the scan composed
-    with the static ``base_footprint → <the scan's frame_id>``; without tf it is the origin.
+    :func:`robot.recording.read_log` with its defaults: the sensor pose of each scan from tf
+    (``odom`` → ``base_footprint`` → the scan's frame), or the origin when the log has no tf.
+
+    Raises:
+        LogError: If the file is not a readable log (see :func:`robot.recording.read_log`).
     """
-    base_poses: list[tuple[float, BaseState]] = []
-    static: dict[tuple[str, str], tuple[float, float, float]] = {}
-    scans: list[tuple[float, Any]] = []
-    for message in read_ros2_messages(str(path), topics=["/scan", "/tf", "/tf_static"]):
-        msg = message.ros_msg
-        topic = message.channel.topic
-        if topic == "/scan":
-            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-            scans.append((stamp, msg))
-            continue
-        for transform in msg.transforms:
-            t = transform.transform
-            yaw = 2 * math.atan2(t.rotation.z, t.rotation.w)
-            if topic == "/tf_static":
-                key = (transform.header.frame_id, transform.child_frame_id)
-                static[key] = (t.translation.x, t.translation.y, yaw)
-            elif (
-                transform.child_frame_id == "base_footprint" and transform.header.frame_id == "odom"
-            ):
-                stamp = transform.header.stamp.sec + transform.header.stamp.nanosec * 1e-9
-                base_poses.append((stamp, BaseState(t.translation.x, t.translation.y, yaw)))
-    result = []
-    pose_index = -1
-    for stamp, msg in scans:
-        while pose_index + 1 < len(base_poses) and base_poses[pose_index + 1][0] <= stamp + 1e-9:
-            pose_index += 1
-        base = base_poses[pose_index][1] if pose_index >= 0 else None
-        laser_offset = static.get(("base_footprint", msg.header.frame_id), (0.0, 0.0, 0.0))
-        if base is not None:
-            c, s = math.cos(base.yaw_rad), math.sin(base.yaw_rad)
-            sensor = (
-                base.x_m + c * laser_offset[0] - s * laser_offset[1],
-                base.y_m + s * laser_offset[0] + c * laser_offset[1],
-                base.yaw_rad + laser_offset[2],
-            )
-        else:
-            sensor = (0.0, 0.0, 0.0)
-        scan = Scan(
-            stamp_s=stamp,
-            frame_id=msg.header.frame_id,
-            angle_min=float(msg.angle_min),
-            angle_max=float(msg.angle_max),
-            angle_increment=float(msg.angle_increment),
-            time_increment=float(msg.time_increment),
-            scan_time=float(msg.scan_time),
-            range_min=float(msg.range_min),
-            range_max=float(msg.range_max),
-            ranges=np.asarray(msg.ranges, dtype=np.float32),
-            intensities=np.asarray(msg.intensities, dtype=np.float32),
-            sensor_pose=sensor,
-        )
-        result.append(LoggedScan(scan, base))
-    return result
+    log = read_log(path)
+    bases = log.bases if log.bases else [None] * len(log.scans)
+    return [LoggedScan(scan, base) for scan, base in zip(log.scans, bases, strict=True)]

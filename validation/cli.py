@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, cast
 from biped.errors import BipedError
 from control.errors import ControlError
 from robot.errors import RobotError
+from validation import cli_track
 from validation.errors import ValidationError
 
 if TYPE_CHECKING:
@@ -120,36 +121,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     gait.add_argument("--html", type=Path, default=None, help="also write an animated page")
 
-    track = commands.add_parser(
-        "track",
-        help="run the leg tracker on a scan log",
-        description="Read sensor_msgs/LaserScan messages (/scan) and the robot pose (/tf, "
-        "/tf_static) from an MCAP file, from pedlab scan or a real robot, run the pedestrian "
-        "tracker, and write one row per scan with a track to FILE.parquet: both legs' "
-        "position, velocity, hidden flag, the stage and the landings.",
-    )
-    track.add_argument(
-        "log",
-        type=Path,
-        nargs="?",
-        default=Path("scans.mcap"),
-        help="MCAP file with /scan (default %(default)s, what `pedlab scan` writes)",
-    )
-    track.add_argument("--baseline", action="store_true", help="constant-velocity filter (u = 0)")
-    track.add_argument(
-        "--landing-rule",
-        choices=["speed", "footprint"],
-        default="speed",
-        help="speed: the seed's (speed below v_min; reported soonest, the default); footprint: "
-        "the legs' measured centres settling (finds more landings, reports them ~0.1 s later)",
-    )
-    track.add_argument(
-        "-o",
-        "--output",
-        type=Path,
-        default=Path("tracks.parquet"),
-        help="Parquet file to write (default %(default)s)",
-    )
+    cli_track.add_parser(commands)
 
     report = commands.add_parser(
         "report",
@@ -673,23 +645,6 @@ def _run_dataset(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_track(args: argparse.Namespace) -> int:
-    from estimation.stage import LandingRule, StageParameters
-    from estimation.tracker import PedestrianTracker, TrackerParameters
-    from robot.log import read_scans
-    from validation.tracks import write_tracks
-
-    if not args.log.is_file():
-        raise ValueError(f"log must be an existing MCAP file, got {args.log}")
-    stage = StageParameters(landing_rule=LandingRule(args.landing_rule))
-    tracker = PedestrianTracker(TrackerParameters(stage=stage, use_stage_input=not args.baseline))
-    logged = read_scans(args.log)
-    estimates = [tracker.step(item.scan) for item in logged]
-    path, rows, landings = write_tracks(args.output, estimates)
-    print(f"wrote {path}: {rows} of {len(logged)} scans tracked, {landings} landings")
-    return 0
-
-
 def _run_report(args: argparse.Namespace) -> int:
     import numpy as np
 
@@ -729,7 +684,7 @@ def _run_report(args: argparse.Namespace) -> int:
 
 _COMMANDS = {
     "dataset": _run_dataset,
-    "track": _run_track,
+    "track": cli_track.run,
     "report": _run_report,
     "urdf": _run_urdf,
     "scan": _run_scan,

@@ -1,0 +1,225 @@
+"""The static world: returns that stay put are background, learned online in the fixed frame.
+
+An occupancy map of square cells (:attr:`BackgroundParameters.cell_m`) in the frame the scans'
+poses are in. At each scan every known cell gets an observation from the beam nearest its
+centre: **hit** when a return of this scan falls in it, **free** when that beam passed it by
+more than :attr:`BackgroundParameters.range_tolerance_m` (or returned nothing), none when it
+is hidden behind something nearer, outside the field of view or beyond range. Each observed
+cell's score is an exponential average of its hits,
+
+    s ← s + α (hit − s),    α = 1 − exp(−Δt / τ),
+
+with the time constant τ in seconds, so the map learns at the same pace at 7.5 Hz and at 75 Hz.
+A cell is **static** when s ≥ :attr:`BackgroundParameters.threshold`: a cell hit in every scan
+gets there after τ ln(1 / (1 − threshold)) (1.4 s by default), a chair leg that flickers in half
+the scans stays there, a walking foot (0.6-1 s of stance, then gone) never does. For a still
+sensor this is a per-beam background; with tf it follows the robot's motion, because the cells
+are in the fixed frame.
+
+A leg candidate is **on background** when at least half of its points fall in static cells or
+their eight neighbours; its :meth:`StaticWorldModel.occupied_since` is when the oldest of those
+cells began to be hit (its score rose from below 0.05). The tracker starts no person from
+background candidates, and a leg keeps one only if it already stood there before that
+background began (:mod:`estimation.person`): a person who stops becomes background after a
+while and is kept, while a track that drifted onto a chair, or was born on it before the map
+knew it, loses it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from biped.checks import check_in_range
+from estimation.legs import LegCandidate
+from robot.laser import Scan
+
+__all__ = ["BackgroundParameters", "StaticWorldModel"]
+
+_OFFSET = 1 << 31
+_NEIGHBOURS = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)], dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class BackgroundParameters:
+    """How the static world is learned.
+
+    Attributes:
+        enabled: Learn and use the background (off: every candidate is foreground).
+        cell_m: Side of a map cell [m], in [0.01, 0.5].
+        time_constant_s: τ of the cells' exponential average [s], in (0, 600].
+        threshold: Score from which a cell is static [-], in (0, 1).
+        range_tolerance_m: A beam that returns this much beyond a cell saw it free [m], in
+            (0, 1].
+        max_range_m: Returns and cells farther than this from the sensor are not mapped [m].
+        forget_s: A cell whose score fell below 0.01 and that no return hit for this long is
+            dropped [s].
+        background_fraction: Share of a candidate's points on static cells that makes it
+            background [-], in (0, 1].
+    """
+
+    enabled: bool = True
+    cell_m: float = 0.05
+    time_constant_s: float = 4.0
+    threshold: float = 0.3
+    range_tolerance_m: float = 0.08
+    max_range_m: float = 12.0
+    forget_s: float = 20.0
+    background_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_in_range("cell_m", self.cell_m, 0.01, 0.5, "m")
+        check_in_range("time_constant_s", self.time_constant_s, 0.0, 600.0, "s", open_low=True)
+        check_in_range("threshold", self.threshold, 0.0, 0.999, open_low=True)
+        check_in_range("range_tolerance_m", self.range_tolerance_m, 0.0, 1.0, "m", open_low=True)
+        check_in_range("max_range_m", self.max_range_m, 0.1, 1000.0, "m")
+        check_in_range("forget_s", self.forget_s, 0.0, 3600.0, "s", open_low=True)
+        check_in_range("background_fraction", self.background_fraction, 0.0, 1.0, open_low=True)
+
+
+class StaticWorldModel:
+    """The background map (see the module docstring).
+
+    Args:
+        parameters: How it learns.
+    """
+
+    def __init__(self, parameters: BackgroundParameters | None = None) -> None:
+        self.parameters = parameters if parameters is not None else BackgroundParameters()
+        self._keys = np.zeros(0, dtype=np.int64)  # sorted
+        self._centres = np.zeros((0, 2))
+        self._score = np.zeros(0)
+        self._last_hit = np.zeros(0)
+        self._since = np.zeros(0)
+        self._time_s: float | None = None
+        self._scans = 0
+
+    @property
+    def cells(self) -> int:
+        """Number of cells in the map."""
+        return int(self._keys.size)
+
+    def _cell_keys(self, points: np.ndarray) -> np.ndarray:
+        index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
+        return (index[:, 0] << 32) | index[:, 1]
+
+    def static_cells(self) -> np.ndarray:
+        """Centres of the static cells, shape (k, 2) [m]."""
+        return self._centres[self._score >= self.parameters.threshold].copy()
+
+    def is_static(self, points: np.ndarray) -> np.ndarray:
+        """Whether each point lies in a static cell or next to one, shape (n,)."""
+        return np.isfinite(self._static_since(points))
+
+    def _static_since(self, points: np.ndarray) -> np.ndarray:
+        """Per point, when the oldest static cell at or next to it began (``inf``: none)."""
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if points.shape[0] == 0 or self._keys.size == 0:
+            return np.full(points.shape[0], np.inf)
+        index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
+        around = index[:, None, :] + _NEIGHBOURS[None, :, :]
+        keys = (around[..., 0] << 32) | around[..., 1]
+        where = np.searchsorted(self._keys, keys)
+        where = np.minimum(where, self._keys.size - 1)
+        known = self._keys[where] == keys
+        static = known & (self._score[where] >= self.parameters.threshold)
+        return np.where(static, self._since[where], np.inf).min(axis=1)
+
+    def on_background(self, candidates: list[LegCandidate]) -> list[bool]:
+        """For each candidate, whether it lies on background (module docstring)."""
+        return [np.isfinite(t) for t in self.occupied_since(candidates)]
+
+    def occupied_since(self, candidates: list[LegCandidate]) -> list[float]:
+        """For each candidate on background, when its background began [s]; ``inf`` if none."""
+        if not self.parameters.enabled or not candidates or self._keys.size == 0:
+            return [np.inf] * len(candidates)
+        counts = [len(c.points) for c in candidates]
+        since = self._static_since(np.concatenate([c.points for c in candidates]))
+        out, start = [], 0
+        for n in counts:
+            own = since[start : start + n]
+            share = float(np.isfinite(own).mean()) if n else 0.0
+            out.append(float(own.min()) if share >= self.parameters.background_fraction else np.inf)
+            start += n
+        return out
+
+    def update(self, scan: Scan) -> None:
+        """Learn from one scan (its returns and the free space its beams crossed)."""
+        p = self.parameters
+        if not p.enabled:
+            return
+        t = float(scan.stamp_s)
+        dt = 0.0 if self._time_s is None else min(max(t - self._time_s, 0.0), 1.0)
+        self._time_s = t
+        if dt <= 0.0:  # the first scan: as if one scan time had passed
+            dt = scan.scan_time if 0.0 < scan.scan_time <= 1.0 else 0.1
+        alpha = 1.0 - math.exp(-dt / p.time_constant_s)
+        ranges = np.asarray(scan.ranges, dtype=float)
+        if ranges.size == 0:
+            return
+        x0, y0, yaw = scan.sensor_pose
+        angles = scan.angles + yaw
+        with np.errstate(invalid="ignore"):
+            returned = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= p.max_range_m)
+        points = np.column_stack(
+            [
+                x0 + ranges[returned] * np.cos(angles[returned]),
+                y0 + ranges[returned] * np.sin(angles[returned]),
+            ]
+        )
+        hit_keys = np.unique(self._cell_keys(points)) if len(points) else np.zeros(0, np.int64)
+        self._insert(hit_keys)
+        # Every known cell, observed through the beam nearest its centre.
+        dx = self._centres[:, 0] - x0
+        dy = self._centres[:, 1] - y0
+        distance = np.hypot(dx, dy)
+        bearing = np.remainder(np.arctan2(dy, dx) - yaw - scan.angle_min, 2 * math.pi)
+        beam = np.rint(bearing / scan.angle_increment).astype(np.int64)
+        in_view = (beam >= 0) & (beam < ranges.size) & (distance <= p.max_range_m)
+        beam = np.where(in_view, beam, 0)
+        measured = ranges[beam]
+        with np.errstate(invalid="ignore"):
+            no_return = np.isposinf(measured)  # REP-117 "no return"; NaN and -inf tell nothing
+            free = (
+                in_view
+                & (distance > scan.range_min)
+                & (
+                    no_return
+                    | (np.isfinite(measured) & (measured > distance + p.range_tolerance_m))
+                )
+            )
+        hit = np.zeros(self._keys.size, dtype=bool)
+        if hit_keys.size:
+            hit[np.searchsorted(self._keys, hit_keys)] = True
+        observed = hit | free
+        self._since[hit & (self._score < 0.05)] = t  # its occupancy begins (again)
+        self._score[observed] += alpha * (hit[observed] - self._score[observed])
+        self._last_hit[hit] = t
+        self._scans += 1
+        if self._scans % 50 == 0:
+            keep = (self._score >= 0.01) | (self._last_hit > t - p.forget_s)
+            self._keys, self._centres = self._keys[keep], self._centres[keep]
+            self._score, self._last_hit = self._score[keep], self._last_hit[keep]
+            self._since = self._since[keep]
+
+    def _insert(self, keys: np.ndarray) -> None:
+        """Add the cells of ``keys`` (sorted, unique) that are not in the map yet."""
+        if keys.size == 0:
+            return
+        if self._keys.size:
+            where = np.minimum(np.searchsorted(self._keys, keys), self._keys.size - 1)
+            keys = keys[self._keys[where] != keys]
+        if keys.size == 0:
+            return
+        ix = (keys >> 32) - _OFFSET
+        iy = (keys & 0xFFFFFFFF) - _OFFSET
+        centres = (np.column_stack([ix, iy]).astype(float) + 0.5) * self.parameters.cell_m
+        all_keys = np.concatenate([self._keys, keys])
+        order = np.argsort(all_keys, kind="stable")
+        self._keys = all_keys[order]
+        self._centres = np.concatenate([self._centres, centres])[order]
+        self._score = np.concatenate([self._score, np.zeros(keys.size)])[order]
+        self._last_hit = np.concatenate([self._last_hit, np.full(keys.size, -np.inf)])[order]
+        self._since = np.concatenate([self._since, np.full(keys.size, np.inf)])[order]

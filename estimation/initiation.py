@@ -1,0 +1,237 @@
+"""Initiation: a person is born only from walking evidence.
+
+Candidates that no person took and that are not on background (:mod:`estimation.background`)
+form **hypotheses**: a pair of candidates 0.05-0.8 m apart (two legs), or one cluster (far away
+the beams are too sparse to part the legs). Each hypothesis follows its midpoint from scan to
+scan by nearest neighbour within what a walker covers (``max_speed_mps`` × Δt plus a slack),
+and may miss scans. Over the last :attr:`InitiationParameters.window_s` it is confirmed as a
+person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike):
+
+- it was matched in at least :attr:`InitiationParameters.min_hit_fraction` of the scans;
+- its midpoint travelled at least :attr:`InitiationParameters.min_travel_m`, no faster than
+  ``max_speed_mps``, along a path at least :attr:`InitiationParameters.min_straightness` straight
+  (clutter that hops between neighbours zig-zags), and moved forward at
+  :attr:`InitiationParameters.min_progress_fraction` of its steps (a walker's midpoint advances
+  scan after scan; hopping clutter stands, then jumps);
+- its legs alternated: the along-track distance between the two legs changed by at least
+  :attr:`InitiationParameters.min_leg_swing_m` (a walker's legs overtake each other; a cart, a
+  door or a pair of chair legs pushed along do not). A single-cluster hypothesis shows no
+  alternation and must travel :attr:`InitiationParameters.single_travel_factor` times as far.
+
+The legs of a new person are named by the walking direction: the one on its left is the left
+leg. Furniture never moves, so never becomes a person.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from biped.checks import check_in_range
+from estimation.legs import LegCandidate
+
+__all__ = ["InitiationParameters", "PersonInitiator"]
+
+_SINGLE_OFFSET = np.array([0.0, 0.05])  # a single cluster's two legs, 10 cm apart
+
+
+@dataclass(frozen=True)
+class InitiationParameters:
+    """Walking evidence that starts a person.
+
+    Attributes:
+        window_s: The window the evidence is judged over [s], in (0, 10].
+        min_hit_fraction: Share of the window's scans the hypothesis must be matched in (M of
+            N) [-], in (0, 1].
+        min_travel_m: Net travel of the midpoint over the window [m], in (0, 5].
+        max_speed_mps: Fastest walker [m/s], in (0, 10].
+        min_straightness: Net travel over path length [-], in [0, 1].
+        min_progress_fraction: Share of the matched steps in which the midpoint moved forward
+            along the travel [-], in [0, 1].
+        min_leg_swing_m: Change of the along-track distance between the legs [m], in [0, 1].
+        single_travel_factor: A single cluster must travel this many times ``min_travel_m``.
+        pair_distance_m: (closest, farthest) two legs of one person [m].
+        jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
+        exclusion_m: Candidates this near a tracked person's leg start nothing [m].
+    """
+
+    window_s: float = 1.0
+    min_hit_fraction: float = 0.7
+    min_travel_m: float = 0.25
+    max_speed_mps: float = 2.5
+    min_straightness: float = 0.7
+    min_progress_fraction: float = 0.7
+    min_leg_swing_m: float = 0.1
+    single_travel_factor: float = 1.5
+    pair_distance_m: tuple[float, float] = (0.05, 0.8)
+    jump_slack_m: float = 0.1
+    exclusion_m: float = 0.5
+
+    def __post_init__(self) -> None:
+        check_in_range("window_s", self.window_s, 0.0, 10.0, "s", open_low=True)
+        check_in_range("min_hit_fraction", self.min_hit_fraction, 0.0, 1.0, open_low=True)
+        check_in_range("min_travel_m", self.min_travel_m, 0.0, 5.0, "m", open_low=True)
+        check_in_range("max_speed_mps", self.max_speed_mps, 0.0, 10.0, "m/s", open_low=True)
+        check_in_range("min_straightness", self.min_straightness, 0.0, 1.0)
+        check_in_range("min_progress_fraction", self.min_progress_fraction, 0.0, 1.0)
+        check_in_range("min_leg_swing_m", self.min_leg_swing_m, 0.0, 1.0, "m")
+        check_in_range("single_travel_factor", self.single_travel_factor, 1.0, 10.0)
+        check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
+        check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
+        low, high = self.pair_distance_m
+        if not (0.0 <= low < high <= 2.0):
+            raise ValueError(
+                "pair_distance_m must be (low, high) with 0 <= low < high <= 2 m, "
+                f"got {(low, high)}"
+            )
+
+
+@dataclass
+class _Hypothesis:
+    single: bool
+    times: deque[float] = field(default_factory=deque)
+    midpoints: deque[np.ndarray] = field(default_factory=deque)
+    pairs: deque[tuple[np.ndarray, np.ndarray]] = field(default_factory=deque)
+    members: tuple[int, ...] = ()  # candidate indices at the last match
+
+    def add(self, time_s: float, a: np.ndarray, b: np.ndarray, members: tuple[int, ...]) -> None:
+        if self.pairs:  # keep each leg's identity: a is the one nearer the previous a
+            pa, pb = self.pairs[-1]
+            crossed = np.hypot(*(a - pb)) + np.hypot(*(b - pa))
+            if crossed < np.hypot(*(a - pa)) + np.hypot(*(b - pb)):
+                a, b = b, a
+        self.times.append(time_s)
+        self.midpoints.append((a + b) / 2)
+        self.pairs.append((a, b))
+        self.members = members
+
+    def trim(self, oldest_s: float) -> None:
+        while len(self.times) > 1 and self.times[0] < oldest_s:
+            self.times.popleft()
+            self.midpoints.popleft()
+            self.pairs.popleft()
+
+
+class PersonInitiator:
+    """Finds walking persons among the candidates no person took (module docstring).
+
+    Args:
+        parameters: Walking evidence.
+    """
+
+    def __init__(self, parameters: InitiationParameters | None = None) -> None:
+        self.parameters = parameters if parameters is not None else InitiationParameters()
+        self._hypotheses: list[_Hypothesis] = []
+        self._scan_times: deque[float] = deque()
+
+    @property
+    def hypotheses(self) -> int:
+        """Number of hypotheses followed."""
+        return len(self._hypotheses)
+
+    def reset(self) -> None:
+        """Forget every hypothesis."""
+        self._hypotheses = []
+
+    def _pairs(
+        self, candidates: list[LegCandidate]
+    ) -> list[tuple[np.ndarray, np.ndarray, bool, tuple[int, ...]]]:
+        low, high = self.parameters.pair_distance_m
+        pairs = []
+        if candidates:
+            positions = np.array([c.position for c in candidates])
+            gaps = np.hypot(*(positions[:, None, :] - positions[None, :, :]).transpose(2, 0, 1))
+            for i, j in zip(*np.nonzero(np.triu((gaps >= low) & (gaps <= high), 1)), strict=True):
+                pairs.append((positions[i], positions[j], False, (int(i), int(j))))
+            for i, position in enumerate(positions):
+                pairs.append(
+                    (position + _SINGLE_OFFSET, position - _SINGLE_OFFSET, True, (int(i),))
+                )
+        return pairs
+
+    def update(
+        self, time_s: float, candidates: list[LegCandidate]
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Feed one scan's free foreground candidates; returns (left, right) of each birth."""
+        p = self.parameters
+        self._scan_times.append(time_s)
+        while self._scan_times and self._scan_times[0] < time_s - p.window_s - 1e-9:
+            self._scan_times.popleft()
+        pairs = self._pairs(candidates)
+        mids = np.array([(a + b) / 2 for a, b, _, _ in pairs]).reshape(-1, 2)
+        singles = np.array([single for _, _, single, _ in pairs], dtype=bool)
+        used = np.zeros(len(pairs), dtype=bool)
+        kept: list[_Hypothesis] = []
+        longest_miss = max((1.0 - p.min_hit_fraction) * p.window_s, 1e-9)
+        # The oldest hypotheses choose first.
+        for hypothesis in sorted(self._hypotheses, key=lambda h: h.times[0]):
+            elapsed = time_s - hypothesis.times[-1]
+            gate = p.max_speed_mps * elapsed + p.jump_slack_m
+            if len(pairs):
+                distance = np.hypot(*(mids - hypothesis.midpoints[-1]).T)
+                distance[used | (singles != hypothesis.single)] = np.inf
+                k = int(np.argmin(distance))
+                if distance[k] <= gate:
+                    used[k] = True
+                    a, b, _, members = pairs[k]
+                    hypothesis.add(time_s, a, b, members)
+                    hypothesis.trim(time_s - p.window_s)
+                    kept.append(hypothesis)
+                    continue
+            if elapsed <= longest_miss:
+                kept.append(hypothesis)
+        for k in np.nonzero(~used)[0]:
+            a, b, single, members = pairs[k]
+            hypothesis = _Hypothesis(single)
+            hypothesis.add(time_s, a, b, members)
+            kept.append(hypothesis)
+        self._hypotheses = kept
+        births = []
+        taken: set[int] = set()
+        # Two clusters walking together start a person before one cluster does.
+        for hypothesis in sorted(kept, key=lambda h: (h.single, h.times[0])):
+            if hypothesis.times[-1] != time_s or taken & set(hypothesis.members):
+                continue
+            if self._walking(hypothesis):
+                taken |= set(hypothesis.members)
+                births.append(self._named_legs(hypothesis))
+        if births:
+            born = {m for m in taken}
+            self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & born)]
+        return births
+
+    def _walking(self, hypothesis: _Hypothesis) -> bool:
+        """Whether a hypothesis shows walking over the window (module docstring)."""
+        p = self.parameters
+        times = np.array(hypothesis.times)
+        span = times[-1] - times[0]
+        scans = sum(1 for t in self._scan_times if t >= times[0] - 1e-9)
+        if span < 0.8 * p.window_s or len(times) < max(2, p.min_hit_fraction * scans):
+            return False
+        mids = np.array(hypothesis.midpoints)
+        steps = np.hypot(*np.diff(mids, axis=0).T)
+        travel = float(np.hypot(*(mids[-1] - mids[0])))
+        needed = p.min_travel_m * (p.single_travel_factor if hypothesis.single else 1.0)
+        if travel < needed or travel / span > p.max_speed_mps:
+            return False
+        if travel < p.min_straightness * float(steps.sum()):
+            return False
+        direction = (mids[-1] - mids[0]) / travel
+        progress = np.diff(mids, axis=0) @ direction
+        if float(np.mean(progress > 0.0)) < p.min_progress_fraction:
+            return False
+        if hypothesis.single:
+            return True
+        along = np.array([float(np.dot(a - b, direction)) for a, b in hypothesis.pairs])
+        return float(along.max() - along.min()) >= p.min_leg_swing_m
+
+    def _named_legs(self, hypothesis: _Hypothesis) -> tuple[np.ndarray, np.ndarray]:
+        mids = np.array(hypothesis.midpoints)
+        travel = mids[-1] - mids[0]
+        direction = travel / max(float(np.hypot(*travel)), 1e-12)
+        a, b = hypothesis.pairs[-1]
+        middle = (a + b) / 2
+        a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0
+        return (a.copy(), b.copy()) if a_is_left else (b.copy(), a.copy())

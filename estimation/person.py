@@ -1,0 +1,383 @@
+"""A person: the seed's two legs, each with its Kalman filter, and the gait stage machine.
+
+Per scan the tracker calls, in order:
+
+1. :meth:`Person.predict` — both legs with the seed's stage-dependent acceleration input
+   (eqs. 9-13) from the last stage estimate (the supporting leg with a smaller process noise);
+2. :meth:`Person.costs` — the d² of every candidate for each leg, for the global assignment
+   (:mod:`estimation.association`): candidates beyond the search radius of the body are not
+   its legs, a leg that was swinging ahead of the other may take one as having stopped (its
+   heel strike), and a candidate on background goes only to a leg that stood there before that
+   background began (:mod:`estimation.background`);
+3. :meth:`Person.correct` — the legs that got a candidate are updated (the others stay
+   predicted: hidden); a hidden leg impossibly far from the seen one restarts there; the legs'
+   names are swapped when the left one has stayed right of the walking line; the supporting
+   leg gets the zero-velocity update; then the stage, the landings and the learned T_i and d
+   (:mod:`estimation.stage`). It returns the person's :class:`PedestrianEstimate`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TypeVar
+
+import numpy as np
+
+from estimation.association import AssociationParameters, leg_costs
+from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
+from estimation.legs import LegCandidate
+from estimation.stage import SIDES, Landing, StageEstimator, StageParameters, StageState
+
+__all__ = ["LegEstimate", "PedestrianEstimate", "Person", "PersonParameters"]
+
+T = TypeVar("T")
+
+_SWAP_SCANS = 20  # scans the left leg must stay right of the walking line before a rename
+
+
+@dataclass(frozen=True)
+class PersonParameters:
+    """The two-leg model of one person.
+
+    Attributes:
+        filter: Noise levels of each leg's filter.
+        stage: Thresholds, priors and the A_ave form.
+        use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
+            baseline (``False``).
+        zero_velocity_sigma_mps: σ of the zero-velocity pseudo-measurement given to the
+            supporting leg at each scan while the other one idles [m/s]. Loose: the stage
+            machine's landing comes after the real one, and by then the supporting leg may be
+            lifting off.
+        max_leg_separation_m: Two feet of one walker are never farther apart than this [m]; a
+            hidden leg that is, was lost (far away the legs merge into one cluster, and the
+            other leg took it) and restarts where the seen leg is.
+        stop_hypothesis: Let a leg take a candidate outside its gate as having stopped
+            (:func:`~estimation.association.leg_costs`).
+        stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
+    """
+
+    filter: FilterParameters = field(default_factory=FilterParameters)
+    stage: StageParameters = field(default_factory=StageParameters)
+    use_stage_input: bool = True
+    zero_velocity_sigma_mps: float = 0.5
+    max_leg_separation_m: float = 1.2
+    stop_hypothesis: bool = True
+    stop_velocity_sigma_mps: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("zero_velocity_sigma_mps", "stop_velocity_sigma_mps"):
+            value = getattr(self, name)
+            if not (0.0 < value <= 10.0):
+                raise ValueError(f"{name} must be in (0, 10] m/s, got {value!r} m/s")
+        if not (0.1 <= self.max_leg_separation_m <= 5.0):
+            raise ValueError(
+                f"max_leg_separation_m must be in [0.1, 5] m, got {self.max_leg_separation_m!r} m"
+            )
+
+
+@dataclass(frozen=True)
+class LegEstimate:
+    """One leg at one scan.
+
+    Attributes:
+        position: (x, y) in the fixed frame [m], read-only.
+        velocity: (v_x, v_y) [m/s], read-only.
+        covariance: 4 × 4 state covariance, read-only.
+        hidden: No measurement was associated at this scan (prediction only).
+    """
+
+    position: np.ndarray
+    velocity: np.ndarray
+    covariance: np.ndarray
+    hidden: bool
+
+    def __post_init__(self) -> None:
+        for array in (self.position, self.velocity, self.covariance):
+            array.setflags(write=False)
+
+
+@dataclass(frozen=True)
+class PedestrianEstimate:
+    """The tracker's estimate of one person at one scan.
+
+    Attributes:
+        time_s: The scan's time [s].
+        legs: ``{"left": LegEstimate, "right": LegEstimate}``.
+        stage: Stage and landing state.
+        body_position: Mean of the legs' positions [m].
+        body_velocity: Mean of the legs' velocities [m/s].
+        nis: The legs' normalised innovation squared at this scan (NaN when hidden).
+        person_id: The person's id, kept for as long as the person is tracked (from 1).
+    """
+
+    time_s: float
+    legs: dict[str, LegEstimate]
+    stage: StageState
+    body_position: np.ndarray
+    body_velocity: np.ndarray
+    nis: dict[str, float]
+    person_id: int = 1
+
+    @property
+    def last_landing(self) -> Landing | None:
+        """The latest landing so far."""
+        return self.stage.last_landing
+
+
+class Person:
+    """One tracked person (module docstring).
+
+    Args:
+        person_id: The id it is reported under.
+        legs: (left, right) leg positions at birth [m].
+        time_s: Birth time [s].
+        parameters: The two-leg model.
+        hold_m: :attr:`AssociationParameters.hold_m`, for the legs' anchors.
+    """
+
+    def __init__(
+        self,
+        person_id: int,
+        legs: tuple[np.ndarray, np.ndarray],
+        time_s: float,
+        parameters: PersonParameters | None = None,
+        hold_m: float | None = None,
+    ) -> None:
+        self.person_id = person_id
+        self.parameters = parameters if parameters is not None else PersonParameters()
+        self.legs = {
+            side: LegFilter(position, time_s, self.parameters.filter)
+            for side, position in zip(SIDES, legs, strict=True)
+        }
+        self.born_s = float(time_s)
+        self.birth_position = 0.5 * (np.asarray(legs[0]) + np.asarray(legs[1]))
+        self.established = False  # kept walking through its probation (estimation.deletion)
+        self._stage = StageEstimator(self.parameters.stage)
+        self.direction = _unit(np.asarray(legs[0]) - np.asarray(legs[1]), rotate=True)
+        self._wrong_side = 0
+        self._previous: StageState | None = None
+        self._stoppable: set[str] = set()
+        self.estimate: PedestrianEstimate | None = None
+        # Per leg: where it has stood since when (its measurements within hold_m of there).
+        self._anchors = {
+            side: (np.asarray(position, dtype=float).copy(), float(time_s))
+            for side, position in zip(SIDES, legs, strict=True)
+        }
+        self._hold_m = hold_m if hold_m is not None else AssociationParameters().hold_m
+
+    @property
+    def body_position(self) -> np.ndarray:
+        """Mean of the legs' estimated positions [m]."""
+        return 0.5 * (self.legs["left"].position + self.legs["right"].position)
+
+    @property
+    def last_measured_s(self) -> float:
+        """When either leg last had a measurement [s]."""
+        return max(leg.updated_s for leg in self.legs.values())
+
+    @property
+    def stoppable(self) -> set[str]:
+        """The legs that may take a candidate as having stopped at this scan."""
+        return set(self._stoppable)
+
+    def predict(self, time_s: float) -> None:
+        """Predict both legs to ``time_s`` (step 1 of the module docstring)."""
+        p = self.parameters
+        previous = self._stage.current(time_s)
+        for side, leg in self.legs.items():
+            phase = previous.phase(side, time_s)
+            u = (
+                seed_acceleration_input(self.direction, phase, previous.a_ave_mps2)
+                if p.use_stage_input
+                else np.zeros(2)
+            )
+            density = (
+                p.filter.supporting_density_m2ps3
+                if previous.idling is not None and previous.idling != side
+                else p.filter.acceleration_density_m2ps3
+            )
+            leg.predict(time_s, u, density)
+        self._previous = previous
+        # A foot lands ahead of the other one: only a leg last seen there may stop.
+        self._stoppable = {
+            side
+            for side, other in (("left", "right"), ("right", "left"))
+            if p.stop_hypothesis
+            and float(
+                np.dot(self.legs[side].x_post[:2] - self.legs[other].position, self.direction)
+            )
+            > 0.0
+        }
+
+    def may_take(
+        self,
+        side: str,
+        candidate: LegCandidate,
+        background_since_s: float,
+        association: AssociationParameters,
+    ) -> bool:
+        """Whether a leg may take a candidate at all (search radius, background hold).
+
+        A candidate on background (``background_since_s`` finite: when its background began)
+        goes only to a leg last measured within :attr:`AssociationParameters.hold_m` of it,
+        at most :attr:`AssociationParameters.hold_s` ago, that stood there since before the
+        background began: a person who stopped, not furniture.
+        """
+        if float(np.hypot(*(candidate.position - self.body_position))) > (
+            association.search_radius_m
+        ):
+            return False
+        if not np.isfinite(background_since_s):
+            return True
+        leg = self.legs[side]
+        held = leg.time_s - leg.updated_s <= association.hold_s
+        anchor, since = self._anchors[side]
+        return (
+            held
+            and float(np.hypot(*(candidate.position - anchor))) <= association.hold_m
+            and background_since_s >= since - association.hold_margin_s
+        )
+
+    def costs(
+        self,
+        candidates: list[LegCandidate],
+        background: list[float],
+        association: AssociationParameters,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """d² of each candidate for the left and the right leg (step 2), and the stop flags.
+
+        Returns:
+            (cost, halted), each of shape (2, len(candidates)); a candidate the leg may not
+            take costs ``inf``.
+        """
+        cost = np.full((2, len(candidates)), np.inf)
+        halted = np.zeros((2, len(candidates)), dtype=bool)
+        for row, side in enumerate(SIDES):
+            allowed = [
+                j
+                for j, c in enumerate(candidates)
+                if self.may_take(side, c, background[j], association)
+            ]
+            if not allowed:
+                continue
+            c, h = leg_costs(
+                self.legs[side],
+                [candidates[j] for j in allowed],
+                association.gate,
+                side in self._stoppable,
+            )
+            cost[row, allowed] = c
+            halted[row, allowed] = h
+        return cost, halted
+
+    def correct(
+        self,
+        time_s: float,
+        candidates: list[LegCandidate],
+        assignment: dict[str, int | None],
+        stopped: set[str],
+    ) -> PedestrianEstimate:
+        """Update with the assigned candidates (step 3) and return the estimate."""
+        p = self.parameters
+        legs = self.legs
+        previous = self._previous if self._previous is not None else self._stage.current(time_s)
+        hidden: dict[str, bool] = {}
+        nis: dict[str, float] = {}
+        observed: dict[str, np.ndarray | None] = dict.fromkeys(SIDES)
+        for side, index in assignment.items():
+            hidden[side] = index is None
+            if index is None:
+                nis[side] = float("nan")
+                continue
+            if not candidates[index].merged:
+                observed[side] = candidates[index].position
+            if side in stopped:
+                legs[side].stop(p.stop_velocity_sigma_mps)
+            where = candidates[index].position
+            legs[side].update(where)
+            nis[side] = legs[side].nis
+            if float(np.hypot(*(where - self._anchors[side][0]))) > self._hold_m:
+                self._anchors[side] = (where.copy(), time_s)
+        self._rejoin(hidden, time_s)
+        idling = previous.idling
+        if self._check_sides():  # rename everything that is kept by side
+            idling = {"left": "right", "right": "left", None: None}[idling]
+            hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
+            self._stage.swap_sides()
+        # The supporting foot is at rest (the seed's model: its velocity is zero since landing)
+        # — as far as anyone knows: not after a whole swing's time unseen.
+        longest_swing = p.stage.idle_time_range_s[1]
+        for side, leg in legs.items():
+            if idling is not None and idling != side and time_s - leg.updated_s <= longest_swing:
+                leg.update_zero_velocity(p.zero_velocity_sigma_mps)
+        velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
+        if float(np.hypot(*velocity)) > 0.2:
+            self.direction = velocity / np.hypot(*velocity)
+        stage = self._stage.update(
+            time_s,
+            {side: leg.position for side, leg in legs.items()},
+            {side: leg.velocity for side, leg in legs.items()},
+            self.direction,
+            {side: not hidden[side] for side in legs},
+            observed,
+        )
+        self.estimate = PedestrianEstimate(
+            time_s=time_s,
+            legs={
+                side: LegEstimate(leg.position, leg.velocity, leg.P.copy(), hidden[side])
+                for side, leg in legs.items()
+            },
+            stage=stage,
+            body_position=self.body_position,
+            body_velocity=velocity,
+            nis=nis,
+            person_id=self.person_id,
+        )
+        self.estimate.body_position.setflags(write=False)
+        self.estimate.body_velocity.setflags(write=False)
+        return self.estimate
+
+    def _check_sides(self) -> bool:
+        """Swap the legs' names when the left one has stayed right of the walking line.
+
+        A person born from one cluster (far away, or legs together) names its legs at random;
+        once they part, the walking direction tells which is which.
+        """
+        legs = self.legs
+        offset = legs["left"].position - legs["right"].position
+        lateral = self.direction[0] * offset[1] - self.direction[1] * offset[0]
+        self._wrong_side = self._wrong_side + 1 if lateral < -0.04 else 0
+        if self._wrong_side >= _SWAP_SCANS:
+            legs["left"], legs["right"] = legs["right"], legs["left"]
+            self._anchors = {"left": self._anchors["right"], "right": self._anchors["left"]}
+            self._wrong_side = 0
+            return True
+        return False
+
+    def _rejoin(self, hidden: dict[str, bool], time_s: float) -> None:
+        """Restart a hidden leg at the seen one when the two are impossibly far apart."""
+        legs = self.legs
+        left, right = legs["left"], legs["right"]
+        if float(np.hypot(*(left.position - right.position))) <= (
+            self.parameters.max_leg_separation_m
+        ):
+            return
+        for lost, seen in (("left", "right"), ("right", "left")):
+            if hidden[lost] and not hidden[seen]:
+                legs[lost] = LegFilter(legs[seen].position, time_s, legs[lost].parameters)
+                legs[lost].hidden_steps = 1
+                return
+
+
+def _swapped(by_side: dict[str, T]) -> dict[str, T]:
+    """The same values under the other side's name."""
+    return {"left": by_side["right"], "right": by_side["left"]}
+
+
+def _unit(vector: np.ndarray, *, rotate: bool = False) -> np.ndarray:
+    """Unit vector; ``rotate`` turns it -90° (left-minus-right to the walking direction)."""
+    norm = float(np.hypot(*vector))
+    if norm == 0.0:
+        return np.array([1.0, 0.0])
+    unit = vector / norm
+    return np.array([unit[1], -unit[0]]) if rotate else unit

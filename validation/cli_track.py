@@ -1,0 +1,167 @@
+"""``pedlab track``: the tracker on a laser log, as a robot recorded it or as pedlab wrote it."""
+
+from __future__ import annotations
+
+import argparse
+import io
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_parser", "run"]
+
+DESCRIPTION = (
+    "Read one sensor_msgs/LaserScan topic from a ROS 1 bag, a ROS 2 bag (its folder, .db3 or "
+    ".mcap) or an MCAP file (from pedlab scan or a real robot), with the sensor's pose from "
+    "tf when the log has it (else the sensor frame is the world), run the multi-person leg "
+    "tracker, and write one row per person per scan to FILE.parquet (person_id, both legs' "
+    "position, velocity and hidden flag, the stage and the landings), the parameters used to "
+    "FILE.params.toml beside it, and with --plot a picture of the scan points with each "
+    "person's legs and landings."
+)
+
+
+def add_parser(commands: Any) -> None:
+    """Add ``track`` to the CLI's subcommands."""
+    track = commands.add_parser(
+        "track", help="run the leg tracker on a laser log", description=DESCRIPTION
+    )
+    track.add_argument(
+        "log",
+        type=Path,
+        nargs="?",
+        default=Path("scans.mcap"),
+        help="the log: .bag, a ROS 2 bag folder, .db3 or .mcap (default %(default)s, what "
+        "`pedlab scan` writes)",
+    )
+    track.add_argument(
+        "--topic",
+        default=None,
+        help="the LaserScan topic (default: the log's only one; with several, the error lists "
+        "them)",
+    )
+    track.add_argument(
+        "--fixed-frame",
+        default=None,
+        help="tf frame to track in (default: odom, map or world above the sensor, else the "
+        "root of its tf tree; without tf the sensor frame)",
+    )
+    track.add_argument(
+        "--sensor-frame",
+        default=None,
+        help="the scans' frame in tf (default: each scan's header.frame_id)",
+    )
+    track.add_argument(
+        "--params",
+        type=Path,
+        default=None,
+        help="tracker parameters as TOML (any subset; the full set is written beside the "
+        "output as FILE.params.toml, a file to start from)",
+    )
+    track.add_argument("--baseline", action="store_true", help="constant-velocity filter (u = 0)")
+    track.add_argument(
+        "--landing-rule",
+        choices=["speed", "footprint"],
+        default=None,
+        help="speed: the seed's (speed below v_min; reported soonest, the default); footprint: "
+        "the legs' measured centres settling (finds more landings, reports them ~0.1 s later)",
+    )
+    track.add_argument(
+        "--plot", type=Path, default=None, help="also write a PNG of the scans, legs and landings"
+    )
+    track.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("tracks.parquet"),
+        help="Parquet file to write (default %(default)s)",
+    )
+
+
+def _parameters(args: argparse.Namespace) -> Any:
+    import dataclasses
+
+    from estimation.stage import LandingRule
+    from estimation.tracker import TrackerParameters
+
+    parameters = TrackerParameters()
+    if args.params is not None:
+        try:
+            text = args.params.read_text(encoding="utf-8")
+        except UnicodeDecodeError as err:
+            raise ValueError(f"{args.params}: not a TOML text file") from err
+        try:
+            parameters = TrackerParameters.from_toml(text)
+        except ValueError as err:
+            raise ValueError(f"{args.params}: {err}") from err
+    if args.landing_rule is not None:
+        stage = dataclasses.replace(parameters.stage, landing_rule=LandingRule(args.landing_rule))
+        parameters = dataclasses.replace(parameters, stage=stage)
+    if args.baseline:
+        parameters = dataclasses.replace(parameters, use_stage_input=False)
+    return parameters
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    return a.resolve() == b.resolve()
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run ``pedlab track``; returns the exit status."""
+    from biped.files import write_atomic
+    from estimation.tracker import MultiPersonTracker
+    from robot.recording import read_log
+    from validation.progress import ProgressBar
+    from validation.tracks import tracks_figure, tracks_table
+
+    params_path = args.output.with_name(args.output.stem + ".params.toml")
+    outputs = [args.output, params_path] + ([args.plot] if args.plot else [])
+    for output in outputs:
+        if args.log.exists() and _same_file(output, args.log):
+            raise ValueError(f"the output {output} is the input log; choose another -o or --plot")
+    if args.plot is not None and _same_file(args.plot, args.output):
+        raise ValueError(f"--plot {args.plot} is the tracks file; choose another name")
+    parameters = _parameters(args)
+    log = read_log(
+        args.log, topic=args.topic, fixed_frame=args.fixed_frame, sensor_frame=args.sensor_frame
+    )
+    tracker = MultiPersonTracker(parameters)
+    progress = ProgressBar()
+    per_scan = []
+    for k, scan in enumerate(log.scans):
+        if k % 200 == 0:
+            progress("scan", k, len(log.scans))
+        per_scan.append(tracker.step(scan))
+    progress("scan", len(log.scans), len(log.scans))
+    metadata = {
+        "source": args.log.name,
+        "topic": log.topic,
+        "frame": log.frame,
+        "sensor_frame": log.sensor_frame,
+        "frame_from_tf": log.has_tf,
+        "frame_note": log.frame_note,
+        "scans": len(log.scans),
+    }
+    table = tracks_table([e for scan_estimates in per_scan for e in scan_estimates], metadata)
+    import pyarrow.parquet as pq
+
+    buffer = io.BytesIO()
+    pq.write_table(table, buffer, compression="zstd")
+    picture = None
+    if args.plot is not None:
+        picture = tracks_figure(
+            log.scans, per_scan, title=f"{args.log.name} [{log.topic}, {log.rate_hz:.1f} Hz]"
+        )
+    write_atomic(params_path, parameters.to_toml())
+    write_atomic(args.output, buffer.getvalue())
+    if picture is not None:
+        write_atomic(args.plot, picture)
+    persons = len(set(table.column("person_id").to_pylist()))
+    with_person = sum(1 for e in per_scan if e)
+    landings = sum(1 for side in table.column("landing_side").to_pylist() if side)
+    plotted = f", {args.plot}" if args.plot is not None else ""
+    print(
+        f"wrote {args.output} ({table.num_rows} rows: {persons} persons over {with_person} of "
+        f"{len(log.scans)} scans, {landings} landings), {params_path}{plotted}; "
+        f"{log.frame_note}"
+    )
+    return 0
