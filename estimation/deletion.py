@@ -11,6 +11,9 @@ A person is deleted when
   :attr:`DeletionParameters.probation_travel_m` from where it was born (walking evidence can be
   fooled at the start of a log, before the background is learned; furniture then stands still),
   or
+- it stands on one leg: one leg unseen for :attr:`DeletionParameters.one_leg_s` while the
+  other stands on background (a person who stops shows both legs; a track on a chair leg has
+  lost its other leg), or
 - it duplicates an older person: both its legs within :attr:`DeletionParameters.duplicate_m` of
   the other's (two births on one walker; the older keeps its id).
 
@@ -38,6 +41,8 @@ class DeletionParameters:
         death_sigma_m: Both legs' position σ above this [m], in (0, 10].
         max_unseen_s: No leg measured for this long [s], in (0, 60].
         duplicate_m: Both legs this near an older person's [m], in [0, 1].
+        one_leg_s: How long one leg may be unseen while the other stands on background [s],
+            in (0, 60].
         probation_s: How long after its birth a person must show it keeps walking [s], in
             [0, 60].
         probation_travel_m: How far from its birth position its body must be by then [m], in
@@ -47,6 +52,7 @@ class DeletionParameters:
     death_sigma_m: float = 0.9
     max_unseen_s: float = 2.0
     duplicate_m: float = 0.15
+    one_leg_s: float = 1.0
     probation_s: float = 2.0
     probation_travel_m: float = 0.3
 
@@ -54,6 +60,7 @@ class DeletionParameters:
         check_in_range("death_sigma_m", self.death_sigma_m, 0.0, 10.0, "m", open_low=True)
         check_in_range("max_unseen_s", self.max_unseen_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("duplicate_m", self.duplicate_m, 0.0, 1.0, "m")
+        check_in_range("one_leg_s", self.one_leg_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("probation_s", self.probation_s, 0.0, 60.0, "s")
         check_in_range("probation_travel_m", self.probation_travel_m, 0.0, 10.0, "m")
 
@@ -77,6 +84,7 @@ class PersonDeleter:
             if not all(leg.position_sigma_m > p.death_sigma_m for leg in person.legs.values())
             and time_s - person.last_measured_s <= p.max_unseen_s
             and not self._failed_probation(person, time_s)
+            and not self._on_one_leg(person, time_s)
         ]
         kept: list[Person] = []
         for person in sorted(alive, key=lambda q: (q.born_s, q.person_id)):
@@ -84,6 +92,14 @@ class PersonDeleter:
                 kept.append(person)
         ids = {q.person_id for q in kept}
         return [q for q in persons if q.person_id in ids]
+
+    def _on_one_leg(self, person: Person, time_s: float) -> bool:
+        legs = person.legs
+        for side, other in (("left", "right"), ("right", "left")):
+            unseen = time_s - legs[other].updated_s
+            if person.on_background[side] and unseen >= self.parameters.one_leg_s:
+                return True
+        return False
 
     def _failed_probation(self, person: Person, time_s: float) -> bool:
         p = self.parameters

@@ -7,7 +7,9 @@ scan by nearest neighbour within what a walker covers (``max_speed_mps`` × Δt 
 and may miss scans. Over the last :attr:`InitiationParameters.window_s` it is confirmed as a
 person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike):
 
-- it was matched in at least :attr:`InitiationParameters.min_hit_fraction` of the scans;
+- it was matched in at least :attr:`InitiationParameters.min_hit_fraction` of the scans,
+  counted in 0.1 s bins (a bin is matched when one of its scans is);
+- judged on its midpoint's path sampled every 0.1 s (at any scan rate):
 - its midpoint travelled at least :attr:`InitiationParameters.min_travel_m`, no faster than
   ``max_speed_mps``, along a path at least :attr:`InitiationParameters.min_straightness` straight
   (clutter that hops between neighbours zig-zags), and moved forward at
@@ -17,6 +19,10 @@ person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike
   :attr:`InitiationParameters.min_leg_swing_m` (a walker's legs overtake each other; a cart, a
   door or a pair of chair legs pushed along do not). A single-cluster hypothesis shows no
   alternation and must travel :attr:`InitiationParameters.single_travel_factor` times as far.
+
+:attr:`InitiationParameters.warmup_s` can hold births back at the start of a stream: until the
+background map has seen furniture stand still, a chair's legs and a walker's are alike to it,
+and clutter hopping between neighbours can pass for walking.
 
 The legs of a new person are named by the walking direction: the one on its left is the left
 leg. Furniture never moves, so never becomes a person.
@@ -35,6 +41,19 @@ from estimation.legs import LegCandidate
 __all__ = ["InitiationParameters", "PersonInitiator"]
 
 _SINGLE_OFFSET = np.array([0.0, 0.05])  # a single cluster's two legs, 10 cm apart
+_PATH_STEP_S = 0.1  # the midpoint path is judged at this spacing, so noise at 75 Hz is not
+# taken for zig-zags
+
+
+def _resampled(times: np.ndarray, points: np.ndarray, step_s: float) -> np.ndarray:
+    """The points at least ``step_s`` apart in time (the first and the last always kept)."""
+    keep = [0]
+    for k in range(1, len(times)):
+        if times[k] - times[keep[-1]] >= step_s - 1e-9:
+            keep.append(k)
+    if keep[-1] != len(times) - 1:
+        keep.append(len(times) - 1)
+    return points[keep]
 
 
 @dataclass(frozen=True)
@@ -55,6 +74,10 @@ class InitiationParameters:
         pair_distance_m: (closest, farthest) two legs of one person [m].
         jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
         exclusion_m: Candidates this near a tracked person's leg start nothing [m].
+        warmup_s: No birth this soon after the first scan [s], in [0, 60]. About 1.5 s is
+            the time a cell hit at every scan takes to become background; the default is 0
+            (on the shared real logs a warm-up lost a walker present from the start more
+            often than it saved false births).
     """
 
     window_s: float = 1.0
@@ -68,6 +91,7 @@ class InitiationParameters:
     pair_distance_m: tuple[float, float] = (0.05, 0.8)
     jump_slack_m: float = 0.1
     exclusion_m: float = 0.5
+    warmup_s: float = 0.0
 
     def __post_init__(self) -> None:
         check_in_range("window_s", self.window_s, 0.0, 10.0, "s", open_low=True)
@@ -80,6 +104,7 @@ class InitiationParameters:
         check_in_range("single_travel_factor", self.single_travel_factor, 1.0, 10.0)
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
         check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
+        check_in_range("warmup_s", self.warmup_s, 0.0, 60.0, "s")
         low, high = self.pair_distance_m
         if not (0.0 <= low < high <= 2.0):
             raise ValueError(
@@ -125,6 +150,7 @@ class PersonInitiator:
         self.parameters = parameters if parameters is not None else InitiationParameters()
         self._hypotheses: list[_Hypothesis] = []
         self._scan_times: deque[float] = deque()
+        self._first_s: float | None = None
 
     @property
     def hypotheses(self) -> int:
@@ -156,6 +182,8 @@ class PersonInitiator:
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """Feed one scan's free foreground candidates; returns (left, right) of each birth."""
         p = self.parameters
+        if self._first_s is None:
+            self._first_s = time_s
         self._scan_times.append(time_s)
         while self._scan_times and self._scan_times[0] < time_s - p.window_s - 1e-9:
             self._scan_times.popleft()
@@ -188,7 +216,9 @@ class PersonInitiator:
             hypothesis.add(time_s, a, b, members)
             kept.append(hypothesis)
         self._hypotheses = kept
-        births = []
+        births: list[tuple[np.ndarray, np.ndarray]] = []
+        if time_s - self._first_s < p.warmup_s:
+            return births
         taken: set[int] = set()
         # Two clusters walking together start a person before one cluster does.
         for hypothesis in sorted(kept, key=lambda h: (h.single, h.times[0])):
@@ -207,10 +237,15 @@ class PersonInitiator:
         p = self.parameters
         times = np.array(hypothesis.times)
         span = times[-1] - times[0]
-        scans = sum(1 for t in self._scan_times if t >= times[0] - 1e-9)
-        if span < 0.8 * p.window_s or len(times) < max(2, p.min_hit_fraction * scans):
+        # M of N over 0.1 s bins (a bin of scans is matched when one of them is), so that one
+        # threshold means the same at 7.5 Hz and at 75 Hz.
+        scan_bins = {int(t // _PATH_STEP_S) for t in self._scan_times if t >= times[0] - 1e-9}
+        matched_bins = {int(t // _PATH_STEP_S) for t in times}
+        if span < 0.8 * p.window_s or len(matched_bins) < max(
+            2, p.min_hit_fraction * len(scan_bins)
+        ):
             return False
-        mids = np.array(hypothesis.midpoints)
+        mids = _resampled(times, np.array(hypothesis.midpoints), _PATH_STEP_S)
         steps = np.hypot(*np.diff(mids, axis=0).T)
         travel = float(np.hypot(*(mids[-1] - mids[0])))
         needed = p.min_travel_m * (p.single_travel_factor if hypothesis.single else 1.0)

@@ -163,6 +163,7 @@ class Person:
             side: (np.asarray(position, dtype=float).copy(), float(time_s))
             for side, position in zip(SIDES, legs, strict=True)
         }
+        self.on_background = dict.fromkeys(SIDES, False)  # each leg's last candidate was
         self._hold_m = hold_m if hold_m is not None else AssociationParameters().hold_m
 
     @property
@@ -276,8 +277,12 @@ class Person:
         candidates: list[LegCandidate],
         assignment: dict[str, int | None],
         stopped: set[str],
+        background: list[bool] | None = None,
     ) -> PedestrianEstimate:
-        """Update with the assigned candidates (step 3) and return the estimate."""
+        """Update with the assigned candidates (step 3) and return the estimate.
+
+        ``background`` says which candidates lie on background (default: none).
+        """
         p = self.parameters
         legs = self.legs
         previous = self._previous if self._previous is not None else self._stage.current(time_s)
@@ -294,6 +299,7 @@ class Person:
             if side in stopped:
                 legs[side].stop(p.stop_velocity_sigma_mps)
             where = candidates[index].position
+            self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)
             nis[side] = legs[side].nis
             if float(np.hypot(*(where - self._anchors[side][0]))) > self._hold_m:
@@ -349,7 +355,8 @@ class Person:
         self._wrong_side = self._wrong_side + 1 if lateral < -0.04 else 0
         if self._wrong_side >= _SWAP_SCANS:
             legs["left"], legs["right"] = legs["right"], legs["left"]
-            self._anchors = {"left": self._anchors["right"], "right": self._anchors["left"]}
+            self._anchors = _swapped(self._anchors)
+            self.on_background = _swapped(self.on_background)
             self._wrong_side = 0
             return True
         return False

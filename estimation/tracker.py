@@ -217,7 +217,9 @@ class MultiPersonTracker:
                 if assignment[side] is not None and halted[2 * k + r, assignment[side]]
             }
             stopped |= self._reacquire(person, candidates, background, assignment, taken)
-            estimates.append(person.correct(time_s, candidates, assignment, stopped))
+            estimates.append(
+                person.correct(time_s, candidates, assignment, stopped, self.background)
+            )
         return estimates
 
     def _reacquire(

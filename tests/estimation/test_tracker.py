@@ -10,10 +10,10 @@ import pytest
 from biped.trajectory import GaitTrajectory
 from estimation.association import (
     CHI2_2DOF_99,
-    TrackInitiator,
     associate,
     associate_with_stops,
 )
+from estimation.initiation import PersonInitiator
 from estimation.kalman import LegFilter
 from estimation.legs import LegCandidate
 from estimation.stage import LandingRule, StageParameters
@@ -172,19 +172,20 @@ def test_a_leg_that_stopped_takes_its_candidate_outside_the_moving_gate() -> Non
 
 
 def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> None:
-    initiator = TrackInitiator()
-    born = None
-    for k in range(60):
-        x = 4.0 - 0.02 * k  # walking towards -x
+    initiator = PersonInitiator()
+    births: list[tuple[np.ndarray, np.ndarray]] = []
+    for k in range(150):
+        x = 4.0 - 0.02 * k  # walking towards -x, the legs taking turns ahead
+        swing = 0.15 * math.sin(2 * math.pi * k / 75)
         pair = [
-            LegCandidate(np.array([x, 0.1]), 0.1, np.zeros((1, 2)), False, 0),
-            LegCandidate(np.array([x, -0.1]), 0.1, np.zeros((1, 2)), False, 9),
+            LegCandidate(np.array([x + swing, 0.1]), 0.1, np.zeros((1, 2)), False, 0),
+            LegCandidate(np.array([x - swing, -0.1]), 0.1, np.zeros((1, 2)), False, 9),
         ]
-        born = initiator.update(k / 75, pair)
-        if born is not None:
+        births = initiator.update(k / 75, pair)
+        if births:
             break
-    assert born is not None
-    left, right = born
+    assert len(births) == 1
+    left, right = births[0]
     assert left[1] < 0 < right[1]  # walking towards -x, the walker's left is -y
 
 
