@@ -38,7 +38,7 @@ from robot.laser import Scan
 
 __all__ = ["BackgroundParameters", "StaticWorldModel"]
 
-_OFFSET = 1 << 31
+_OFFSET = 1 << 30  # cell indices within ±2³⁰; (index + offset) << 32 stays inside int64
 _NEIGHBOURS = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)], dtype=np.int64)
 
 

@@ -1,0 +1,84 @@
+"""The static world model: what stands still becomes background, at the same pace at any rate."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.legs import LegCandidate, detect_legs
+from robot.laser import Clutter, LaserScanner, LaserSpec
+
+POLE = Clutter(circles=np.array([[3.0, 0.5, 0.03]]))
+
+
+def _pole_candidate(model: StaticWorldModel, scan) -> LegCandidate:  # type: ignore[no-untyped-def]
+    candidates = detect_legs(scan)
+    assert len(candidates) == 1
+    return candidates[0]
+
+
+@pytest.mark.parametrize("rate_hz", [7.5, 75.0])
+def test_a_still_pole_becomes_background_after_the_same_time_at_any_rate(rate_hz: float) -> None:
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=rate_hz, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    parameters = BackgroundParameters()
+    model = StaticWorldModel(parameters)
+    rng = np.random.default_rng(0)
+    # A cell hit at every scan reaches the threshold after tau ln(1 / (1 - threshold)).
+    expected = parameters.time_constant_s * math.log(1 / (1 - parameters.threshold))
+    became = None
+    for k in range(int(4 * expected * rate_hz)):
+        scan = scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=k / rate_hz,
+                            clutter=POLE)  # fmt: skip
+        if became is None and model.on_background([_pole_candidate(model, scan)])[0]:
+            became = scan.stamp_s
+        model.update(scan)
+    assert became is not None
+    assert became == pytest.approx(expected, abs=1.5 / rate_hz + 0.05)
+
+
+def test_a_walking_foot_never_becomes_background_and_a_moved_pole_is_forgotten() -> None:
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    model = StaticWorldModel()
+    rng = np.random.default_rng(0)
+    t = 0.0
+    # A foot standing 0.7 s at each step, 0.7 m apart, across the view.
+    for step in range(8):
+        foot = Clutter(circles=np.array([[3.0, -2.0 + 0.7 * step, 0.05]]))
+        for _ in range(7):
+            scan = scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=t,
+                                clutter=foot)  # fmt: skip
+            assert not any(model.on_background(detect_legs(scan)))
+            model.update(scan)
+            t += 0.1
+    # A pole that stood for 10 s, then is moved away: its place is free again.
+    for _ in range(100):
+        model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=t,
+                                  clutter=POLE))  # fmt: skip
+        t += 0.1
+    assert model.is_static(np.array([[3.0, 0.5]]))[0]
+    for _ in range(100):
+        model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=t))
+        t += 0.1
+    assert not model.is_static(np.array([[3.0, 0.5]]))[0]
+
+
+def test_the_map_is_in_the_fixed_frame_so_it_follows_a_moving_sensor() -> None:
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    model = StaticWorldModel()
+    rng = np.random.default_rng(0)
+    for k in range(60):  # the sensor drives 1.2 m and turns 0.3 rad
+        pose = (0.02 * k, 0.0, 0.005 * k)
+        model.update(scanner.scan(pose, np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k, clutter=POLE))
+    assert model.is_static(np.array([[3.0, 0.5]]))[0]
+    assert not model.is_static(np.array([[2.0, 0.5], [3.0, 1.0]])).any()
+
+
+def test_background_parameters_name_the_bad_value() -> None:
+    with pytest.raises(ValueError, match=r"threshold must be in \(0, 0.999\], got 1.5"):
+        BackgroundParameters(threshold=1.5)
