@@ -165,7 +165,7 @@ class PersonInitiator:
         self, candidates: list[LegCandidate]
     ) -> list[tuple[np.ndarray, np.ndarray, bool, tuple[int, ...]]]:
         low, high = self.parameters.pair_distance_m
-        pairs = []
+        pairs: list[tuple[np.ndarray, np.ndarray, bool, tuple[int, ...]]] = []
         if candidates:
             positions = np.array([c.position for c in candidates])
             gaps = np.hypot(*(positions[:, None, :] - positions[None, :, :]).transpose(2, 0, 1))

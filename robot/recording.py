@@ -353,7 +353,8 @@ def read_log(
     base_frame = next(
         (f for f in _BASE_FRAMES if f in tree.frames and tree.connected(f, fixed)), None
     )
-    posed, bases = [], []
+    posed: list[Scan] = []
+    bases: list[BaseState | None] = []
     for scan in scans:
         pose = tree.lookup(fixed, frame_of_scans, scan.stamp_s)
         posed.append(_with_pose(scan, pose))

@@ -211,3 +211,47 @@ def test_landings_are_found_near_the_true_heel_strikes(
     truth = [(e.time_s, e.side) for e in walk.events_of("heel_strike") if e.time_s > first + 0.5]
     score = landing_score(landings, truth, window_s=0.1)
     assert score.recall >= floor and score.precision >= floor
+
+
+def test_two_walkers_crossing_keep_their_ids(walk: GaitTrajectory) -> None:
+    """Today's walker placed twice: one walks across the other's line of sight to the laser."""
+    from biped.model import HumanModel
+    from biped.section import LegSectioner
+    from estimation.tracker import MultiPersonTracker
+    from robot.laser import LaserScanner
+
+    sectioner = LegSectioner(HumanModel.for_subject(walk.height_m, walk.mass_kg))
+    spec = LaserSpec.preset("sick-lms200-1deg")
+    scanner = LaserScanner(spec)
+    t0, t1 = float(walk.time_s[0]), float(walk.time_s[-1])
+    mid = walk.configuration_at(0.5 * (t0 + t1))[:2].copy()
+    turn = np.array([[0.0, -1.0], [1.0, 0.0]])  # walker B: turned 90° about the crossing
+
+    def placed(points: np.ndarray, which: str) -> np.ndarray:
+        return points if which == "A" else (points - mid) @ turn.T + mid
+
+    shift = 0.8  # B is this far ahead in its walk: it crosses first
+    sensor = (float(mid[0]) + 3.0, float(mid[1]) - 3.0, 3 * math.pi / 4)
+    tracker = MultiPersonTracker()
+    rng = np.random.default_rng(1)
+    matched: dict[int, list[str]] = {}
+    for k in range(math.floor((t1 - t0 - shift) * spec.rate_hz)):
+        t = t0 + k * spec.scan_time_s
+        segments, bodies = [], {}
+        for which, when in (("A", t), ("B", t + shift)):
+            q = walk.configuration_at(when)
+            sections = sectioner.sections(q, 0.1)
+            for side in ("left", "right"):
+                s = sections[side].segments
+                segments.append(placed(s.reshape(-1, 2), which).reshape(s.shape))
+            bodies[which] = placed(q[:2].reshape(1, 2), which)[0]
+        scan = scanner.scan(sensor, np.concatenate(segments), rng, stamp_s=t)
+        for e in tracker.step(scan):
+            nearest = min(bodies, key=lambda w: float(np.hypot(*(e.body_position - bodies[w]))))
+            matched.setdefault(e.person_id, []).append(nearest)
+    # Each id stays on one walker, and each walker has one id.
+    owner = {pid: max(set(w), key=w.count) for pid, w in matched.items() if len(w) >= 20}
+    assert sorted(owner.values()) == ["A", "B"]
+    for pid, walkers in matched.items():
+        if pid in owner:
+            assert walkers.count(owner[pid]) >= 0.95 * len(walkers)

@@ -1,0 +1,73 @@
+"""The tracker on a real log recorded by others (tests/data/real-logs/README.md).
+
+The check needs no labels: with the sensor still, a return that is rare at its beam (its 5 cm
+range bin, ±1 bin, holds under 20 % of the log's scans) and 0.1 m or more in front of the beam's
+most common range is a moving thing — a person. A tracked leg far from every such return sits
+on furniture.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from estimation.tracker import MultiPersonTracker
+from robot.recording import read_log
+
+REAL_LOG = Path(__file__).parents[1] / "data" / "real-logs" / "positive_4.bag"
+
+
+def _foreground(ranges: np.ndarray) -> np.ndarray:
+    """Per scan and beam, whether the return is rare at its beam and in front of its usual range."""
+    finite = np.where(np.isfinite(ranges), ranges, 99.0)
+    bins = np.minimum((finite / 0.05).astype(int), 2000)
+    foreground = np.zeros(ranges.shape, dtype=bool)
+    for beam in range(ranges.shape[1]):
+        counts = np.bincount(bins[:, beam], minlength=2002).astype(float)
+        near = counts + np.r_[counts[1:], 0] + np.r_[0, counts[:-1]]
+        usual = np.argmax(counts) * 0.05
+        foreground[:, beam] = (near[bins[:, beam]] < 0.2 * len(ranges)) & (
+            finite[:, beam] < usual - 0.1
+        )
+    return foreground & np.isfinite(ranges) & (ranges < 10.0)
+
+
+@pytest.fixture(scope="module")
+def tracked() -> tuple[list, list]:  # type: ignore[type-arg]
+    log = read_log(REAL_LOG)
+    tracker = MultiPersonTracker()
+    return log.scans, [tracker.step(scan) for scan in log.scans]
+
+
+def test_the_tracker_sits_on_the_walker_and_not_on_the_furniture(tracked) -> None:  # type: ignore[no-untyped-def]
+    scans, estimates = tracked
+    ranges = np.array([s.ranges for s in scans], dtype=float)
+    foreground = _foreground(ranges)
+    angles = scans[0].angles
+    on_person = rows = 0
+    for k, scan_estimates in enumerate(estimates):
+        points = np.column_stack([ranges[k] * np.cos(angles), ranges[k] * np.sin(angles)])
+        moving = points[foreground[k]]
+        for e in scan_estimates:
+            rows += 1
+            legs = np.array([e.legs["left"].position, e.legs["right"].position])
+            if len(moving) and np.hypot(*(moving[:, None, :] - legs[None]).T).min() <= 0.5:
+                on_person += 1
+    # Measured 0.87 when written (0.65 for the one-person tracker this replaced); 0.98 is the goal.
+    assert on_person / rows >= 0.8
+    # The walker is found: scans with a moving blob have a tracked person on them.
+    with_walker = [k for k in range(len(scans)) if foreground[k].sum() >= 3]
+    covered = sum(1 for k in with_walker if estimates[k])
+    assert covered / len(with_walker) >= 0.8
+
+
+def test_every_estimate_is_finite_and_ids_are_unique_per_scan(tracked) -> None:  # type: ignore[no-untyped-def]
+    _, estimates = tracked
+    for scan_estimates in estimates:
+        ids = [e.person_id for e in scan_estimates]
+        assert len(ids) == len(set(ids))
+        for e in scan_estimates:
+            assert np.all(np.isfinite(e.body_position))
+            assert not e.legs["left"].position.flags.writeable
