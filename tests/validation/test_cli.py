@@ -288,8 +288,16 @@ def test_scan_and_track_work_with_no_arguments(tmp_path: Path) -> None:
     assert scan.returncode == 0, scan.stderr
     track = _pedlab("track", cwd=tmp_path)
     assert track.returncode == 0, track.stderr
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["scans.mcap", "tracks.parquet"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "scans.mcap",
+        "tracks.params.toml",
+        "tracks.parquet",
+    ]
     assert "landings" in track.stdout
+    from estimation.tracker import TrackerParameters
+
+    written = (tmp_path / "tracks.params.toml").read_text()
+    assert TrackerParameters.from_toml(written) == TrackerParameters()
 
 
 def test_encounter_prints_the_outcome_and_writes_the_report(
