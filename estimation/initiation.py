@@ -228,8 +228,7 @@ class PersonInitiator:
                 taken |= set(hypothesis.members)
                 births.append(self._named_legs(hypothesis))
         if births:
-            born = {m for m in taken}
-            self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & born)]
+            self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & taken)]
         return births
 
     def _walking(self, hypothesis: _Hypothesis) -> bool:

@@ -132,7 +132,7 @@ class Person:
         legs: (left, right) leg positions at birth [m].
         time_s: Birth time [s].
         parameters: The two-leg model.
-        hold_m: :attr:`AssociationParameters.hold_m`, for the legs' anchors.
+        association: The gates this person's legs take candidates by.
     """
 
     def __init__(
@@ -141,7 +141,7 @@ class Person:
         legs: tuple[np.ndarray, np.ndarray],
         time_s: float,
         parameters: PersonParameters | None = None,
-        hold_m: float | None = None,
+        association: AssociationParameters | None = None,
     ) -> None:
         self.person_id = person_id
         self.parameters = parameters if parameters is not None else PersonParameters()
@@ -164,7 +164,8 @@ class Person:
             for side, position in zip(SIDES, legs, strict=True)
         }
         self.on_background = dict.fromkeys(SIDES, False)  # each leg's last candidate was
-        self._hold_m = hold_m if hold_m is not None else AssociationParameters().hold_m
+        self.association = association if association is not None else AssociationParameters()
+        self._body = self.body_position  # as predicted, for the search radius
 
     @property
     def body_position(self) -> np.ndarray:
@@ -199,6 +200,7 @@ class Person:
             )
             leg.predict(time_s, u, density)
         self._previous = previous
+        self._body = self.body_position
         # A foot lands ahead of the other one: only a leg last seen there may stop.
         self._stoppable = {
             side
@@ -210,23 +212,17 @@ class Person:
             > 0.0
         }
 
-    def may_take(
-        self,
-        side: str,
-        candidate: LegCandidate,
-        background_since_s: float,
-        association: AssociationParameters,
-    ) -> bool:
+    def may_take(self, side: str, candidate: LegCandidate, background_since_s: float) -> bool:
         """Whether a leg may take a candidate at all (search radius, background hold).
 
         A candidate on background (``background_since_s`` finite: when its background began)
         goes only to a leg last measured within :attr:`AssociationParameters.hold_m` of it,
         at most :attr:`AssociationParameters.hold_s` ago, that stood there since before the
-        background began: a person who stopped, not furniture.
+        background began: a person who stopped, not furniture. The search radius is measured
+        from the body as predicted at this scan.
         """
-        if float(np.hypot(*(candidate.position - self.body_position))) > (
-            association.search_radius_m
-        ):
+        association = self.association
+        if float(np.hypot(*(candidate.position - self._body))) > association.search_radius_m:
             return False
         if not np.isfinite(background_since_s):
             return True
@@ -240,12 +236,11 @@ class Person:
         )
 
     def costs(
-        self,
-        candidates: list[LegCandidate],
-        background: list[float],
-        association: AssociationParameters,
+        self, candidates: list[LegCandidate], background: list[float]
     ) -> tuple[np.ndarray, np.ndarray]:
         """d² of each candidate for the left and the right leg (step 2), and the stop flags.
+
+        ``background`` gives, per candidate, when its background began (``inf``: none).
 
         Returns:
             (cost, halted), each of shape (2, len(candidates)); a candidate the leg may not
@@ -254,17 +249,13 @@ class Person:
         cost = np.full((2, len(candidates)), np.inf)
         halted = np.zeros((2, len(candidates)), dtype=bool)
         for row, side in enumerate(SIDES):
-            allowed = [
-                j
-                for j, c in enumerate(candidates)
-                if self.may_take(side, c, background[j], association)
-            ]
+            allowed = [j for j, c in enumerate(candidates) if self.may_take(side, c, background[j])]
             if not allowed:
                 continue
             c, h = leg_costs(
                 self.legs[side],
                 [candidates[j] for j in allowed],
-                association.gate,
+                self.association.gate,
                 side in self._stoppable,
             )
             cost[row, allowed] = c
@@ -302,7 +293,7 @@ class Person:
             self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)
             nis[side] = legs[side].nis
-            if float(np.hypot(*(where - self._anchors[side][0]))) > self._hold_m:
+            if float(np.hypot(*(where - self._anchors[side][0]))) > self.association.hold_m:
                 self._anchors[side] = (where.copy(), time_s)
         self._rejoin(hidden, time_s)
         idling = previous.idling

@@ -172,7 +172,7 @@ class MultiPersonTracker:
             if j not in taken and not self.background[j] and not self._near_a_person(c)
         ]
         for legs in self._initiator.update(t, [candidates[j] for j in free]):
-            person = Person(self._next_id, legs, t, self._person_parameters, p.association.hold_m)
+            person = Person(self._next_id, legs, t, self._person_parameters, p.association)
             self._next_id += 1
             person.predict(t)
             estimates += self._associate_and_correct([person], t, candidates, background, taken)
@@ -201,7 +201,7 @@ class MultiPersonTracker:
         association = self.parameters.association
         if not persons:
             return []
-        rows = [person.costs(candidates, background, association) for person in persons]
+        rows = [person.costs(candidates, background) for person in persons]
         cost = np.vstack([c for c, _ in rows]).reshape(2 * len(persons), len(candidates))
         halted = np.vstack([h for _, h in rows]).reshape(cost.shape)
         if taken:
@@ -249,7 +249,7 @@ class MultiPersonTracker:
             distances = [
                 (float(np.hypot(*(c.position - leg.position))), j)
                 for j, c in enumerate(candidates)
-                if j not in taken and person.may_take(side, c, background[j], association)
+                if j not in taken and person.may_take(side, c, background[j])
             ]
             if distances and min(distances)[0] <= association.reacquire_m:
                 nearest = min(distances)[1]

@@ -31,7 +31,7 @@ from robot.base import BaseState
 from robot.errors import LogError
 from robot.laser import Scan
 
-__all__ = ["ScanLog", "laser_scan_topics", "read_log"]
+__all__ = ["ScanLog", "compose", "invert", "laser_scan_topics", "read_log"]
 
 _LASER_SCAN_TYPES = ("sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan")
 _TF_TYPES = ("tf2_msgs/msg/TFMessage", "tf/msg/tfMessage", "tf2_msgs/TFMessage")

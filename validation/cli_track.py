@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import io
 from pathlib import Path
 from typing import Any
 
@@ -111,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
     from estimation.tracker import MultiPersonTracker
     from robot.recording import read_log
     from validation.progress import ProgressBar
-    from validation.tracks import tracks_figure, tracks_table
+    from validation.tracks import tracks_figure, write_tracks
 
     params_path = args.output.with_name(args.output.stem + ".params.toml")
     outputs = [args.output, params_path] + ([args.plot] if args.plot else [])
@@ -141,26 +140,21 @@ def run(args: argparse.Namespace) -> int:
         "frame_note": log.frame_note,
         "scans": len(log.scans),
     }
-    table = tracks_table([e for scan_estimates in per_scan for e in scan_estimates], metadata)
-    import pyarrow.parquet as pq
-
-    buffer = io.BytesIO()
-    pq.write_table(table, buffer, compression="zstd")
     picture = None
     if args.plot is not None:
         picture = tracks_figure(
             log.scans, per_scan, title=f"{args.log.name} [{log.topic}, {log.rate_hz:.1f} Hz]"
         )
+    estimates = [e for scan_estimates in per_scan for e in scan_estimates]
     write_atomic(params_path, parameters.to_toml())
-    write_atomic(args.output, buffer.getvalue())
+    _, rows, landings = write_tracks(args.output, estimates, metadata)
     if picture is not None:
         write_atomic(args.plot, picture)
-    persons = len(set(table.column("person_id").to_pylist()))
+    persons = len({e.person_id for e in estimates})
     with_person = sum(1 for e in per_scan if e)
-    landings = sum(1 for side in table.column("landing_side").to_pylist() if side)
     plotted = f", {args.plot}" if args.plot is not None else ""
     print(
-        f"wrote {args.output} ({table.num_rows} rows: {persons} persons over {with_person} of "
+        f"wrote {args.output} ({rows} rows: {persons} persons over {with_person} of "
         f"{len(log.scans)} scans, {landings} landings), {params_path}{plotted}; "
         f"{log.frame_note}"
     )

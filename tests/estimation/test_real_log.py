@@ -55,7 +55,9 @@ def test_the_tracker_sits_on_the_walker_and_not_on_the_furniture(tracked) -> Non
             legs = np.array([e.legs["left"].position, e.legs["right"].position])
             if len(moving) and np.hypot(*(moving[:, None, :] - legs[None]).T).min() <= 0.5:
                 on_person += 1
-    # Measured 0.87 when written (0.65 for the one-person tracker this replaced); 0.98 is the goal.
+    # Measured by this check when written: 0.867 on a person, 0.948 of the scans with a moving
+    # blob covered (the external judge said 0.65 and 0.64 for the one-person tracker this
+    # replaced); the goal is 0.98 on a person.
     assert on_person / rows >= 0.8
     # The walker is found: scans with a moving blob have a tracked person on them.
     with_walker = [k for k in range(len(scans)) if foreground[k].sum() >= 3]

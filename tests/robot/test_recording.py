@@ -150,6 +150,6 @@ def test_pedlab_track_on_a_bad_log_exits_2_with_one_line_and_writes_nothing(
     args += ["--topic", options["topic"]] if "topic" in options else []
     assert main(args) == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines[-1:]) == 1 and lines[-1].startswith("pedlab track: error: ")
+    assert len(lines) == 1 and lines[0].startswith("pedlab track: error: ")
     assert message.split(r"\(")[0].replace("\\", "") in lines[-1]
     assert not out.exists()
