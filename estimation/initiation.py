@@ -25,7 +25,10 @@ background map has seen furniture stand still, a chair's legs and a walker's are
 and clutter hopping between neighbours can pass for walking.
 
 The legs of a new person are named by the walking direction: the one on its left is the left
-leg. Furniture never moves, so never becomes a person.
+leg. A person born from one cluster has one leg hidden behind the other (or both in one
+cluster): its two legs start 10 cm apart across the walking direction, and its
+:attr:`Birth.sides_known` is ``False`` — the person names them when it first sees both
+(:class:`~estimation.person.Person`). Furniture never moves, so never becomes a person.
 """
 
 from __future__ import annotations
@@ -38,9 +41,9 @@ import numpy as np
 from biped.checks import check_in_range
 from estimation.legs import LegCandidate
 
-__all__ = ["InitiationParameters", "PersonInitiator"]
+__all__ = ["Birth", "InitiationParameters", "PersonInitiator"]
 
-_SINGLE_OFFSET = np.array([0.0, 0.05])  # a single cluster's two legs, 10 cm apart
+_SINGLE_HALF_GAP_M = 0.05  # a single cluster's two legs start this far either side of it
 _PATH_STEP_S = 0.1  # the midpoint path is judged at this spacing, so noise at 75 Hz is not
 # taken for zig-zags
 
@@ -113,15 +116,47 @@ class InitiationParameters:
             )
 
 
+@dataclass(frozen=True)
+class Birth:
+    """A person the walking evidence confirmed.
+
+    Attributes:
+        left: The left leg's position [m].
+        right: The right leg's position [m].
+        direction: Unit vector of the hypothesis' travel over the window.
+        sides_known: Whether two clusters were seen (``False``: one cluster, the names are a
+            guess until both legs are seen apart).
+        history: The evidence, oldest first: per matched scan of the window, its time and
+            the hypothesis' candidates; the last entry is this scan's. ``left`` and ``right``
+            are the first entry's legs, named as the last entry shows them, so a person can
+            be started at the window's start and replayed up to now
+            (:class:`~estimation.tracker.MultiPersonTracker`).
+    """
+
+    left: np.ndarray
+    right: np.ndarray
+    direction: np.ndarray
+    sides_known: bool
+    history: tuple[tuple[float, tuple[LegCandidate, ...]], ...] = ()
+
+
 @dataclass
 class _Hypothesis:
     single: bool
     times: deque[float] = field(default_factory=deque)
     midpoints: deque[np.ndarray] = field(default_factory=deque)
     pairs: deque[tuple[np.ndarray, np.ndarray]] = field(default_factory=deque)
+    found: deque[tuple[LegCandidate, ...]] = field(default_factory=deque)  # per matched scan
     members: tuple[int, ...] = ()  # candidate indices at the last match
 
-    def add(self, time_s: float, a: np.ndarray, b: np.ndarray, members: tuple[int, ...]) -> None:
+    def add(
+        self,
+        time_s: float,
+        a: np.ndarray,
+        b: np.ndarray,
+        members: tuple[int, ...],
+        found: tuple[LegCandidate, ...],
+    ) -> None:
         if self.pairs:  # keep each leg's identity: a is the one nearer the previous a
             pa, pb = self.pairs[-1]
             crossed = np.hypot(*(a - pb)) + np.hypot(*(b - pa))
@@ -130,6 +165,7 @@ class _Hypothesis:
         self.times.append(time_s)
         self.midpoints.append((a + b) / 2)
         self.pairs.append((a, b))
+        self.found.append(found)
         self.members = members
 
     def trim(self, oldest_s: float) -> None:
@@ -137,6 +173,7 @@ class _Hypothesis:
             self.times.popleft()
             self.midpoints.popleft()
             self.pairs.popleft()
+            self.found.popleft()
 
 
 class PersonInitiator:
@@ -172,15 +209,11 @@ class PersonInitiator:
             for i, j in zip(*np.nonzero(np.triu((gaps >= low) & (gaps <= high), 1)), strict=True):
                 pairs.append((positions[i], positions[j], False, (int(i), int(j))))
             for i, position in enumerate(positions):
-                pairs.append(
-                    (position + _SINGLE_OFFSET, position - _SINGLE_OFFSET, True, (int(i),))
-                )
+                pairs.append((position, position, True, (int(i),)))
         return pairs
 
-    def update(
-        self, time_s: float, candidates: list[LegCandidate]
-    ) -> list[tuple[np.ndarray, np.ndarray]]:
-        """Feed one scan's free foreground candidates; returns (left, right) of each birth."""
+    def update(self, time_s: float, candidates: list[LegCandidate]) -> list[Birth]:
+        """Feed one scan's free foreground candidates; returns each person it confirms."""
         p = self.parameters
         if self._first_s is None:
             self._first_s = time_s
@@ -204,7 +237,7 @@ class PersonInitiator:
                 if distance[k] <= gate:
                     used[k] = True
                     a, b, _, members = pairs[k]
-                    hypothesis.add(time_s, a, b, members)
+                    hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
                     hypothesis.trim(time_s - p.window_s)
                     kept.append(hypothesis)
                     continue
@@ -213,10 +246,10 @@ class PersonInitiator:
         for k in np.nonzero(~used)[0]:
             a, b, single, members = pairs[k]
             hypothesis = _Hypothesis(single)
-            hypothesis.add(time_s, a, b, members)
+            hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
             kept.append(hypothesis)
         self._hypotheses = kept
-        births: list[tuple[np.ndarray, np.ndarray]] = []
+        births: list[Birth] = []
         if time_s - self._first_s < p.warmup_s:
             return births
         taken: set[int] = set()
@@ -261,11 +294,18 @@ class PersonInitiator:
         along = np.array([float(np.dot(a - b, direction)) for a, b in hypothesis.pairs])
         return float(along.max() - along.min()) >= p.min_leg_swing_m
 
-    def _named_legs(self, hypothesis: _Hypothesis) -> tuple[np.ndarray, np.ndarray]:
+    def _named_legs(self, hypothesis: _Hypothesis) -> Birth:
         mids = np.array(hypothesis.midpoints)
         travel = mids[-1] - mids[0]
         direction = travel / max(float(np.hypot(*travel)), 1e-12)
+        history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
+        first_a, first_b = hypothesis.pairs[0]
+        if hypothesis.single:  # its one cluster may have hopped from leg to leg: no history
+            a = hypothesis.pairs[-1][0]
+            across = _SINGLE_HALF_GAP_M * np.array([-direction[1], direction[0]])  # to the left
+            return Birth(a + across, a - across, direction, False)
         a, b = hypothesis.pairs[-1]
         middle = (a + b) / 2
         a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0
-        return (a.copy(), b.copy()) if a_is_left else (b.copy(), a.copy())
+        left, right = (first_a, first_b) if a_is_left else (first_b, first_a)
+        return Birth(left.copy(), right.copy(), direction, True, history)

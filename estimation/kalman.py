@@ -183,6 +183,8 @@ class LegFilter:
         position: First measured centre (x, y) [m].
         time_s: Its time [s].
         parameters: Noise levels.
+        position_sigma_m: σ of the first position (default: the measurement's σ); larger for
+            a leg that was not measured but guessed.
 
     Attributes:
         x: State estimate [p_x p_y v_x v_y] [m, m/s].
@@ -199,14 +201,20 @@ class LegFilter:
     """
 
     def __init__(
-        self, position: np.ndarray, time_s: float, parameters: FilterParameters | None = None
+        self,
+        position: np.ndarray,
+        time_s: float,
+        parameters: FilterParameters | None = None,
+        *,
+        position_sigma_m: float | None = None,
     ) -> None:
         self.parameters = parameters if parameters is not None else FilterParameters()
         p = self.parameters
+        sigma = p.measurement_sigma_m if position_sigma_m is None else float(position_sigma_m)
+        if not (0.0 < sigma <= 10.0):
+            raise ValueError(f"position_sigma_m must be in (0, 10] m, got {position_sigma_m!r} m")
         self.x = np.array([position[0], position[1], 0.0, 0.0], dtype=float)
-        self.P = np.diag(
-            [p.measurement_sigma_m**2] * 2 + [p.initial_velocity_sigma_mps**2] * 2
-        ).astype(float)
+        self.P = np.diag([sigma**2] * 2 + [p.initial_velocity_sigma_mps**2] * 2).astype(float)
         self.time_s = float(time_s)
         self.x_prior, self.P_prior = self.x.copy(), self.P.copy()
         self.x_post, self.P_post = self.x.copy(), self.P.copy()

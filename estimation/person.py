@@ -33,6 +33,8 @@ __all__ = ["LegEstimate", "PedestrianEstimate", "Person", "PersonParameters"]
 T = TypeVar("T")
 
 _SWAP_SCANS = 20  # scans the left leg must stay right of the walking line before a rename
+_DIRECTION_TAU_S = 0.3  # time constant of the body velocity the walking direction follows
+_SIDE_MARGIN_M = 0.04  # how far across the walking line a leg must be to count as on a side
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,9 @@ class PersonParameters:
         stop_hypothesis: Let a leg take a candidate outside its gate as having stopped
             (:func:`~estimation.association.leg_costs`).
         stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
+        guessed_leg_sigma_m: σ of the legs' first positions when a person is born from one
+            cluster [m]: the leg behind it is somewhere within a step, and its gate must reach
+            the candidate it shows up as (often the standing foot, seen all along).
     """
 
     filter: FilterParameters = field(default_factory=FilterParameters)
@@ -63,12 +68,17 @@ class PersonParameters:
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
     stop_velocity_sigma_mps: float = 0.3
+    guessed_leg_sigma_m: float = 0.2
 
     def __post_init__(self) -> None:
         for name in ("zero_velocity_sigma_mps", "stop_velocity_sigma_mps"):
             value = getattr(self, name)
             if not (0.0 < value <= 10.0):
                 raise ValueError(f"{name} must be in (0, 10] m/s, got {value!r} m/s")
+        if not (0.0 < self.guessed_leg_sigma_m <= 2.0):
+            raise ValueError(
+                f"guessed_leg_sigma_m must be in (0, 2] m, got {self.guessed_leg_sigma_m!r} m"
+            )
         if not (0.1 <= self.max_leg_separation_m <= 5.0):
             raise ValueError(
                 f"max_leg_separation_m must be in [0.1, 5] m, got {self.max_leg_separation_m!r} m"
@@ -123,6 +133,11 @@ class PedestrianEstimate:
         """The latest landing so far."""
         return self.stage.last_landing
 
+    @property
+    def seen(self) -> bool:
+        """Whether a leg was measured at this scan (else both legs are predictions)."""
+        return not all(leg.hidden for leg in self.legs.values())
+
 
 class Person:
     """One tracked person (module docstring).
@@ -133,6 +148,10 @@ class Person:
         time_s: Birth time [s].
         parameters: The two-leg model.
         association: The gates this person's legs take candidates by.
+        direction: The walking direction at birth (default: 90° clockwise from right to left).
+        sides_known: ``False`` when the legs' names are a guess (born from one cluster): they
+            are then named by the walking direction at the first scan both legs are measured
+            apart, instead of after the left one stayed right of the walking line for a while.
     """
 
     def __init__(
@@ -142,18 +161,29 @@ class Person:
         time_s: float,
         parameters: PersonParameters | None = None,
         association: AssociationParameters | None = None,
+        *,
+        direction: np.ndarray | None = None,
+        sides_known: bool = True,
     ) -> None:
         self.person_id = person_id
         self.parameters = parameters if parameters is not None else PersonParameters()
+        sigma = None if sides_known else self.parameters.guessed_leg_sigma_m
         self.legs = {
-            side: LegFilter(position, time_s, self.parameters.filter)
+            side: LegFilter(position, time_s, self.parameters.filter, position_sigma_m=sigma)
             for side, position in zip(SIDES, legs, strict=True)
         }
         self.born_s = float(time_s)
         self.birth_position = 0.5 * (np.asarray(legs[0]) + np.asarray(legs[1]))
         self.established = False  # kept walking through its probation (estimation.deletion)
         self._stage = StageEstimator(self.parameters.stage)
-        self.direction = _unit(np.asarray(legs[0]) - np.asarray(legs[1]), rotate=True)
+        self.direction = (
+            _unit(np.asarray(direction, dtype=float))
+            if direction is not None
+            else _unit(np.asarray(legs[0]) - np.asarray(legs[1]), rotate=True)
+        )
+        self.sides_known = sides_known
+        self._smoothed_velocity = np.zeros(2)
+        self._smoothed_s = float(time_s)
         self._wrong_side = 0
         self._previous: StageState | None = None
         self._stoppable: set[str] = set()
@@ -297,7 +327,7 @@ class Person:
                 self._anchors[side] = (where.copy(), time_s)
         self._rejoin(hidden, time_s)
         idling = previous.idling
-        if self._check_sides():  # rename everything that is kept by side
+        if self._check_sides(hidden, observed):  # rename everything that is kept by side
             idling = {"left": "right", "right": "left", None: None}[idling]
             hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
             self._stage.swap_sides()
@@ -308,8 +338,16 @@ class Person:
             if idling is not None and idling != side and time_s - leg.updated_s <= longest_swing:
                 leg.update_zero_velocity(p.zero_velocity_sigma_mps)
         velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
-        if float(np.hypot(*velocity)) > 0.2:
-            self.direction = velocity / np.hypot(*velocity)
+        # The walking direction from the body's velocity smoothed over a step: a heel strike
+        # steps the measured centre back, and a fresh leg's velocity is noise; neither turns
+        # a walker round.
+        weight = min(1.0, max(0.0, time_s - self._smoothed_s) / _DIRECTION_TAU_S)
+        self._smoothed_velocity = self._smoothed_velocity + weight * (
+            velocity - self._smoothed_velocity
+        )
+        self._smoothed_s = time_s
+        if float(np.hypot(*self._smoothed_velocity)) > 0.2:
+            self.direction = self._smoothed_velocity / np.hypot(*self._smoothed_velocity)
         stage = self._stage.update(
             time_s,
             {side: leg.position for side, leg in legs.items()},
@@ -334,23 +372,35 @@ class Person:
         self.estimate.body_velocity.setflags(write=False)
         return self.estimate
 
-    def _check_sides(self) -> bool:
-        """Swap the legs' names when the left one has stayed right of the walking line.
+    def _check_sides(self, hidden: dict[str, bool], observed: dict[str, np.ndarray | None]) -> bool:
+        """Swap the legs' names when the left one is right of the walking line.
 
-        A person born from one cluster (far away, or legs together) names its legs at random;
-        once they part, the walking direction tells which is which.
+        A person born from one cluster (far away, or one leg behind the other) has names that
+        are a guess: the first scan that measures both legs apart names them. After that the
+        left one must stay right of the line for :data:`_SWAP_SCANS` scans.
         """
         legs = self.legs
         offset = legs["left"].position - legs["right"].position
         lateral = self.direction[0] * offset[1] - self.direction[1] * offset[0]
-        self._wrong_side = self._wrong_side + 1 if lateral < -0.04 else 0
+        apart = all(not hidden[s] and observed[s] is not None for s in SIDES)
+        if not self.sides_known and apart and abs(lateral) > _SIDE_MARGIN_M:
+            self.sides_known = True
+            if lateral < 0.0:
+                self._swap_names()
+                return True
+            return False
+        self._wrong_side = self._wrong_side + 1 if lateral < -_SIDE_MARGIN_M else 0
         if self._wrong_side >= _SWAP_SCANS:
-            legs["left"], legs["right"] = legs["right"], legs["left"]
-            self._anchors = _swapped(self._anchors)
-            self.on_background = _swapped(self.on_background)
-            self._wrong_side = 0
+            self._swap_names()
             return True
         return False
+
+    def _swap_names(self) -> None:
+        legs = self.legs  # in place: callers hold this dict
+        legs["left"], legs["right"] = legs["right"], legs["left"]
+        self._anchors = _swapped(self._anchors)
+        self.on_background = _swapped(self.on_background)
+        self._wrong_side = 0
 
     def _rejoin(self, hidden: dict[str, bool], time_s: float) -> None:
         """Restart a hidden leg at the seen one when the two are impossibly far apart."""

@@ -11,7 +11,9 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
    nearest free candidate within :attr:`AssociationParameters.reacquire_m`;
 5. **update** — each person's filters, stage machine and landings (:meth:`Person.correct`);
 6. **initiation** — new persons from walking evidence among the free foreground candidates
-   (:mod:`estimation.initiation`), each associated and updated at once;
+   (:mod:`estimation.initiation`); a new person starts where its evidence window started and
+   is replayed through the window's candidates (its filters, stage and landings have seen the
+   walk so far, as a batch initialisation would), then associated and updated at this scan;
 7. **mapping** — the scan teaches the background map;
 8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
 
@@ -34,7 +36,7 @@ from estimation.background import BackgroundParameters, StaticWorldModel
 from estimation.config import from_mapping, to_toml
 from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import EstimationError
-from estimation.initiation import InitiationParameters, PersonInitiator
+from estimation.initiation import Birth, InitiationParameters, PersonInitiator
 from estimation.kalman import FilterParameters
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
 from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
@@ -74,6 +76,8 @@ class TrackerParameters:
         max_leg_separation_m: Two feet of one walker are never farther apart [m].
         stop_hypothesis: Let a leg take a candidate outside its gate as having stopped.
         stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
+        guessed_leg_sigma_m: σ of the first leg positions of a person born from one cluster
+            [m].
     """
 
     detector: DetectorParameters = field(default_factory=DetectorParameters)
@@ -88,6 +92,7 @@ class TrackerParameters:
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
     stop_velocity_sigma_mps: float = 0.3
+    guessed_leg_sigma_m: float = 0.2
 
     def __post_init__(self) -> None:
         self.person  # noqa: B018 — validates the person-level fields
@@ -103,6 +108,7 @@ class TrackerParameters:
             max_leg_separation_m=self.max_leg_separation_m,
             stop_hypothesis=self.stop_hypothesis,
             stop_velocity_sigma_mps=self.stop_velocity_sigma_mps,
+            guessed_leg_sigma_m=self.guessed_leg_sigma_m,
         )
 
     def to_toml(self) -> str:
@@ -165,21 +171,49 @@ class MultiPersonTracker:
         for person in self.persons:
             person.predict(t)
         taken: set[int] = set()
-        estimates = self._associate_and_correct(self.persons, t, candidates, background, taken)
+        estimates = self._associate_and_correct(
+            self.persons, t, candidates, background, self.background, taken
+        )
         free = [
             j
             for j, c in enumerate(candidates)
             if j not in taken and not self.background[j] and not self._near_a_person(c)
         ]
-        for legs in self._initiator.update(t, [candidates[j] for j in free]):
-            person = Person(self._next_id, legs, t, self._person_parameters, p.association)
-            self._next_id += 1
+        for birth in self._initiator.update(t, [candidates[j] for j in free]):
+            person = self._born(birth, t)
             person.predict(t)
-            estimates += self._associate_and_correct([person], t, candidates, background, taken)
+            estimates += self._associate_and_correct(
+                [person], t, candidates, background, self.background, taken
+            )
             self.persons.append(person)
         self.world.update(scan)
         self.persons = self._deleter.survivors(self.persons, t)
         return sorted(estimates, key=lambda e: e.person_id)
+
+    def _born(self, birth: Birth, time_s: float) -> Person:
+        """A new person, started at its evidence window's first scan.
+
+        It is replayed through the window's candidates up to, not including, this scan.
+        """
+        history = birth.history
+        start_s = history[0][0] if history else time_s
+        person = Person(
+            self._next_id,
+            (birth.left, birth.right),
+            start_s,
+            self._person_parameters,
+            self.parameters.association,
+            direction=birth.direction,
+            sides_known=birth.sides_known,
+        )
+        self._next_id += 1
+        for past_s, found in history[1:-1]:
+            person.predict(past_s)
+            free = [float("inf")] * len(found)  # the initiator is fed free foreground only
+            self._associate_and_correct(
+                [person], past_s, list(found), free, [False] * len(found), set()
+            )
+        return person
 
     def _near_a_person(self, candidate: LegCandidate) -> bool:
         limit = self.parameters.initiation.exclusion_m
@@ -195,9 +229,14 @@ class MultiPersonTracker:
         time_s: float,
         candidates: list[LegCandidate],
         background: list[float],
+        on_background: list[bool],
         taken: set[int],
     ) -> list[PedestrianEstimate]:
-        """Assign the candidates not yet ``taken`` to the persons' legs, then update them."""
+        """Assign the candidates not yet ``taken`` to the persons' legs, then update them.
+
+        ``background`` gives per candidate when its background began (``inf``: none), and
+        ``on_background`` whether it is background now.
+        """
         association = self.parameters.association
         if not persons:
             return []
@@ -217,9 +256,7 @@ class MultiPersonTracker:
                 if assignment[side] is not None and halted[2 * k + r, assignment[side]]
             }
             stopped |= self._reacquire(person, candidates, background, assignment, taken)
-            estimates.append(
-                person.correct(time_s, candidates, assignment, stopped, self.background)
-            )
+            estimates.append(person.correct(time_s, candidates, assignment, stopped, on_background))
         return estimates
 
     def _reacquire(

@@ -13,7 +13,7 @@ from estimation.association import (
     associate,
     associate_with_stops,
 )
-from estimation.initiation import PersonInitiator
+from estimation.initiation import Birth, PersonInitiator
 from estimation.kalman import LegFilter
 from estimation.legs import LegCandidate
 from estimation.stage import LandingRule, StageParameters
@@ -173,7 +173,7 @@ def test_a_leg_that_stopped_takes_its_candidate_outside_the_moving_gate() -> Non
 
 def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> None:
     initiator = PersonInitiator()
-    births: list[tuple[np.ndarray, np.ndarray]] = []
+    births: list[Birth] = []
     for k in range(150):
         x = 4.0 - 0.02 * k  # walking towards -x, the legs taking turns ahead
         swing = 0.15 * math.sin(2 * math.pi * k / 75)
@@ -185,8 +185,10 @@ def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> Non
         if births:
             break
     assert len(births) == 1
-    left, right = births[0]
-    assert left[1] < 0 < right[1]  # walking towards -x, the walker's left is -y
+    birth = births[0]
+    assert birth.left[1] < 0 < birth.right[1]  # walking towards -x, the walker's left is -y
+    assert birth.sides_known
+    assert birth.direction == pytest.approx([-1.0, 0.0], abs=0.05)
 
 
 @pytest.mark.parametrize(
@@ -255,3 +257,25 @@ def test_two_walkers_crossing_keep_their_ids(walk: GaitTrajectory) -> None:
     for pid, walkers in matched.items():
         if pid in owner:
             assert walkers.count(owner[pid]) >= 0.95 * len(walkers)
+
+
+def test_a_new_person_starts_where_its_evidence_began_and_has_walked_since(
+    walk: GaitTrajectory,
+) -> None:
+    """A person born from two clusters is replayed through its evidence window.
+
+    The laser sees the walker from the side. At its first estimate the person's filters
+    already move with the walker, where a person started at that scan would stand at rest.
+    """
+    spec = LaserSpec.preset("sick-lms200-1deg")
+    side_on = BaseState(1.5, -3.0, math.pi / 2)
+    scans = [s.scan for s in scan_walk(walk, spec, side_on, np.random.default_rng(4))]
+    tracker = PedestrianTracker()
+    for scan in scans:
+        estimate = tracker.step(scan)
+        if estimate is not None:
+            break
+    assert estimate is not None
+    (person,) = tracker.tracker.persons
+    assert person.born_s <= estimate.time_s - 0.8 * tracker.parameters.initiation.window_s
+    assert estimate.body_velocity[0] > 0.3  # walking along +x

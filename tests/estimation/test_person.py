@@ -1,0 +1,106 @@
+"""One person's two legs: naming a person born from one cluster, and its walking direction."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import estimation.person as person_module
+from estimation.association import assign
+from estimation.legs import LegCandidate
+from estimation.person import Person
+
+RATE_HZ = 75.0
+
+
+def _candidate(x: float, y: float) -> LegCandidate:
+    return LegCandidate(np.array([x, y]), 0.1, np.array([[x, y]]), False, 0)
+
+
+def _step(person: Person, time_s: float, candidates: list[LegCandidate]) -> dict[str, int | None]:
+    """One scan through the person as the tracker runs it (predict, costs, assign, correct)."""
+    person.predict(time_s)
+    cost, _ = person.costs(candidates, [float("inf")] * len(candidates))
+    best = assign(cost, person.association.gate)
+    assignment = {"left": best[0], "right": best[1]}
+    person.correct(time_s, candidates, assignment, set())
+    return assignment
+
+
+def test_a_person_born_from_one_cluster_names_its_legs_when_it_first_sees_both() -> None:
+    # Walking towards +x (left is +y): the swing leg was seen alone at (0.35, -0.08); the
+    # standing left foot, hidden behind it until now, shows at (0, 0.08).
+    across = np.array([0.0, 0.05])
+    swing = np.array([0.35, -0.08])
+    person = Person(
+        1,
+        (swing + across, swing - across),
+        0.0,
+        direction=np.array([1.0, 0.0]),
+        sides_known=False,
+    )
+    _step(person, 1 / RATE_HZ, [_candidate(*swing)])
+    assignment = _step(person, 2 / RATE_HZ, [_candidate(*swing), _candidate(0.0, 0.08)])
+    assert None not in assignment.values()  # the guessed leg's gate reached the standing foot
+    assert person.sides_known
+    assert person.legs["left"].position[1] > person.legs["right"].position[1]
+    np.testing.assert_allclose(person.legs["left"].position, [0.0, 0.08], atol=0.02)
+
+
+def test_legs_of_a_person_born_from_two_clusters_keep_a_tight_gate() -> None:
+    # The same scene, but the person was born from two clusters 10 cm apart: neither leg may
+    # take a candidate 0.35 m off (that would be clutter), so the names stay.
+    across = np.array([0.0, 0.05])
+    swing = np.array([0.35, -0.08])
+    person = Person(1, (swing + across, swing - across), 0.0, direction=np.array([1.0, 0.0]))
+    _step(person, 1 / RATE_HZ, [_candidate(*(swing + across)), _candidate(*(swing - across))])
+    assignment = _step(
+        person,
+        2 / RATE_HZ,
+        [_candidate(*(swing + across)), _candidate(*(swing - across)), _candidate(0.0, 0.08)],
+    )
+    assert sorted(assignment.values()) == [0, 1]  # type: ignore[type-var]
+
+
+def _foot_x(time_s: float, phase_s: float) -> float:
+    """A foot of a 1.17 m/s walker (cycle 1.2 s, swing 0.5 s, stride 1.4 m) as seen at 0.1 m.
+
+    After the heel strike the measured centre stands 8 cm ahead for 0.06 s, then steps back
+    onto the foot.
+    """
+    cycle, swing, stride = 1.2, 0.5, 1.4
+    k, u = divmod(time_s + phase_s, cycle)
+    if u < swing:
+        return float(k * stride + stride * (0.5 - 0.5 * np.cos(np.pi * u / swing)))
+    return float((k + 1) * stride + (0.08 if u < swing + 0.06 else 0.0))
+
+
+def _directions(person: Person) -> list[float]:
+    """The walking direction's x component, scan by scan, over 4 s along +x."""
+    directions = []
+    for k in range(1, int(4 * RATE_HZ)):
+        t = k / RATE_HZ
+        _step(person, t, [_candidate(_foot_x(t, 0.0), 0.08), _candidate(_foot_x(t, 0.6), -0.08)])
+        directions.append(float(person.direction[0]))
+    return directions
+
+
+def test_the_walking_direction_does_not_turn_round_when_a_measured_centre_steps_back(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    def born() -> Person:
+        return Person(1, (np.array([0.0, 0.08]), np.array([0.0, -0.08])), 0.0)
+
+    assert min(_directions(born())[int(RATE_HZ) :]) > 0.9
+    # The unsmoothed body velocity (what the direction followed before) does turn round at
+    # the heel strikes: the test would catch the smoothing's loss.
+    monkeypatch.setattr(person_module, "_DIRECTION_TAU_S", 1e-9)
+    assert min(_directions(born())[int(RATE_HZ) :]) < 0.0
+
+
+def test_a_guessed_first_position_needs_a_positive_sigma() -> None:
+    from estimation.kalman import LegFilter
+
+    with pytest.raises(ValueError, match=r"position_sigma_m must be in \(0, 10\] m, got -1"):
+        LegFilter(np.zeros(2), 0.0, position_sigma_m=-1.0)
+    assert LegFilter(np.zeros(2), 0.0, position_sigma_m=0.2).P[0, 0] == pytest.approx(0.04)
