@@ -65,6 +65,12 @@ def add_parser(commands: Any) -> None:
         "the legs' measured centres settling (finds more landings, reports them ~0.1 s later)",
     )
     track.add_argument(
+        "--unseen",
+        action="store_true",
+        help="also write the rows of persons not seen at a scan (both legs predicted, kept "
+        "through an occlusion until deleted); by default a row means a leg was measured",
+    )
+    track.add_argument(
         "--plot", type=Path, default=None, help="also write a PNG of the scans, legs and landings"
     )
     track.add_argument(
@@ -129,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     for k, scan in enumerate(log.scans):
         if k % 200 == 0:
             progress("scan", k, len(log.scans))
-        per_scan.append(tracker.step(scan))
+        per_scan.append([e for e in tracker.step(scan) if args.unseen or e.seen])
     progress("scan", len(log.scans), len(log.scans))
     metadata = {
         "source": args.log.name,
@@ -139,6 +145,7 @@ def run(args: argparse.Namespace) -> int:
         "frame_from_tf": log.has_tf,
         "frame_note": log.frame_note,
         "scans": len(log.scans),
+        "rows": "every tracked person" if args.unseen else "persons with a leg measured",
     }
     picture = None
     if args.plot is not None:

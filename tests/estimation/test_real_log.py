@@ -36,9 +36,10 @@ def _foreground(ranges: np.ndarray) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def tracked() -> tuple[list, list]:  # type: ignore[type-arg]
+    """Each scan's estimates of the persons seen at it (what ``pedlab track`` writes)."""
     log = read_log(REAL_LOG)
     tracker = MultiPersonTracker()
-    return log.scans, [tracker.step(scan) for scan in log.scans]
+    return log.scans, [[e for e in tracker.step(scan) if e.seen] for scan in log.scans]
 
 
 def test_the_tracker_sits_on_the_walker_and_not_on_the_furniture(tracked) -> None:  # type: ignore[no-untyped-def]
@@ -55,14 +56,15 @@ def test_the_tracker_sits_on_the_walker_and_not_on_the_furniture(tracked) -> Non
             legs = np.array([e.legs["left"].position, e.legs["right"].position])
             if len(moving) and np.hypot(*(moving[:, None, :] - legs[None]).T).min() <= 0.5:
                 on_person += 1
-    # Measured by this check when written: 0.867 on a person, 0.948 of the scans with a moving
-    # blob covered (the external judge said 0.65 and 0.64 for the one-person tracker this
-    # replaced); the goal is 0.98 on a person.
-    assert on_person / rows >= 0.8
+    # Measured by this check: 0.867 on a person, 0.948 of the scans with a moving blob covered
+    # counting every tracked person; 0.895 and 0.967 counting the persons seen at the scan
+    # (the external judge said 0.65 and 0.64 for the one-person tracker this replaced); the
+    # goal is 0.98 on a person.
+    assert on_person / rows >= 0.85
     # The walker is found: scans with a moving blob have a tracked person on them.
     with_walker = [k for k in range(len(scans)) if foreground[k].sum() >= 3]
     covered = sum(1 for k in with_walker if estimates[k])
-    assert covered / len(with_walker) >= 0.8
+    assert covered / len(with_walker) >= 0.9
 
 
 def test_every_estimate_is_finite_and_ids_are_unique_per_scan(tracked) -> None:  # type: ignore[no-untyped-def]
@@ -73,3 +75,21 @@ def test_every_estimate_is_finite_and_ids_are_unique_per_scan(tracked) -> None: 
         for e in scan_estimates:
             assert np.all(np.isfinite(e.body_position))
             assert not e.legs["left"].position.flags.writeable
+
+
+def test_pedlab_track_writes_the_persons_seen_and_with_unseen_the_predicted_too(
+    tmp_path: Path,
+) -> None:
+    import pyarrow.parquet as pq
+
+    from validation.cli import main
+
+    seen, every = tmp_path / "seen.parquet", tmp_path / "every.parquet"
+    assert main(["track", str(REAL_LOG), "-o", str(seen)]) == 0
+    assert main(["track", str(REAL_LOG), "-o", str(every), "--unseen"]) == 0
+    a, b = pq.read_table(seen).to_pydict(), pq.read_table(every).to_pydict()
+    both_hidden = [x and y for x, y in zip(a["left_hidden"], a["right_hidden"], strict=True)]
+    assert not any(both_hidden)
+    extra = len(b["t_s"]) - len(a["t_s"])
+    hidden_in_b = sum(x and y for x, y in zip(b["left_hidden"], b["right_hidden"], strict=True))
+    assert extra == hidden_in_b > 0
