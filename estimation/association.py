@@ -59,6 +59,12 @@ class AssociationParameters:
         hold_s: ... and within this time [s], in [0, 10].
         hold_margin_s: ... who stood there since before its background began, or at most this
             much after (the background's first hit is the foot arriving) [s], in [0, 10].
+        max_leg_speed_mps: No foot moves faster (a swing peaks at about 2.5 times the walking
+            speed): a candidate farther from where a leg was last measured than this speed
+            times the time since, plus :attr:`jump_slack_m`, is not that leg [m/s], in
+            (0, 50].
+        jump_slack_m: Added to that reach for the measured centre's own jumps (a section
+            passing from foot to shank, a cluster split) [m], in [0, 2].
     """
 
     gate: float = CHI2_2DOF_99
@@ -67,6 +73,8 @@ class AssociationParameters:
     hold_m: float = 0.1
     hold_s: float = 1.0
     hold_margin_s: float = 0.3
+    max_leg_speed_mps: float = 6.0
+    jump_slack_m: float = 0.15
 
     def __post_init__(self) -> None:
         check_in_range("gate", self.gate, 0.0, 100.0, open_low=True)
@@ -75,6 +83,8 @@ class AssociationParameters:
         check_in_range("hold_m", self.hold_m, 0.0, 1.0, "m")
         check_in_range("hold_s", self.hold_s, 0.0, 10.0, "s")
         check_in_range("hold_margin_s", self.hold_margin_s, 0.0, 10.0, "s")
+        check_in_range("max_leg_speed_mps", self.max_leg_speed_mps, 0.0, 50.0, "m/s", open_low=True)
+        check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
 
 
 def leg_costs(

@@ -2,7 +2,8 @@
 
 An occupancy map of square cells (:attr:`BackgroundParameters.cell_m`) in the frame the scans'
 poses are in. At each scan every known cell gets an observation from the beam nearest its
-centre: **hit** when a return of this scan falls in it, **free** when that beam passed it by
+centre: **hit** when a return of this scan falls in it (or next to it, when the beam is wider
+than a cell where it lands: r·Δθ > cell), **free** when that beam passed it by
 more than :attr:`BackgroundParameters.range_tolerance_m` (or returned nothing), none when it
 is hidden behind something nearer, outside the field of view or beyond range. Each observed
 cell's score is an exponential average of its hits,
@@ -101,8 +102,11 @@ class StaticWorldModel:
         """Number of cells in the map."""
         return int(self._keys.size)
 
-    def _cell_keys(self, points: np.ndarray) -> np.ndarray:
+    def _cell_keys(self, points: np.ndarray, *, around: bool = False) -> np.ndarray:
+        """The keys of the points' cells (``around``: and of the eight around each)."""
         index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
+        if around:
+            index = (index[:, None, :] + _NEIGHBOURS[None, :, :]).reshape(-1, 2)
         return (index[:, 0] << 32) | index[:, 1]
 
     def static_cells(self) -> np.ndarray:
@@ -169,7 +173,16 @@ class StaticWorldModel:
                 y0 + ranges[returned] * np.sin(angles[returned]),
             ]
         )
-        hit_keys = np.unique(self._cell_keys(points)) if len(points) else np.zeros(0, np.int64)
+        # A return whose beam is wider than a cell where it lands (r·Δθ > cell) hits its cell
+        # and the eight around it: a thin pole that far away is hit by one beam at its edge,
+        # and with the range noise its returns wander between neighbouring cells, no one of
+        # which is hit in every scan.
+        wide = ranges[returned] * abs(scan.angle_increment) > p.cell_m
+        hit_keys = np.unique(
+            np.concatenate(
+                [self._cell_keys(points[~wide]), self._cell_keys(points[wide], around=True)]
+            )
+        )
         self._insert(hit_keys)
         # Every known cell, observed through the beam nearest its centre.
         dx = self._centres[:, 0] - x0

@@ -172,7 +172,8 @@ class Person:
             side: LegFilter(position, time_s, self.parameters.filter, position_sigma_m=sigma)
             for side, position in zip(SIDES, legs, strict=True)
         }
-        self.born_s = float(time_s)
+        self.started_s = float(time_s)  # its filters' first time
+        self.born_s = float(time_s)  # when it was confirmed (the tracker may replay before)
         self.birth_position = 0.5 * (np.asarray(legs[0]) + np.asarray(legs[1]))
         self.established = False  # kept walking through its probation (estimation.deletion)
         self._stage = StageEstimator(self.parameters.stage)
@@ -194,6 +195,15 @@ class Person:
             for side, position in zip(SIDES, legs, strict=True)
         }
         self.on_background = dict.fromkeys(SIDES, False)  # each leg's last candidate was
+        # Per leg: its last measured centre and when (a first position counts as one unless
+        # it is a guess: then the leg may be anywhere its gate reaches).
+        self._measured = {
+            side: (
+                np.asarray(position, dtype=float).copy(),
+                float(time_s) if sides_known else -np.inf,
+            )
+            for side, position in zip(SIDES, legs, strict=True)
+        }
         self.association = association if association is not None else AssociationParameters()
         self._body = self.body_position  # as predicted, for the search radius
 
@@ -254,9 +264,13 @@ class Person:
         association = self.association
         if float(np.hypot(*(candidate.position - self._body))) > association.search_radius_m:
             return False
+        leg = self.legs[side]
+        where, when = self._measured[side]
+        reach = association.max_leg_speed_mps * (leg.time_s - when) + association.jump_slack_m
+        if float(np.hypot(*(candidate.position - where))) > reach:
+            return False
         if not np.isfinite(background_since_s):
             return True
-        leg = self.legs[side]
         held = leg.time_s - leg.updated_s <= association.hold_s
         anchor, since = self._anchors[side]
         return (
@@ -322,6 +336,7 @@ class Person:
             where = candidates[index].position
             self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)
+            self._measured[side] = (where.copy(), time_s)
             nis[side] = legs[side].nis
             if float(np.hypot(*(where - self._anchors[side][0]))) > self.association.hold_m:
                 self._anchors[side] = (where.copy(), time_s)
@@ -399,6 +414,7 @@ class Person:
         legs = self.legs  # in place: callers hold this dict
         legs["left"], legs["right"] = legs["right"], legs["left"]
         self._anchors = _swapped(self._anchors)
+        self._measured = _swapped(self._measured)
         self.on_background = _swapped(self.on_background)
         self._wrong_side = 0
 
@@ -413,6 +429,7 @@ class Person:
         for lost, seen in (("left", "right"), ("right", "left")):
             if hidden[lost] and not hidden[seen]:
                 legs[lost] = LegFilter(legs[seen].position, time_s, legs[lost].parameters)
+                self._measured[lost] = (-np.inf * np.ones(2), -np.inf)  # a guess, as at birth
                 legs[lost].hidden_steps = 1
                 return
 

@@ -213,6 +213,8 @@ class MultiPersonTracker:
             self._associate_and_correct(
                 [person], past_s, list(found), free, [False] * len(found), set()
             )
+        # Its probation (estimation.deletion) runs from now: the window already showed travel.
+        person.born_s, person.birth_position = time_s, person.body_position
         return person
 
     def _near_a_person(self, candidate: LegCandidate) -> bool:

@@ -82,3 +82,22 @@ def test_the_map_is_in_the_fixed_frame_so_it_follows_a_moving_sensor() -> None:
 def test_background_parameters_name_the_bad_value() -> None:
     with pytest.raises(ValueError, match=r"threshold must be in \(0, 0.999\], got 1.5"):
         BackgroundParameters(threshold=1.5)
+
+
+def test_thin_poles_far_away_among_walkers_become_background(human) -> None:  # type: ignore[no-untyped-def]
+    # pedlab bench's crowd: five walkers crossing the view of a 1° scanner, poles of 2-3 cm
+    # behind them at 6-7 m, where a beam is 10-12 cm wide. A pole there is hit at its edge by
+    # one beam, its returns wander between neighbouring cells, and the walkers hide it now and
+    # then: per cell, without a wide beam's returns spreading to the cells around, a fifth of
+    # those candidates are still not background after 3 s.
+    from validation.bench import crowd_scans
+
+    model = StaticWorldModel()
+    background: list[bool] = []
+    for scan in crowd_scans(human, 5, 30, np.random.default_rng(0)):
+        far = [c for c in detect_legs(scan) if c.position[0] > 6.0]  # poles only
+        if scan.stamp_s > 3.0:
+            background += model.on_background(far)
+        model.update(scan)
+    assert len(background) > 500
+    assert np.mean(background) >= 0.99

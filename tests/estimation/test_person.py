@@ -104,3 +104,18 @@ def test_a_guessed_first_position_needs_a_positive_sigma() -> None:
     with pytest.raises(ValueError, match=r"position_sigma_m must be in \(0, 10\] m, got -1"):
         LegFilter(np.zeros(2), 0.0, position_sigma_m=-1.0)
     assert LegFilter(np.zeros(2), 0.0, position_sigma_m=0.2).P[0, 0] == pytest.approx(0.04)
+
+
+@pytest.mark.parametrize(("distance_m", "taken"), [(0.7, True), (0.8, False)])
+def test_a_leg_takes_no_candidate_farther_than_a_foot_can_move(
+    distance_m: float, taken: bool
+) -> None:
+    # Measured at the origin at t = 0; 0.1 s later a foot reaches 6 m/s × 0.1 s + 0.15 m
+    # = 0.75 m at most. The leg's covariance is made so wide that its χ² gate alone would
+    # take either candidate.
+    person = Person(1, (np.array([0.0, 0.1]), np.array([0.0, -0.1])), 0.0)
+    for leg in person.legs.values():
+        leg.P = np.diag([4.0, 4.0, 25.0, 25.0])
+    person.predict(0.1)
+    cost, _ = person.costs([_candidate(distance_m, 0.1)], [float("inf")])
+    assert np.isfinite(cost[0, 0]) == taken

@@ -277,5 +277,6 @@ def test_a_new_person_starts_where_its_evidence_began_and_has_walked_since(
             break
     assert estimate is not None
     (person,) = tracker.tracker.persons
-    assert person.born_s <= estimate.time_s - 0.8 * tracker.parameters.initiation.window_s
+    assert person.started_s <= estimate.time_s - 0.8 * tracker.parameters.initiation.window_s
+    assert person.born_s == estimate.time_s
     assert estimate.body_velocity[0] > 0.3  # walking along +x
