@@ -28,7 +28,7 @@ from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.walker import Walker
-from robot.laser import LaserScanner, LaserSpec
+from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 from robot.model import PowerBot
 
 if TYPE_CHECKING:
@@ -130,6 +130,7 @@ def run_benchmarks() -> list[BenchResult]:
     results.extend(_gait_benchmarks(human))
     results.extend(_laser_benchmarks(human))
     results.extend(_estimator_benchmarks(human))
+    results.extend(_crowd_benchmarks(human))
     results.extend(_closed_loop_benchmarks())
     return results
 
@@ -259,6 +260,86 @@ def _estimator_benchmarks(human: HumanModel) -> list[BenchResult]:
         )
     )
     return results
+
+
+CROWD_WALKERS = 5
+CROWD_CLUTTER = 30
+
+
+def crowd_scans(
+    human: HumanModel, walkers: int, clutter: int, rng: np.random.Generator
+) -> list[Scan]:
+    """Scans of ``walkers`` copies of one walk crossing the view and ``clutter`` poles.
+
+    The sensor stands at the origin facing +x (LMS200, 1°). Walker k crosses the view at
+    1.5 + k m, in alternate directions; the poles (2-3 cm, chair and table legs) stand in the
+    view, each at least 0.5 m from every walker's line.
+    """
+    import math
+
+    gait = GaitParameters.normal(height_m=human.height_m)
+    walk = Walker(human, gait, section_height_m=0.1).walk(6)
+    sectioner = LegSectioner(human)
+    spec = LaserSpec.preset("sick-lms200-1deg")
+    scanner = LaserScanner(spec)
+    t0, t1 = float(walk.time_s[0]), float(walk.time_s[-1])
+    middle = walk.configuration_at(0.5 * (t0 + t1))[:2].copy()
+    lines = [1.5 + k for k in range(walkers)]
+    poles: list[tuple[float, float, float]] = []
+    while len(poles) < clutter:
+        x, y = float(rng.uniform(1.0, 7.0)), float(rng.uniform(-3.0, 3.0))
+        if all(abs(x - line) >= 0.5 for line in lines):
+            poles.append((x, y, float(rng.uniform(0.02, 0.03))))
+    obstacles = Clutter(circles=np.array(poles).reshape(-1, 3))
+    placements = []  # (rotation, centre) of each walker's copy of the walk
+    for k, line in enumerate(lines):
+        angle = math.pi / 2 if k % 2 == 0 else -math.pi / 2
+        cos, sin = math.cos(angle), math.sin(angle)
+        placements.append((np.array([[cos, -sin], [sin, cos]]), np.array([line, 0.0])))
+    scans = []
+    for i in range(math.floor((t1 - t0) * spec.rate_hz)):
+        t = t0 + i * spec.scan_time_s
+        segments = [np.zeros((0, 2, 2))]
+        if walkers:
+            sections = sectioner.sections(walk.configuration_at(t), 0.1)
+            for rotation, centre in placements:
+                for side in ("left", "right"):
+                    outline = sections[side].segments.reshape(-1, 2)
+                    placed = (outline - middle) @ rotation.T + centre
+                    segments.append(placed.reshape(-1, 2, 2))
+        scans.append(
+            scanner.scan(
+                (0.0, 0.0, 0.0), np.concatenate(segments), rng, stamp_s=t, clutter=obstacles
+            )
+        )
+    return scans
+
+
+def _crowd_benchmarks(human: HumanModel) -> list[BenchResult]:
+    """The multi-person tracker per scan: a crowd in a furnished view against one walker."""
+    from estimation.tracker import MultiPersonTracker
+
+    def per_scan(scans: list[Scan]) -> tuple[float, float]:
+        tracked = [0]
+
+        def track_all() -> None:
+            tracker = MultiPersonTracker()
+            tracked[0] = sum(len(tracker.step(scan)) for scan in scans)
+
+        return best_time(track_all, repeat=3, number=1) / len(scans), tracked[0] / len(scans)
+
+    one, one_count = per_scan(crowd_scans(human, 1, 0, np.random.default_rng(0)))
+    crowd_scans_ = crowd_scans(human, CROWD_WALKERS, CROWD_CLUTTER, np.random.default_rng(0))
+    crowd, crowd_count = per_scan(crowd_scans_)
+    return [
+        BenchResult(
+            f"tracker, one scan: {CROWD_WALKERS} walkers + {CROWD_CLUTTER} poles",
+            crowd,
+            peer="one walker, no poles",
+            peer_seconds=one,
+            note=f"persons tracked a scan: {crowd_count:.1f} (one walker: {one_count:.1f})",
+        )
+    ]
 
 
 def _laser_benchmarks(human: HumanModel) -> list[BenchResult]:
