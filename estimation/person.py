@@ -118,6 +118,9 @@ class PedestrianEstimate:
         body_velocity: Mean of the legs' velocities [m/s].
         nis: The legs' normalised innovation squared at this scan (NaN when hidden).
         person_id: The person's id, kept for as long as the person is tracked (from 1).
+        retrodicted: Estimated after the fact: the person was confirmed at a later scan and
+            this one was replayed through its walking evidence
+            (:attr:`~estimation.tracker.MultiPersonTracker.retrodicted`).
     """
 
     time_s: float
@@ -127,6 +130,7 @@ class PedestrianEstimate:
     body_velocity: np.ndarray
     nis: dict[str, float]
     person_id: int = 1
+    retrodicted: bool = False
 
     @property
     def last_landing(self) -> Landing | None:

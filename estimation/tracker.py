@@ -14,6 +14,7 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
    (:mod:`estimation.initiation`); a new person starts where its evidence window started and
    is replayed through the window's candidates (its filters, stage and landings have seen the
    walk so far, as a batch initialisation would), then associated and updated at this scan;
+   its estimates at the replayed scans are kept in :attr:`MultiPersonTracker.retrodicted`;
 7. **mapping** — the scan teaches the background map;
 8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
 
@@ -26,6 +27,7 @@ pose only, never ground truth. :meth:`TrackerParameters.to_toml` and
 
 from __future__ import annotations
 
+import dataclasses
 import tomllib
 from dataclasses import dataclass, field
 
@@ -149,6 +151,10 @@ class MultiPersonTracker:
         self._last_time: float | None = None
         self.candidates: list[LegCandidate] = []
         self.background: list[bool] = []
+        self.retrodicted: list[PedestrianEstimate] = []
+        """The persons confirmed at the last scan, at the earlier scans of their evidence
+        (oldest first, flagged ``retrodicted``): what an offline user of a log may add to the
+        scans before, and an online one ignores."""
 
     def step(self, scan: Scan) -> list[PedestrianEstimate]:
         """Process one scan; returns the estimate of each person tracked at it, by id.
@@ -164,6 +170,7 @@ class MultiPersonTracker:
                 "scans must come in time order"
             )
         self._last_time = t
+        self.retrodicted = []
         candidates = detect_legs(scan, p.detector)
         background = self.world.occupied_since(candidates)
         self.candidates = candidates
@@ -210,9 +217,10 @@ class MultiPersonTracker:
         for past_s, found in history[1:-1]:
             person.predict(past_s)
             free = [float("inf")] * len(found)  # the initiator is fed free foreground only
-            self._associate_and_correct(
+            (past,) = self._associate_and_correct(
                 [person], past_s, list(found), free, [False] * len(found), set()
             )
+            self.retrodicted.append(dataclasses.replace(past, retrodicted=True))
         # Its probation (estimation.deletion) runs from now: the window already showed travel.
         person.born_s, person.birth_position = time_s, person.body_position
         return person

@@ -71,6 +71,13 @@ def add_parser(commands: Any) -> None:
         "through an occlusion until deleted); by default a row means a leg was measured",
     )
     track.add_argument(
+        "--retrodict",
+        action="store_true",
+        help="also give a new person the rows of the scans of its walking evidence, before "
+        "its confirmation (flagged retrodicted); by default the rows are what the tracker knew "
+        "at each scan",
+    )
+    track.add_argument(
         "--plot", type=Path, default=None, help="also write a PNG of the scans, legs and landings"
     )
     track.add_argument(
@@ -131,11 +138,18 @@ def run(args: argparse.Namespace) -> int:
     )
     tracker = MultiPersonTracker(parameters)
     progress = ProgressBar()
-    per_scan = []
+    per_scan: list[list[Any]] = []
+    index_of = {float(scan.stamp_s): k for k, scan in enumerate(log.scans)}
     for k, scan in enumerate(log.scans):
         if k % 200 == 0:
             progress("scan", k, len(log.scans))
         per_scan.append([e for e in tracker.step(scan) if args.unseen or e.seen])
+        if args.retrodict:
+            for past in tracker.retrodicted:
+                if args.unseen or past.seen:
+                    per_scan[index_of[past.time_s]].append(past)
+    for scan_estimates in per_scan:
+        scan_estimates.sort(key=lambda e: e.person_id)
     progress("scan", len(log.scans), len(log.scans))
     metadata = {
         "source": args.log.name,
@@ -146,6 +160,7 @@ def run(args: argparse.Namespace) -> int:
         "frame_note": log.frame_note,
         "scans": len(log.scans),
         "rows": "every tracked person" if args.unseen else "persons with a leg measured",
+        "retrodicted": bool(args.retrodict),
     }
     picture = None
     if args.plot is not None:

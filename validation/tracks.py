@@ -24,8 +24,9 @@ from robot.laser import Scan
 
 __all__ = ["TRACKS_SCHEMA_VERSION", "tracks_figure", "tracks_table", "write_tracks"]
 
-TRACKS_SCHEMA_VERSION = 2
-"""Version of the tracks table: 2 added ``person_id`` (one row per person per scan)."""
+TRACKS_SCHEMA_VERSION = 3
+"""Version of the tracks table: 2 added ``person_id`` (one row per person per scan), 3
+``retrodicted`` (rows a person got after the fact, from the scans of its walking evidence)."""
 
 
 def tracks_table(
@@ -36,7 +37,8 @@ def tracks_table(
     Columns: ``t_s``; ``person_id``; per leg ``<side>_{x,y}_m``, ``<side>_v{x,y}_mps``,
     ``<side>_hidden``; ``stage``, ``seed_stage``, ``idling`` (``left``/``right``/empty);
     ``landing_side`` (empty when none at this scan) and ``landing_t_s``; ``next_landing_t_s``;
-    ``stride_m``, ``idle_time_s``. ``metadata`` goes to the file under the key ``pedlab``.
+    ``stride_m``, ``idle_time_s``; ``retrodicted``. ``metadata`` goes to the file under the key
+    ``pedlab``.
     """
     rows = [e for e in estimates if e is not None]
     columns: dict[str, object] = {
@@ -59,6 +61,7 @@ def tracks_table(
     columns["next_landing_t_s"] = np.array([e.stage.next_landing_s for e in rows])
     columns["stride_m"] = np.array([e.stage.stride_m for e in rows])
     columns["idle_time_s"] = np.array([e.stage.idle_time_s for e in rows])
+    columns["retrodicted"] = np.array([e.retrodicted for e in rows], dtype=bool)
     table = pa.table(columns)
     meta = {"schema_version": TRACKS_SCHEMA_VERSION, **(metadata or {})}
     return table.replace_schema_metadata({"pedlab": json.dumps(meta, sort_keys=True)})

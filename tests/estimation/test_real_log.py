@@ -93,3 +93,26 @@ def test_pedlab_track_writes_the_persons_seen_and_with_unseen_the_predicted_too(
     extra = len(b["t_s"]) - len(a["t_s"])
     hidden_in_b = sum(x and y for x, y in zip(b["left_hidden"], b["right_hidden"], strict=True))
     assert extra == hidden_in_b > 0
+
+
+def test_pedlab_track_retrodict_adds_the_evidence_scans_of_each_new_person(
+    tmp_path: Path,
+) -> None:
+    import pyarrow.parquet as pq
+
+    from validation.cli import main
+
+    online, offline = tmp_path / "online.parquet", tmp_path / "offline.parquet"
+    assert main(["track", str(REAL_LOG), "-o", str(online)]) == 0
+    assert main(["track", str(REAL_LOG), "-o", str(offline), "--retrodict"]) == 0
+    a, b = pq.read_table(online).to_pydict(), pq.read_table(offline).to_pydict()
+    assert not any(a["retrodicted"])
+    back = [k for k, flag in enumerate(b["retrodicted"]) if flag]
+    assert len(b["t_s"]) == len(a["t_s"]) + len(back) > len(a["t_s"])
+    # Each retrodicted row is earlier than its person's first online row, and the rows stay
+    # in time order.
+    first = {}
+    for t, pid in zip(a["t_s"], a["person_id"], strict=True):
+        first.setdefault(pid, t)
+    assert all(b["t_s"][k] < first[b["person_id"][k]] for k in back)
+    assert b["t_s"] == sorted(b["t_s"])
