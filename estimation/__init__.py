@@ -5,10 +5,12 @@ Scans in, one :class:`PedestrianEstimate` per person per scan out
 each with one job and visited once per scan: :func:`detect_legs` (range jumps, width gates),
 :class:`StaticWorldModel` (the background learned online in the fixed frame),
 :class:`Person` (the seed's two legs: one Kalman filter per leg with the stage-dependent
-acceleration input, eqs. 5-16, :class:`LegFilter`, and the gait stage, landings and learned
-T_i and d, :class:`StageEstimator`), :func:`assign` (χ²-gated global assignment of candidates
-to every person's legs), :class:`PersonInitiator` (a person only from walking evidence) and
-:class:`PersonDeleter`. The estimator sees scans and the sensor pose only.
+acceleration input, eqs. 5-16, :class:`LegFilter`, and the gait stage and learned T_i and d,
+:class:`StageEstimator`, whose landing detector — :class:`SpeedLandingDetector`, the seed's
+rule, or :class:`FootprintLandingDetector` — ends each swing), :func:`assign` (χ²-gated
+global assignment of candidates to every person's legs), :class:`PersonInitiator` (a person
+only from walking evidence) and :class:`PersonDeleter`. The estimator sees scans and the
+sensor pose only.
 """
 
 from estimation.association import (
@@ -31,11 +33,15 @@ from estimation.kalman import (
     seed_acceleration_input,
     transition_matrices,
 )
+from estimation.landing import (
+    FootprintLandingDetector,
+    Landing,
+    LandingRule,
+    SpeedLandingDetector,
+)
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
 from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
 from estimation.stage import (
-    Landing,
-    LandingRule,
     StageEstimator,
     StageParameters,
     StageState,
@@ -58,6 +64,7 @@ __all__ = [
     "DetectorParameters",
     "EstimationError",
     "FilterParameters",
+    "FootprintLandingDetector",
     "InitiationParameters",
     "Landing",
     "LandingRule",
@@ -72,6 +79,7 @@ __all__ = [
     "PersonDeleter",
     "PersonInitiator",
     "PersonParameters",
+    "SpeedLandingDetector",
     "StageEstimator",
     "StageParameters",
     "StageState",

@@ -25,8 +25,9 @@ import numpy as np
 
 from estimation.association import AssociationParameters, leg_costs
 from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
+from estimation.landing import Landing
 from estimation.legs import LegCandidate
-from estimation.stage import SIDES, Landing, StageEstimator, StageParameters, StageState
+from estimation.stage import SIDES, StageEstimator, StageParameters, StageState
 
 __all__ = ["LegEstimate", "PedestrianEstimate", "Person", "PersonParameters"]
 

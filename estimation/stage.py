@@ -14,20 +14,9 @@ The seed's rules (§3.4):
 - the **Stage**: the idling leg behind the supporting one (along the walking direction) is
   accelerating, Stage 1 (right) or 3 (left); past it, decelerating, Stage 2 or 4; no idling leg
   is double support, which the seed's model does not have (0 here);
-- a **landing** (the seed's t_avo) is, by the seed's rule (:attr:`LandingRule.SPEED`, the
-  default), the idling leg's speed falling below v_min. :attr:`LandingRule.FOOTPRINT` reads
-  it off the measurements instead: the idling leg's measured centres settling into a
-  footprint. The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as
-  the cut passes from foot to shank and overshoots at the heel strike (the laser sees the
-  front of a dorsiflexed foot), so the filtered speed both dips before and stays high after
-  the real landing. On the accuracy report's 50 walkers the footprint rule finds 92 % of the
-  heel strikes within ± 100 ms (91 % of its landings are real), the seed's rule 63 % (83 %).
-  But the footprint's price is its wait: it reports a landing a median 0.14 s after the heel
-  strike (the seed's rule 0.05 s), after the walker has chosen its next step at the toe-off,
-  and the voluntary guidance needs the landing before that: in ``pedlab evaluate`` (300
-  trials) guidance collides in 7.0 % with the seed's rule and 15.7 % with the footprint rule,
-  so the seed's rule is the default. Either way, a leg hidden all its swing lands when the
-  longest plausible swing has passed;
+- a **landing** (the seed's t_avo) ends the swing; :mod:`estimation.landing` decides it, by
+  the seed's rule (the idling leg's speed falling below v_min, the default) or by the idling
+  leg's measured centres settling into a footprint;
 - T_i (the mean idling time) and d (the mean stride: landing to landing of the same foot) are
   learned from successive landings, with general averages until then, giving A_ave (eq. 13,
   as written or in the consistent form) and the time of the next landing.
@@ -38,7 +27,6 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
-from enum import Enum
 from itertools import pairwise
 
 import numpy as np
@@ -46,9 +34,10 @@ import numpy as np
 from biped.checks import check_in_range
 from biped.gait import AccelerationForm, GaitParameters, seed_acceleration_magnitude
 from estimation.kalman import LegPhase
+from estimation.landing import Landing, LandingDecision, LandingRule, Swing, landing_detector
 
 __all__ = [
-    "Landing",
+    "Landing",  # from estimation.landing, where it lives
     "LandingRule",
     "StageEstimator",
     "StageParameters",
@@ -58,10 +47,6 @@ __all__ = [
 ]
 
 SIDES = ("left", "right")
-UNSEEN_LIFTOFF_S = 0.05
-"""A leg not measured this long (or 1.5 scans) after its lift-off may have swung unseen [s]."""
-OBSERVATIONS_KEPT_S = 0.5
-"""Measured centres are kept for the longest swing and this long more [s]."""
 
 
 def side_by_eq19(idling: np.ndarray, supporting: np.ndarray, robot_yaw_rad: float) -> str:
@@ -83,18 +68,6 @@ def side_by_walking_direction(
     delta = np.asarray(idling, dtype=float) - np.asarray(supporting, dtype=float)
     cross = walking_direction[0] * delta[1] - walking_direction[1] * delta[0]
     return "left" if cross > 0.0 else "right"
-
-
-class LandingRule(Enum):
-    """How a landing is recognised."""
-
-    SPEED = "speed"
-    """The seed's rule: the idling leg's filtered speed falls below v_min (for
-    :attr:`StageParameters.slow_scans` scans), or its filtered position stands still."""
-    FOOTPRINT = "footprint"
-    """The idling leg's measured centres stay within :attr:`StageParameters.footprint_m`
-    of their mean for :attr:`StageParameters.footprint_s`: dated back to the first of its
-    measurements, before those, that was not behind the footprint."""
 
 
 @dataclass(frozen=True)
@@ -181,23 +154,6 @@ class StageParameters:
 
 
 @dataclass(frozen=True)
-class Landing:
-    """A detected landing of the idling leg (the seed's avoidance starting point t_avo).
-
-    Attributes:
-        time_s: When the leg landed: the start of its footprint (footprint rule) or when its
-            speed fell below v_min (the seed's rule) [s]. It may be earlier than the scan that
-            reports it.
-        side: Which leg landed.
-        position: Where (x, y) [m].
-    """
-
-    time_s: float
-    side: str
-    position: np.ndarray
-
-
-@dataclass(frozen=True)
 class StageState:
     """The stage estimate at one scan.
 
@@ -251,6 +207,8 @@ class StageState:
 class StageEstimator:
     """Follows both legs' speeds and positions scan by scan.
 
+    Its landing detector (:mod:`estimation.landing`) ends each swing.
+
     Args:
         parameters: Thresholds and priors.
     """
@@ -265,26 +223,15 @@ class StageEstimator:
         self._stage_now = 0
         self._learned: tuple[float, float, float] | None = None
         self._body_speed = self.parameters.prior.speed_mps
-        self._recent: dict[str, deque[tuple[float, np.ndarray]]] = {
-            side: deque(maxlen=self.parameters.still_scans) for side in SIDES
-        }
-        self._slow_since: float | None = None
-        self._slow_at: np.ndarray | None = None
-        self._slow_scans = 0
         self._settling_now = False
-        self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
-            side: deque() for side in SIDES
-        }
-        self._last_time: float | None = None
-        self._scan_s = 0.0  # the last interval between updates
+        self.detector = landing_detector(self.parameters)
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
         other = {"left": "right", "right": "left"}
         if self._idling is not None:
             self._idling = other[self._idling]
-        self._recent = {"left": self._recent["right"], "right": self._recent["left"]}
-        self._observed = {"left": self._observed["right"], "right": self._observed["left"]}
+        self.detector.swap_sides()
         self._landings = deque(
             (Landing(x.time_s, other[x.side], x.position) for x in self._landings),
             maxlen=self.parameters.history,
@@ -318,173 +265,27 @@ class StageEstimator:
         cycle = float(np.mean(cycles)) if cycles else prior.period_s
         return idle, stride, cycle
 
-    def _speed_landing(
-        self,
-        side: str,
-        time_s: float,
-        positions: dict[str, np.ndarray],
-        speed: dict[str, float],
-        v_min: float,
-    ) -> Landing | None:
-        """The seed's speed rule's decision for the idling ``side`` at this scan."""
-        p = self.parameters
-        recent = list(self._recent[side])[-p.still_scans :]
-        still = (
-            len(recent) == p.still_scans
-            and self._liftoff_s is not None
-            and recent[0][0] > self._liftoff_s
-            and max(float(np.hypot(*(q - recent[0][1]))) for _, q in recent) < p.still_m
-        )
-        overdue = self._liftoff_s is not None and time_s - self._liftoff_s > p.idle_time_range_s[1]
-        still = still and speed[side] < 2.0 * v_min  # a slow swing can pause a scan or two
-        # The section's centroid hesitates as the cut passes from foot to shank: a speed
-        # below v_min lands the leg only when it stays there (dated to its first scan).
-        if speed[side] < v_min:
-            if self._slow_since is None:
-                self._slow_since = time_s
-                self._slow_at = np.asarray(positions[side], dtype=float).copy()
-            self._slow_scans += 1
-        else:
-            self._slow_since, self._slow_scans = None, 0
-        slow = self._slow_scans >= p.slow_scans
-        if not (slow or still or overdue):
-            return None
-        if still:
-            landed_at = recent[0][0]
-        elif slow and self._slow_since is not None:
-            landed_at = self._slow_since
-        else:
-            landed_at = time_s
-        start = self._liftoff_s if self._liftoff_s is not None else landed_at
-        duration = landed_at - start
-        shortest, longest = p.idle_time_range_s
-        if duration >= shortest:
-            if still:
-                where = recent[0][1]
-            elif slow and self._slow_at is not None:
-                where = self._slow_at  # where it was when it slowed, as dated
-            else:
-                where = np.asarray(positions[side]).copy()
-            landing = Landing(landed_at, side, where)
-            self._land(landing, duration if duration <= longest else None)
-            return landing
-        if slow:  # a "swing" this short was noise on a standing leg
-            self._idling, self._liftoff_s = None, None
-            self._slow_since, self._slow_scans = None, 0
-        # Else a young swing's measured centroid paused (the cut passing from foot to shank):
-        # it is still swinging, from the same lift-off.
-        return None
+    def _apply(self, decision: LandingDecision) -> Landing | None:
+        """End the swing as the detector decided.
 
-    def _footprint(self, side: str, direction: np.ndarray) -> tuple[float, np.ndarray, bool] | None:
-        """(landing time, footprint centre, moved) once the idling leg's measurements settled.
-
-        The footprint is the mean of the measured centres since the last one at least
-        :attr:`StageParameters.footprint_s` old (at any scan rate), all within
-        :attr:`StageParameters.footprint_m` of it. The landing is dated to the earliest
-        measurement since lift-off from which on none was behind the footprint by more than
-        that radius: the heel strike, before the centroid's overshoot settles back. ``moved``
-        is whether the leg was seen off its footprint: a measurement since lift-off behind it,
-        or none in the first 50 ms (or 1.5 scans) after the lift-off (hidden at first, it may
-        have swung unseen). If it was not, the leg never left its footprint and the lift-off
-        was noise.
+        A landing is recorded (its idle time learned when given); noise leaves the leg
+        supporting again.
         """
-        p = self.parameters
-        if self._liftoff_s is None:
-            return None
-        seen = [(t, q) for t, q in self._observed[side] if t > self._liftoff_s]
-        if len(seen) < 2:
-            return None
-        now = seen[-1][0]
-        old = [k for k, (t, _) in enumerate(seen) if t <= now - p.footprint_s + 1e-6]
-        if not old:
-            return None
-        start = old[-1]
-        if len(seen) - start < 3:
-            return None
-        points = np.array([q for _, q in seen[start:]])
-        centre = points.mean(axis=0)
-        if float(np.max(np.hypot(*(points - centre).T))) > p.footprint_m:
-            return None
-        level = float(np.dot(centre, direction))
-        landed_at = seen[start][0]
-        for t, q in reversed(seen[:start]):
-            if float(np.dot(q, direction)) < level - p.footprint_m:
-                return landed_at, centre, True
-            landed_at = t
-        unseen = max(UNSEEN_LIFTOFF_S, 1.5 * self._scan_s)
-        return landed_at, centre, seen[0][0] - self._liftoff_s > unseen
-
-    def _land(self, landing: Landing, idle_time_s: float | None) -> None:
-        """Record a landing (and the swing's idle time, if it is to be learned)."""
-        self._landings.append(landing)
-        self._learned = None
-        if idle_time_s is not None:
-            self._idle_times.append(idle_time_s)
-        self._upcoming = 3 if landing.side == "right" else 1
+        landing = decision.landing
+        if landing is not None:
+            self._landings.append(landing)
+            self._learned = None
+            if decision.idle_time_s is not None:
+                self._idle_times.append(decision.idle_time_s)
+            self._upcoming = 3 if landing.side == "right" else 1
         self._idling, self._liftoff_s = None, None
-        self._slow_since, self._slow_scans = None, 0
-
-    def _footprint_landing(
-        self,
-        side: str,
-        time_s: float,
-        positions: dict[str, np.ndarray],
-        direction: np.ndarray,
-    ) -> Landing | None:
-        """The footprint rule's decision for the idling ``side`` at this scan.
-
-        - A leg that has stood on the footprint it lifted off from ever since was noise on a
-          standing leg, once the longest swing has passed (no landing). Until then it idles:
-          a real swing that follows such a false lift-off is timed from it (moving the
-          lift-off up, or ending the noise sooner, lost more real landings than it saved on
-          the accuracy report).
-        - A footprint lands the leg at its date, where it is; one younger than the shortest
-          swing is a pause mid-swing, unless the longest swing has passed (then it lands, and
-          its idle time is not learned).
-        - With no footprint once the longest swing has passed (hidden all along), the leg
-          lands now, where it is estimated.
-        """
-        p = self.parameters
-        shortest, longest = p.idle_time_range_s
-        assert self._liftoff_s is not None
-        overdue = time_s - self._liftoff_s > longest
-        footprint = self._footprint(side, direction)
-        if footprint is not None and not footprint[2] and overdue:
-            self._idling, self._liftoff_s = None, None
-            return None
-        if footprint is None:
-            if not overdue:
-                return None
-            landing = Landing(time_s, side, np.asarray(positions[side], dtype=float).copy())
-            self._land(landing, None)
-            return landing
-        landed_at, where, _ = footprint
-        duration = landed_at - self._liftoff_s
-        if duration < shortest and not overdue:
-            return None
-        landing = Landing(landed_at, side, where)
-        self._land(landing, duration if shortest <= duration <= longest else None)
+        self.detector.restart()
         return landing
 
-    def _settling(self) -> bool:
-        """Whether the idling leg has stood still for ``settle_scans`` measured centres.
-
-        All of them since its lift-off, within :attr:`StageParameters.footprint_m` of their mean.
-        """
-        p = self.parameters
-        if p.landing_rule is not LandingRule.FOOTPRINT or self._idling is None:
-            return False
-        recent = list(self._observed[self._idling])[-p.settle_scans :]
-        if (
-            self._liftoff_s is None
-            or len(recent) < p.settle_scans
-            or recent[0][0] <= self._liftoff_s
-            or recent[-1][0] != self._last_time  # measured at this scan, not stale
-        ):
-            return False
-        points = np.array([q for _, q in recent])
-        spread = float(np.max(np.hypot(*(points - points.mean(axis=0)).T)))
-        return spread <= p.footprint_m
+    def _swing(self) -> Swing | None:
+        if self._idling is None or self._liftoff_s is None:
+            return None
+        return Swing(self._idling, self._liftoff_s)
 
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
@@ -511,14 +312,8 @@ class StageEstimator:
                 only a share of a merged cluster (for the footprint rule; without them it
                 never fires and only the longest swing lands a leg).
 
-        By the seed's speed rule, a landing is the idling leg's speed falling below v_min
-        and staying there for :attr:`StageParameters.slow_scans` scans (dated to the first of
-        those scans), or its filtered position standing still — within
-        :attr:`StageParameters.still_m` over the last :attr:`StageParameters.still_scans`
-        scans, as the seed reads a landing off its Fig. 9 — whichever comes first; a still
-        leg's landing is dated to the start of the stillness. By the footprint rule, it is
-        the idling leg's measured centres settling (:meth:`_footprint`). A lift-off needs
-        the speed above v_min and the leg behind the other one.
+        A swing ends as the landing detector decides (:mod:`estimation.landing`). A lift-off
+        needs the speed above v_min and the leg behind the other one.
         """
         p = self.parameters
         measured = measured if measured is not None else dict.fromkeys(SIDES, True)
@@ -527,32 +322,21 @@ class StageEstimator:
         self._body_speed += 0.03 * (body - self._body_speed)
         v_min = min(p.v_min_mps, max(p.v_min_floor_mps, self._body_speed))
         speed = {side: float(np.hypot(*velocities[side])) for side in SIDES}
-        self._scan_s = time_s - self._last_time if self._last_time is not None else 0.0
-        self._last_time = time_s
-        oldest = time_s - p.idle_time_range_s[1] - OBSERVATIONS_KEPT_S
-        footprints = p.landing_rule is LandingRule.FOOTPRINT
-        for side in SIDES:
-            seen = observed.get(side) if observed is not None else None
-            if footprints and seen is not None:
-                self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
-            while self._observed[side] and self._observed[side][0][0] < oldest:
-                self._observed[side].popleft()
-            if not footprints and measured[side]:
-                self._recent[side].append((time_s, np.asarray(positions[side], dtype=float).copy()))
+        self.detector.observe(time_s, positions, measured, observed)
         landing = None
-        if self._idling is not None:
-            if p.landing_rule is LandingRule.FOOTPRINT:
-                landing = self._footprint_landing(
-                    self._idling, time_s, positions, walking_direction
-                )
-            else:
-                landing = self._speed_landing(self._idling, time_s, positions, speed, v_min)
+        swing = self._swing()
+        if swing is not None:
+            decision = self.detector.decide(
+                swing, time_s, positions, speed, v_min, walking_direction
+            )
+            if decision is not None:
+                landing = self._apply(decision)
         if self._idling is None:
             behind = min(SIDES, key=lambda side: float(np.dot(positions[side], walking_direction)))
             if speed[behind] > v_min and (landing is None or landing.side != behind):
                 self._idling = behind
                 self._liftoff_s = time_s
-                self._slow_since, self._slow_scans = None, 0
+                self.detector.restart()
         if self._idling is None:
             stage = 0
         else:
@@ -561,7 +345,7 @@ class StageEstimator:
             first = 1 if self._idling == "right" else 3
             stage = first if ahead < 0.0 else first + 1
         self._stage_now = stage
-        self._settling_now = self._settling()
+        self._settling_now = self.detector.settling(self._swing(), time_s)
         return self._state(time_s, stage, landing)
 
     def _state(self, time_s: float, stage: int, landing: Landing | None) -> StageState:
