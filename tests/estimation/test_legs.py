@@ -74,3 +74,49 @@ def test_invalid_ranges_and_empty_scans_give_no_crash(scanner: LaserScanner) -> 
 def test_invalid_detector_settings_name_the_field() -> None:
     with pytest.raises(ValueError, match="jump_m"):
         DetectorParameters(jump_m=0.0)
+
+
+def _hokuyo_like() -> LaserScanner:
+    """0.35° beams over 180°, as the shared real logs' scanners, without noise."""
+    return LaserScanner(
+        LaserSpec(
+            name="0.35-degree test scanner",
+            angle_min_rad=-math.pi / 2,
+            angle_max_rad=math.pi / 2,
+            angle_increment_rad=math.radians(0.35),
+            rate_hz=10.0,
+            range_min_m=0.02,
+            range_max_m=20.0,
+            noise_sigma_m=0.0,
+            quantisation_m=0.0,
+        )
+    )
+
+
+def test_a_wall_seen_at_a_grazing_angle_gives_no_candidates() -> None:
+    # A wall along the beams (x = 0.38 m, y from 1.5 to 3.5 m, as in positive_4): at 80° of
+    # bearing its returns are ~8 cm apart along it — one or two per cluster, hopping from
+    # scan to scan like feet. A leg's returns lie about one beam footprint apart.
+    wall = Clutter(segments=np.array([[[0.38, 1.5], [0.38, 3.5]]]))
+    scan = _hokuyo_like().scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), np.random.default_rng(0),
+                               clutter=wall)  # fmt: skip
+    assert np.isfinite(scan.ranges).sum() > 20
+    assert detect_legs(scan) == []
+    # The same rules keep a leg standing by that wall.
+    leg = _circle(0.6, 2.3, 0.05)
+    scan = _hokuyo_like().scan((0.0, 0.0, 0.0), leg, np.random.default_rng(0), clutter=wall)
+    (candidate,) = detect_legs(scan)
+    np.testing.assert_allclose(candidate.position, [0.6, 2.3], atol=0.02)
+
+
+@pytest.mark.parametrize(("distance_m", "kept"), [(2.0, False), (5.0, True)])
+def test_a_lone_return_is_a_leg_only_where_a_leg_may_catch_one_beam(
+    distance_m: float, kept: bool
+) -> None:
+    # A 1 cm pole catches one 0.35° beam. At 2 m a beam is 1.2 cm wide and a 5 cm leg would
+    # have caught four; at 5 m it is 3.1 cm wide, and a leg that far may catch only one.
+    pole = Clutter(circles=np.array([[distance_m, 0.0, 0.005]]))
+    scan = _hokuyo_like().scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), np.random.default_rng(0),
+                               clutter=pole)  # fmt: skip
+    assert np.isfinite(scan.ranges).sum() == 1
+    assert (len(detect_legs(scan)) == 1) == kept
