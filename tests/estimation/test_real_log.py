@@ -56,11 +56,11 @@ def test_the_tracker_sits_on_the_walker_and_not_on_the_furniture(tracked) -> Non
             legs = np.array([e.legs["left"].position, e.legs["right"].position])
             if len(moving) and np.hypot(*(moving[:, None, :] - legs[None]).T).min() <= 0.5:
                 on_person += 1
-    # Measured by this check: 0.867 on a person, 0.948 of the scans with a moving blob covered
-    # counting every tracked person; 0.895 and 0.967 counting the persons seen at the scan
-    # (the external judge said 0.65 and 0.64 for the one-person tracker this replaced); the
-    # goal is 0.98 on a person.
-    assert on_person / rows >= 0.85
+    # Measured by this check: 0.989 on a person, 0.938 of the scans with a moving blob covered
+    # (the persons seen at each scan; 0.867 and 0.948 counting every tracked person before
+    # the detector's shape gate; the external judge said 0.65 and 0.64 for the one-person
+    # tracker this replaced); the goal is 0.98 on a person.
+    assert on_person / rows >= 0.98
     # The walker is found: scans with a moving blob have a tracked person on them.
     with_walker = [k for k in range(len(scans)) if foreground[k].sum() >= 3]
     covered = sum(1 for k in with_walker if estimates[k])
