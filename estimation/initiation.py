@@ -126,10 +126,11 @@ class Birth:
         direction: Unit vector of the hypothesis' travel over the window.
         sides_known: Whether two clusters were seen (``False``: one cluster, the names are a
             guess until both legs are seen apart).
-        history: The evidence, oldest first: per matched scan of the window, its time and
-            the hypothesis' candidates; the last entry is this scan's. ``left`` and ``right``
-            are the first entry's legs, named as the last entry shows them, so a person can
-            be started at the window's start and replayed up to now
+        history: The evidence of a birth from two clusters, oldest first: per matched scan of
+            the window, its time and the hypothesis' candidates; the last entry is this
+            scan's (empty for one cluster, which may have hopped from leg to leg). ``left``
+            and ``right`` are the first entry's legs, named as the last entry shows them, so
+            a person can be started at the window's start and replayed up to now
             (:class:`~estimation.tracker.MultiPersonTracker`).
     """
 
@@ -298,12 +299,12 @@ class PersonInitiator:
         mids = np.array(hypothesis.midpoints)
         travel = mids[-1] - mids[0]
         direction = travel / max(float(np.hypot(*travel)), 1e-12)
-        history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
-        first_a, first_b = hypothesis.pairs[0]
         if hypothesis.single:  # its one cluster may have hopped from leg to leg: no history
             a = hypothesis.pairs[-1][0]
             across = _SINGLE_HALF_GAP_M * np.array([-direction[1], direction[0]])  # to the left
             return Birth(a + across, a - across, direction, False)
+        history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
+        first_a, first_b = hypothesis.pairs[0]
         a, b = hypothesis.pairs[-1]
         middle = (a + b) / 2
         a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0

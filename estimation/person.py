@@ -5,8 +5,9 @@ Per scan the tracker calls, in order:
 1. :meth:`Person.predict` — both legs with the seed's stage-dependent acceleration input
    (eqs. 9-13) from the last stage estimate (the supporting leg with a smaller process noise);
 2. :meth:`Person.costs` — the d² of every candidate for each leg, for the global assignment
-   (:mod:`estimation.association`): candidates beyond the search radius of the body are not
-   its legs, a leg that was swinging ahead of the other may take one as having stopped (its
+   (:mod:`estimation.association`): candidates beyond the search radius of the body, or
+   farther from where a leg was last measured than a foot can move since, are not its legs,
+   a leg that was swinging ahead of the other may take one as having stopped (its
    heel strike), and a candidate on background goes only to a leg that stood there before that
    background began (:mod:`estimation.background`);
 3. :meth:`Person.correct` — the legs that got a candidate are updated (the others stay
@@ -434,7 +435,7 @@ class Person:
         for lost, seen in (("left", "right"), ("right", "left")):
             if hidden[lost] and not hidden[seen]:
                 legs[lost] = LegFilter(legs[seen].position, time_s, legs[lost].parameters)
-                self._measured[lost] = (-np.inf * np.ones(2), -np.inf)  # a guess, as at birth
+                self._measured[lost] = (legs[seen].position, -np.inf)  # a guess, as at birth
                 legs[lost].hidden_steps = 1
                 return
 

@@ -11,9 +11,10 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
    nearest free candidate within :attr:`AssociationParameters.reacquire_m`;
 5. **update** — each person's filters, stage machine and landings (:meth:`Person.correct`);
 6. **initiation** — new persons from walking evidence among the free foreground candidates
-   (:mod:`estimation.initiation`); a new person starts where its evidence window started and
-   is replayed through the window's candidates (its filters, stage and landings have seen the
-   walk so far, as a batch initialisation would), then associated and updated at this scan;
+   (:mod:`estimation.initiation`); a new person born from two clusters starts where its
+   evidence window started and is replayed through the window's candidates (its filters,
+   stage and landings have seen the walk so far, as a batch initialisation would), then
+   associated and updated at this scan;
    its estimates at the replayed scans are kept in :attr:`MultiPersonTracker.retrodicted`;
 7. **mapping** — the scan teaches the background map;
 8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
