@@ -36,6 +36,7 @@ from estimation.kalman import (
 from estimation.landing import (
     FootprintLandingDetector,
     Landing,
+    LandingDetector,
     LandingRule,
     SpeedLandingDetector,
 )
@@ -67,6 +68,7 @@ __all__ = [
     "FootprintLandingDetector",
     "InitiationParameters",
     "Landing",
+    "LandingDetector",
     "LandingRule",
     "LegCandidate",
     "LegEstimate",

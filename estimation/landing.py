@@ -35,7 +35,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -46,6 +46,7 @@ __all__ = [
     "FootprintLandingDetector",
     "Landing",
     "LandingDecision",
+    "LandingDetector",
     "LandingRule",
     "SpeedLandingDetector",
     "Swing",
@@ -110,6 +111,39 @@ class LandingDecision:
     landing: Landing | None
     idle_time_s: float | None = None
     noise: bool = False
+
+
+class LandingDetector(Protocol):
+    """What the stage machine asks of a landing detector, scan by scan."""
+
+    def observe(
+        self,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        measured: dict[str, bool],
+        observed: dict[str, np.ndarray | None] | None,
+    ) -> None:
+        """Take this scan's legs: filtered positions, which were measured, measured centres."""
+
+    def decide(
+        self,
+        swing: Swing,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        speed: dict[str, float],
+        v_min: float,
+        direction: np.ndarray,
+    ) -> LandingDecision | None:
+        """Whether the swing ended at this scan (``None``: it goes on)."""
+
+    def restart(self) -> None:
+        """A swing began or ended."""
+
+    def swap_sides(self) -> None:
+        """Rename left and right."""
+
+    def settling(self, swing: Swing | None, time_s: float) -> bool:
+        """Whether the idling leg is settling (its acceleration input stops)."""
 
 
 class SpeedLandingDetector:
@@ -350,9 +384,7 @@ class FootprintLandingDetector:
         return spread <= p.footprint_m
 
 
-def landing_detector(
-    parameters: StageParameters,
-) -> SpeedLandingDetector | FootprintLandingDetector:
+def landing_detector(parameters: StageParameters) -> LandingDetector:
     """The detector of ``parameters.landing_rule``."""
     if parameters.landing_rule is LandingRule.FOOTPRINT:
         return FootprintLandingDetector(parameters)

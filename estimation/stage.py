@@ -34,7 +34,14 @@ import numpy as np
 from biped.checks import check_in_range
 from biped.gait import AccelerationForm, GaitParameters, seed_acceleration_magnitude
 from estimation.kalman import LegPhase
-from estimation.landing import Landing, LandingDecision, LandingRule, Swing, landing_detector
+from estimation.landing import (
+    Landing,
+    LandingDecision,
+    LandingDetector,
+    LandingRule,
+    Swing,
+    landing_detector,
+)
 
 __all__ = [
     "Landing",  # from estimation.landing, where it lives
@@ -224,7 +231,7 @@ class StageEstimator:
         self._learned: tuple[float, float, float] | None = None
         self._body_speed = self.parameters.prior.speed_mps
         self._settling_now = False
-        self.detector = landing_detector(self.parameters)
+        self.detector: LandingDetector = landing_detector(self.parameters)
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
