@@ -77,35 +77,40 @@ def test_every_estimate_is_finite_and_ids_are_unique_per_scan(tracked) -> None: 
             assert not e.legs["left"].position.flags.writeable
 
 
-def test_pedlab_track_writes_the_persons_seen_and_with_unseen_the_predicted_too(
-    tmp_path: Path,
-) -> None:
+def _pedlab_track(output: Path, *flags: str) -> dict[str, list[object]]:
+    """``pedlab track`` on the log with ``flags``; its table as columns."""
     import pyarrow.parquet as pq
 
     from validation.cli import main
 
-    seen, every = tmp_path / "seen.parquet", tmp_path / "every.parquet"
-    assert main(["track", str(REAL_LOG), "-o", str(seen)]) == 0
-    assert main(["track", str(REAL_LOG), "-o", str(every), "--unseen"]) == 0
-    a, b = pq.read_table(seen).to_pydict(), pq.read_table(every).to_pydict()
-    both_hidden = [x and y for x, y in zip(a["left_hidden"], a["right_hidden"], strict=True)]
-    assert not any(both_hidden)
-    extra = len(b["t_s"]) - len(a["t_s"])
-    hidden_in_b = sum(x and y for x, y in zip(b["left_hidden"], b["right_hidden"], strict=True))
-    assert extra == hidden_in_b > 0
+    assert main(["track", str(REAL_LOG), "-o", str(output), *flags]) == 0
+    return pq.read_table(output).to_pydict()
+
+
+@pytest.fixture(scope="module")
+def default_rows(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[object]]:
+    return _pedlab_track(tmp_path_factory.mktemp("track") / "default.parquet")
+
+
+def _both_hidden(rows: dict[str, list[object]]) -> list[bool]:
+    return [bool(x and y) for x, y in zip(rows["left_hidden"], rows["right_hidden"], strict=True)]
+
+
+def test_pedlab_track_writes_the_persons_seen_and_with_unseen_the_predicted_too(
+    tmp_path: Path,
+    default_rows: dict[str, list[object]],
+) -> None:
+    every = _pedlab_track(tmp_path / "every.parquet", "--unseen")
+    assert not any(_both_hidden(default_rows))
+    extra = len(every["t_s"]) - len(default_rows["t_s"])
+    assert extra == sum(_both_hidden(every)) > 0
 
 
 def test_pedlab_track_retrodict_adds_the_evidence_scans_of_each_new_person(
     tmp_path: Path,
+    default_rows: dict[str, list[object]],
 ) -> None:
-    import pyarrow.parquet as pq
-
-    from validation.cli import main
-
-    online, offline = tmp_path / "online.parquet", tmp_path / "offline.parquet"
-    assert main(["track", str(REAL_LOG), "-o", str(online)]) == 0
-    assert main(["track", str(REAL_LOG), "-o", str(offline), "--retrodict"]) == 0
-    a, b = pq.read_table(online).to_pydict(), pq.read_table(offline).to_pydict()
+    a, b = default_rows, _pedlab_track(tmp_path / "offline.parquet", "--retrodict")
     assert not any(a["retrodicted"])
     back = [k for k, flag in enumerate(b["retrodicted"]) if flag]
     assert len(b["t_s"]) == len(a["t_s"]) + len(back) > len(a["t_s"])
