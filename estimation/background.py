@@ -24,11 +24,22 @@ background candidates, and a leg keeps one only if it already stood there before
 background began (:mod:`estimation.person`): a person who stops becomes background after a
 while and is kept, while a track that drifted onto a chair, or was born on it before the map
 knew it, loses it.
+
+**Free space.** The map also remembers the last :attr:`BackgroundParameters.free_memory_s` of
+scans (one every 50 ms at most) and answers :meth:`StaticWorldModel.seen_free`: whether a
+remembered beam passed a point by more than the range tolerance, i.e. whether the point was
+empty at some time. Something that moves occupies places that were empty before or after; a
+wall or a chair never does, even while the map does not know it yet (the first seconds of a
+log). A beam that returned nothing is no evidence here unless
+:attr:`BackgroundParameters.no_return_is_free` says so: Hokuyo-class scanners return nothing
+from a dark surface a few metres away (on the shared real logs, a wall 6.2 m away dropped out
+for 0.8 s, and its fragments reappearing one by one passed for a walking cluster).
 """
 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,6 +51,7 @@ from robot.laser import Scan
 __all__ = ["BackgroundParameters", "StaticWorldModel"]
 
 _OFFSET = 1 << 30  # cell indices within ±2³⁰; (index + offset) << 32 stays inside int64
+_MEMORY_STEP_S = 0.05  # the free-space memory keeps at most one scan in this time
 _NEIGHBOURS = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)], dtype=np.int64)
 
 
@@ -59,6 +71,11 @@ class BackgroundParameters:
             dropped [s].
         background_fraction: Share of a candidate's points on static cells that makes it
             background [-], in (0, 1].
+        free_memory_s: Scans remembered for :meth:`StaticWorldModel.seen_free` [s], in
+            [0, 60].
+        no_return_is_free: Whether a beam that returned nothing saw the space free (``True``
+            suits a sensor that always returns within range, ``False`` one that misses dark
+            surfaces).
     """
 
     enabled: bool = True
@@ -69,6 +86,8 @@ class BackgroundParameters:
     max_range_m: float = 12.0
     forget_s: float = 20.0
     background_fraction: float = 0.5
+    free_memory_s: float = 3.0
+    no_return_is_free: bool = False
 
     def __post_init__(self) -> None:
         check_in_range("cell_m", self.cell_m, 0.01, 0.5, "m")
@@ -78,6 +97,7 @@ class BackgroundParameters:
         check_in_range("max_range_m", self.max_range_m, 0.1, 1000.0, "m")
         check_in_range("forget_s", self.forget_s, 0.0, 3600.0, "s", open_low=True)
         check_in_range("background_fraction", self.background_fraction, 0.0, 1.0, open_low=True)
+        check_in_range("free_memory_s", self.free_memory_s, 0.0, 60.0, "s")
 
 
 class StaticWorldModel:
@@ -96,6 +116,8 @@ class StaticWorldModel:
         self._since = np.zeros(0)
         self._time_s: float | None = None
         self._scans = 0
+        self._memory: deque[tuple[float, tuple[float, float, float], float, float, np.ndarray]]
+        self._memory = deque()  # (stamp, sensor pose, angle_min, angle_increment, ranges)
 
     @property
     def cells(self) -> int:
@@ -149,6 +171,30 @@ class StaticWorldModel:
             start += n
         return out
 
+    def seen_free(self, points: np.ndarray) -> np.ndarray:
+        """Whether a remembered beam passed each point by, shape (n,) (module docstring).
+
+        With the map disabled every point counts as seen free (no evidence against motion).
+        """
+        p = self.parameters
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if not p.enabled:
+            return np.ones(points.shape[0], dtype=bool)
+        free = np.zeros(points.shape[0], dtype=bool)
+        for _, (x0, y0, yaw), angle_min, increment, ranges in self._memory:
+            dx, dy = points[:, 0] - x0, points[:, 1] - y0
+            distance = np.hypot(dx, dy)
+            bearing = np.remainder(np.arctan2(dy, dx) - yaw - angle_min, 2 * math.pi)
+            beam = np.rint(bearing / increment).astype(np.int64)
+            inside = (beam >= 0) & (beam < ranges.size)
+            measured = ranges[np.where(inside, beam, 0)]
+            with np.errstate(invalid="ignore"):
+                passed = np.isfinite(measured) & (measured > distance + p.range_tolerance_m)
+                if p.no_return_is_free:
+                    passed |= np.isposinf(measured)
+            free |= inside & passed
+        return free
+
     def update(self, scan: Scan) -> None:
         """Learn from one scan (its returns and the free space its beams crossed)."""
         p = self.parameters
@@ -164,6 +210,7 @@ class StaticWorldModel:
         if ranges.size == 0:
             return
         x0, y0, yaw = scan.sensor_pose
+        self._remember(t, scan, ranges)
         angles = scan.angles + yaw
         with np.errstate(invalid="ignore"):
             returned = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges <= p.max_range_m)
@@ -216,6 +263,17 @@ class StaticWorldModel:
             self._keys, self._centres = self._keys[keep], self._centres[keep]
             self._score, self._last_hit = self._score[keep], self._last_hit[keep]
             self._since = self._since[keep]
+
+    def _remember(self, time_s: float, scan: Scan, ranges: np.ndarray) -> None:
+        """Keep the scan for :meth:`seen_free` (one per 50 ms, the last ``free_memory_s``)."""
+        memory = self._memory
+        if not memory or time_s - memory[-1][0] >= _MEMORY_STEP_S - 1e-9:
+            x0, y0, yaw = (float(v) for v in scan.sensor_pose)
+            pose = (x0, y0, yaw)
+            increment = float(scan.angle_increment)
+            memory.append((time_s, pose, float(scan.angle_min), increment, ranges.copy()))
+        while memory and memory[0][0] < time_s - self.parameters.free_memory_s - 1e-9:
+            memory.popleft()
 
     def _insert(self, keys: np.ndarray) -> None:
         """Add the cells of ``keys`` (sorted, unique) that are not in the map yet."""

@@ -18,7 +18,12 @@ person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike
 - its legs alternated: the along-track distance between the two legs changed by at least
   :attr:`InitiationParameters.min_leg_swing_m` (a walker's legs overtake each other; a cart, a
   door or a pair of chair legs pushed along do not). A single-cluster hypothesis shows no
-  alternation and must travel :attr:`InitiationParameters.single_travel_factor` times as far.
+  alternation and must travel :attr:`InitiationParameters.single_travel_factor` times as far,
+  and stand, in at least :attr:`InitiationParameters.min_free_fraction` of its matched scans,
+  where the world model saw empty space at another time
+  (:meth:`~estimation.background.StaticWorldModel.seen_free`): fragments of a wall or of a row
+  of chair legs that come and go one after another travel straight as a walker does, but
+  never over space that was empty.
 
 :attr:`InitiationParameters.warmup_s` can hold births back at the start of a stream: until the
 background map has seen furniture stand still, a chair's legs and a walker's are alike to it,
@@ -34,6 +39,7 @@ cluster): its two legs start 10 cm apart across the walking direction, and its
 from __future__ import annotations
 
 from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -74,6 +80,8 @@ class InitiationParameters:
             along the travel [-], in [0, 1].
         min_leg_swing_m: Change of the along-track distance between the legs [m], in [0, 1].
         single_travel_factor: A single cluster must travel this many times ``min_travel_m``.
+        min_free_fraction: Share of a single cluster's matched scans in which it stood where
+            empty space was seen [-], in [0, 1] (0: not asked).
         pair_distance_m: (closest, farthest) two legs of one person [m].
         jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
         exclusion_m: Candidates this near a tracked person's leg start nothing [m].
@@ -91,6 +99,7 @@ class InitiationParameters:
     min_progress_fraction: float = 0.7
     min_leg_swing_m: float = 0.1
     single_travel_factor: float = 1.5
+    min_free_fraction: float = 0.5
     pair_distance_m: tuple[float, float] = (0.05, 0.8)
     jump_slack_m: float = 0.1
     exclusion_m: float = 0.5
@@ -105,6 +114,7 @@ class InitiationParameters:
         check_in_range("min_progress_fraction", self.min_progress_fraction, 0.0, 1.0)
         check_in_range("min_leg_swing_m", self.min_leg_swing_m, 0.0, 1.0, "m")
         check_in_range("single_travel_factor", self.single_travel_factor, 1.0, 10.0)
+        check_in_range("min_free_fraction", self.min_free_fraction, 0.0, 1.0)
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
         check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
         check_in_range("warmup_s", self.warmup_s, 0.0, 60.0, "s")
@@ -213,8 +223,21 @@ class PersonInitiator:
                 pairs.append((position, position, True, (int(i),)))
         return pairs
 
-    def update(self, time_s: float, candidates: list[LegCandidate]) -> list[Birth]:
-        """Feed one scan's free foreground candidates; returns each person it confirms."""
+    def update(
+        self,
+        time_s: float,
+        candidates: list[LegCandidate],
+        seen_free: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> list[Birth]:
+        """Feed one scan's free foreground candidates; returns each person it confirms.
+
+        Args:
+            time_s: The scan's time [s].
+            candidates: Its candidates no person took, off the background.
+            seen_free: Whether empty space was seen at each of an (n, 2) array of points
+                (:meth:`~estimation.background.StaticWorldModel.seen_free`); ``None``: the
+                single-cluster free-space test is not asked.
+        """
         p = self.parameters
         if self._first_s is None:
             self._first_s = time_s
@@ -258,14 +281,18 @@ class PersonInitiator:
         for hypothesis in sorted(kept, key=lambda h: (h.single, h.times[0])):
             if hypothesis.times[-1] != time_s or taken & set(hypothesis.members):
                 continue
-            if self._walking(hypothesis):
+            if self._walking(hypothesis, seen_free):
                 taken |= set(hypothesis.members)
                 births.append(self._named_legs(hypothesis))
         if births:
             self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & taken)]
         return births
 
-    def _walking(self, hypothesis: _Hypothesis) -> bool:
+    def _walking(
+        self,
+        hypothesis: _Hypothesis,
+        seen_free: Callable[[np.ndarray], np.ndarray] | None = None,
+    ) -> bool:
         """Whether a hypothesis shows walking over the window (module docstring)."""
         p = self.parameters
         times = np.array(hypothesis.times)
@@ -291,7 +318,10 @@ class PersonInitiator:
         if float(np.mean(progress > 0.0)) < p.min_progress_fraction:
             return False
         if hypothesis.single:
-            return True
+            if seen_free is None or p.min_free_fraction == 0.0:
+                return True
+            where = np.array([a for a, _ in hypothesis.pairs])
+            return float(np.mean(seen_free(where))) >= p.min_free_fraction
         along = np.array([float(np.dot(a - b, direction)) for a, b in hypothesis.pairs])
         return float(along.max() - along.min()) >= p.min_leg_swing_m
 

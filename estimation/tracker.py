@@ -11,11 +11,12 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
    nearest free candidate within :attr:`AssociationParameters.reacquire_m`;
 5. **update** — each person's filters, stage machine and landings (:meth:`Person.correct`);
 6. **initiation** — new persons from walking evidence among the free foreground candidates
-   (:mod:`estimation.initiation`); a new person born from two clusters starts where its
-   evidence window started and is replayed through the window's candidates (its filters,
-   stage and landings have seen the walk so far, as a batch initialisation would), then
-   associated and updated at this scan;
-   its estimates at the replayed scans are kept in :attr:`MultiPersonTracker.retrodicted`;
+   (:mod:`estimation.initiation`; a single cluster must also stand where the world model saw
+   empty space, :meth:`StaticWorldModel.seen_free`); a new person born from two clusters
+   starts where its evidence window started and is replayed through the window's candidates
+   (its filters, stage and landings have seen the walk so far, as a batch initialisation
+   would), then associated and updated at this scan; its estimates at the replayed scans
+   are kept in :attr:`MultiPersonTracker.retrodicted`;
 7. **mapping** — the scan teaches the background map;
 8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
 
@@ -187,7 +188,8 @@ class MultiPersonTracker:
             for j, c in enumerate(candidates)
             if j not in taken and not self.background[j] and not self._near_a_person(c)
         ]
-        for birth in self._initiator.update(t, [candidates[j] for j in free]):
+        births = self._initiator.update(t, [candidates[j] for j in free], self.world.seen_free)
+        for birth in births:
             person = self._born(birth, t)
             person.predict(t)
             estimates += self._associate_and_correct(

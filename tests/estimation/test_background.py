@@ -101,3 +101,27 @@ def test_thin_poles_far_away_among_walkers_become_background(human) -> None:  # 
         model.update(scan)
     assert len(background) > 500
     assert np.mean(background) >= 0.99
+
+
+def test_seen_free_is_where_a_remembered_beam_passed_by() -> None:
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    rng = np.random.default_rng(0)
+    wall = Clutter(segments=np.array([[[4.0, -2.0], [4.0, 2.0]]]))
+    model = StaticWorldModel(BackgroundParameters(free_memory_s=1.0))
+    for k in range(5):
+        model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
+                                  clutter=wall))  # fmt: skip
+    # Before the wall: passed; on it, behind it, out of the view or in no-return space: not.
+    points = np.array([[2.0, 0.3], [3.95, 0.0], [4.5, 0.0], [-1.0, 0.0], [1.0, 3.0]])
+    np.testing.assert_array_equal(model.seen_free(points), [True, False, False, False, False])
+    # A scanner that always returns within range may count "no return" as empty space.
+    trusting = StaticWorldModel(BackgroundParameters(no_return_is_free=True))
+    trusting.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.0,
+                                 clutter=wall))  # fmt: skip
+    np.testing.assert_array_equal(trusting.seen_free(points[[0, 4]]), [True, True])
+    # The memory is the last free_memory_s of scans; a disabled map never says "not free".
+    model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=9.0))
+    assert not model.seen_free(points[:1])[0]
+    off = StaticWorldModel(BackgroundParameters(enabled=False))
+    assert off.seen_free(points).all()

@@ -191,6 +191,41 @@ def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> Non
     assert birth.direction == pytest.approx([-1.0, 0.0], abs=0.05)
 
 
+@pytest.mark.parametrize("wall_behind", [False, True])
+def test_a_cluster_sliding_where_nothing_was_seen_through_is_not_a_person(
+    wall_behind: bool,
+) -> None:
+    """A wall's fragments appearing one after another slide like a walking cluster.
+
+    They slide only over space no beam ever passed; the same cluster before a wall is motion.
+    """
+    from estimation.initiation import InitiationParameters
+    from estimation.tracker import MultiPersonTracker
+    from robot.laser import LaserScanner
+
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    rng = np.random.default_rng(0)
+    behind = [[[3.6, -3.0], [3.6, 3.0]]] if wall_behind else []
+
+    def confirmed(parameters: TrackerParameters) -> bool:
+        tracker = MultiPersonTracker(parameters)
+        for k in range(40):  # a 12 cm piece at x = 3 m sliding at 0.6 m/s across the view
+            y = -1.2 + 0.06 * k
+            piece = [[[3.0, y - 0.06], [3.0, y + 0.06]]]
+            clutter = Clutter(segments=np.array(piece + behind, dtype=float))
+            scan = scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
+                                clutter=clutter)  # fmt: skip
+            if tracker.step(scan):
+                return True
+        return False
+
+    assert confirmed(TrackerParameters()) is wall_behind
+    # Without the free-space test the fragments would pass for a walker.
+    unasked = InitiationParameters(min_free_fraction=0.0)
+    assert confirmed(TrackerParameters(initiation=unasked))
+
+
 @pytest.mark.parametrize(
     ("rule", "floor"),
     [(LandingRule.SPEED, 0.6), (LandingRule.FOOTPRINT, 0.8)],
