@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 
 __all__ = [
     "HEIGHT_RANGE_M",

@@ -48,12 +48,12 @@ import casadi as cs
 import numpy as np
 import pinocchio as pin
 
-from biped.checks import check_in_range
 from biped.dynamics import CasadiDynamics
 from biped.errors import GaitInfeasible
-from biped.files import write_atomic
 from biped.gait import GaitParameters
 from biped.model import HumanModel
+from common.checks import check_in_range
+from common.files import write_atomic
 
 __all__ = [
     "SegmentParameters",

@@ -25,7 +25,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 
 __all__ = [
     "AccelerationForm",

@@ -41,7 +41,7 @@ import trimesh
 
 from biped.anthropometry import check_subject
 from biped.errors import BipedError, FrameNotFound
-from biped.files import replace_folder, write_atomic
+from common.files import replace_folder, write_atomic
 
 __all__ = [
     "FREE_JOINTS",

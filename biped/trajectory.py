@@ -19,9 +19,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from biped.files import write_atomic
 from biped.gait import GaitEvent, GaitParameters
 from biped.model import FREE_JOINTS
+from common.files import write_atomic
 
 __all__ = ["SCHEMA_VERSION", "GaitTrajectory"]
 

@@ -43,11 +43,11 @@ from biped.ballistic import (
     SwingSpec,
     plantarflexion_rad,
 )
-from biped.checks import check_in_range
 from biped.gait import GaitEvent, GaitParameters, stage_labels
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.trajectory import GaitTrajectory
+from common.checks import check_in_range
 
 __all__ = ["LiveWalk", "Step", "Walker", "configuration_to_world"]
 

@@ -22,7 +22,7 @@ from types import MappingProxyType
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from control.controller import Command, Controller, CruiseParameters, Situation
 from control.errors import UnknownController
 from control.geometry import wrap_angle

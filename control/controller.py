@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from control.errors import SituationOutOfOrder
 from control.geometry import wrap_angle
 from estimation.tracker import PedestrianEstimate

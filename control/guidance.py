@@ -62,7 +62,7 @@ from enum import Enum, StrEnum
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from control.controller import (
     Command,
     Controller,

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from control.controller import Command, Controller, CruiseParameters, Situation
 
 __all__ = ["SpeedControl", "SpeedParameters", "choose_speed", "minimum_distance"]

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from estimation.kalman import LegFilter
 from estimation.legs import LegCandidate
 

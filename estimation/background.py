@@ -44,7 +44,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from estimation.legs import LegCandidate
 from robot.laser import Scan
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from estimation.person import Person
 
 __all__ = ["DeletionParameters", "PersonDeleter"]

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from estimation.legs import LegCandidate
 
 __all__ = ["Birth", "InitiationParameters", "PersonInitiator"]

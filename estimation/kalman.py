@@ -32,7 +32,7 @@ from enum import Enum
 
 import numpy as np
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 
 __all__ = [
     "FilterParameters",

@@ -31,8 +31,8 @@ from itertools import pairwise
 
 import numpy as np
 
-from biped.checks import check_in_range
 from biped.gait import AccelerationForm, GaitParameters, seed_acceleration_magnitude
+from common.checks import check_in_range
 from estimation.kalman import LegPhase
 from estimation.landing import (
     Landing,

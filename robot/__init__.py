@@ -8,50 +8,6 @@ go to and from MCAP as ROS 2 ``sensor_msgs/msg/LaserScan`` (:func:`write_scans`,
 :func:`read_scans`).
 """
 
-from robot.base import BaseState, DifferentialDrive, DriveLimits, DriveStep
-from robot.errors import RobotError
-from robot.laser import PRESETS, Clutter, LaserScanner, LaserSpec, Scan, UnknownPreset, cast_rays
-from robot.log import (
-    LASER_SCAN_MSGDEF,
-    TF_MESSAGE_MSGDEF,
-    LoggedScan,
-    mcap_bytes,
-    read_scans,
-    write_scans,
-)
-from robot.model import POWERBOT_URDF, PowerBot
-from robot.survey import (
-    WalkScan,
-    laser_pose,
-    out_of_plane_fraction,
-    rear_leg_hidden_fraction,
-    scan_walk,
-)
+from common.lazy import attach_stub
 
-__all__ = [
-    "LASER_SCAN_MSGDEF",
-    "POWERBOT_URDF",
-    "PRESETS",
-    "TF_MESSAGE_MSGDEF",
-    "BaseState",
-    "Clutter",
-    "DifferentialDrive",
-    "DriveLimits",
-    "DriveStep",
-    "LaserScanner",
-    "LaserSpec",
-    "LoggedScan",
-    "PowerBot",
-    "RobotError",
-    "Scan",
-    "UnknownPreset",
-    "WalkScan",
-    "cast_rays",
-    "laser_pose",
-    "mcap_bytes",
-    "out_of_plane_fraction",
-    "read_scans",
-    "rear_leg_hidden_fraction",
-    "scan_walk",
-    "write_scans",
-]
+__getattr__, __dir__, __all__ = attach_stub(__name__, __file__)

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.writer import Writer
 
-from biped.files import write_atomic
+from common.files import write_atomic
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.recording import read_log

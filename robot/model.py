@@ -14,11 +14,14 @@ import importlib.resources
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pinocchio as pin
 
 from robot.errors import RobotError
+
+if TYPE_CHECKING:
+    import pinocchio as pin
 
 __all__ = ["POWERBOT_URDF", "PowerBot"]
 
@@ -90,13 +93,15 @@ class PowerBot:
     @staticmethod
     def export_urdf(path: str | Path) -> Path:
         """Copy the URDF to ``path`` (it has no meshes: its geometry is boxes and cylinders)."""
-        from biped.files import write_atomic
+        from common.files import write_atomic
 
         return write_atomic(path, _urdf_path().read_bytes())
 
 
 @functools.lru_cache(maxsize=1)
 def _load() -> PowerBot:
+    import pinocchio as pin  # here, not at import: a tracker user never builds the robot
+
     path = _urdf_path()
     if not path.is_file():
         raise RobotError(f"the PowerBot URDF is missing from the installed package: {path}")

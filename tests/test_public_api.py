@@ -6,7 +6,7 @@ import importlib
 
 import pytest
 
-PACKAGES = ["biped", "robot", "estimation", "control", "validation"]
+PACKAGES = ["common", "biped", "robot", "estimation", "control", "validation"]
 
 
 @pytest.mark.parametrize("package", PACKAGES)
@@ -28,7 +28,7 @@ def test_all_is_sorted_and_unique(package: str) -> None:
     assert exported == sorted(set(exported), key=key)
 
 
-@pytest.mark.parametrize("package", PACKAGES)
+@pytest.mark.parametrize("package", PACKAGES[1:])  # common has no errors of its own
 def test_package_errors_share_one_base(package: str) -> None:
     errors = importlib.import_module(f"{package}.errors")
     classes = [

@@ -11,7 +11,7 @@ Layout of a dataset folder::
     samples/000042/scans.mcap      the same scans as ROS 2 LaserScan (with --formats mcap)
     samples/000042/done.json       written after the sample's other files: their sha256
 
-Every file goes through :func:`biped.files.write_atomic`, so an interrupted run leaves whole
+Every file goes through :func:`common.files.write_atomic`, so an interrupted run leaves whole
 files or none; a sample counts as done only when ``done.json`` exists and its hashes match.
 Sample i draws from the i-th child of ``numpy.random.SeedSequence(seed)``, so the same seed
 gives the same bytes whatever the number of workers and the order they finish in.
@@ -34,7 +34,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from biped.files import write_atomic
+from common.files import write_atomic
 from validation.errors import ValidationError
 from validation.parallel import map_jobs
 
@@ -325,7 +325,7 @@ def generate_dataset(
         DatasetExists: If the folder holds a dataset and neither ``resume`` nor ``force``.
         ValueError: For a bad count, worker number or format.
     """
-    from biped.checks import check_in_range
+    from common.checks import check_in_range
     from robot.laser import LaserSpec
 
     check_in_range("n", count, 1, 1_000_000)

@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.files import write_atomic
+from common.files import write_atomic
 from validation.html import figure_png, image_tag, page
 from validation.outcome import INTIMATE_M, PERSONAL_M, EncounterOutcome, encounter_outcome
 from validation.simulation import EncounterRecord

@@ -26,8 +26,8 @@ from typing import Any, cast
 import numpy as np
 
 from biped import SwingCache
-from biped.checks import check_in_range
-from biped.files import write_atomic
+from common.checks import check_in_range
+from common.files import write_atomic
 from control import CONTROLLERS
 from validation.html import figure_png, image_tag, page
 from validation.outcome import clopper_pearson, encounter_outcome

@@ -12,7 +12,7 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
 
-from biped.checks import check_in_range
+from common.checks import check_in_range
 
 __all__ = ["map_jobs"]
 

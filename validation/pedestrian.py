@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from biped import GaitParameters, LiveWalk, Step, Walker
-from biped.checks import check_in_range
+from common.checks import check_in_range
 
 __all__ = [
     "MIN_STEP_WIDTH_M",

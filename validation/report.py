@@ -22,11 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from biped.ballistic import SwingCache
-from biped.files import write_atomic
 from biped.gait import AccelerationForm, GaitParameters
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 from biped.walker import Walker
+from common.files import write_atomic
 from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters
 from robot.base import BaseState

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from biped import GaitParameters
-from biped.checks import check_in_range
+from common.checks import check_in_range
 from robot import PRESETS, LaserSpec
 from validation.errors import ValidationError
 from validation.pedestrian import PedestrianParameters

@@ -347,7 +347,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from biped.files import write_atomic
+    from common.files import write_atomic
 
     n = len(record.time_s)
     columns: dict[str, object] = {}

@@ -18,7 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from biped.files import write_atomic
+from common.files import write_atomic
 from estimation.person import PedestrianEstimate
 from robot.laser import Scan
 

@@ -19,9 +19,9 @@ import meshcat.animation as manim
 import meshcat.geometry as mg
 import numpy as np
 
-from biped.files import write_atomic
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
+from common.files import write_atomic
 
 if TYPE_CHECKING:
     from validation.simulation import EncounterRecord

@@ -44,7 +44,7 @@ def test_check_subject_message_names_value_and_range() -> None:
 
 
 def test_range_checks_share_one_message_format() -> None:
-    from biped.checks import check_in_range
+    from common.checks import check_in_range
 
     check_in_range("x", 1.0, 1.0, 2.0)
     with pytest.raises(ValueError, match=r"^x must be in \(1, 2\] m, got 1 m$"):

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from biped.files import replace_folder, write_atomic
+from common.files import replace_folder, write_atomic
 
 
 class _Boom(Exception):

@@ -1,0 +1,11 @@
+"""common: what every pedlab package uses and nothing of the lab's domain.
+
+:mod:`common.checks` (the range check behind every parameter class's message),
+:mod:`common.files` (writes that never leave a file half-written) and :mod:`common.lazy`
+(package faces whose names load on first use, so importing the tracker does not load the body
+simulator). Each imports the standard library only.
+"""
+
+from common.lazy import attach_stub
+
+__getattr__, __dir__, __all__ = attach_stub(__name__, __file__)

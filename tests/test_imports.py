@@ -1,0 +1,61 @@
+"""Package faces: light to import, every public name loadable, declared once in a stub."""
+
+from __future__ import annotations
+
+import importlib
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from common.lazy import attach_stub
+
+PACKAGES = ["common", "biped", "robot", "estimation", "control", "validation"]
+BODY_SIMULATOR = ["placo", "casadi", "pinocchio", "trimesh"]
+
+
+def _loaded_after(code: str) -> list[str]:
+    report = f"print(' '.join(m for m in {BODY_SIMULATOR!r} if m in sys.modules))"
+    probe = f"import sys\n{code}\n{report}"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    return done.stdout.split()
+
+
+@pytest.mark.parametrize("package", ["estimation", "control"])
+def test_the_tracker_and_the_controllers_load_none_of_the_body_simulator(package: str) -> None:
+    # Every public name, as a user of the package would import them.
+    code = f"import {package}\nfor name in {package}.__all__: getattr({package}, name)"
+    assert _loaded_after(code) == []
+
+
+def test_reading_and_tracking_a_log_loads_none_of_the_body_simulator() -> None:
+    assert _loaded_after("import robot.recording, validation.cli.track, validation.tracks") == []
+
+
+def test_the_body_simulator_is_still_one_import_away() -> None:
+    assert _loaded_after("from biped import Walker") == BODY_SIMULATOR
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_a_public_name_loads_on_first_use_and_an_unknown_one_is_named(package: str) -> None:
+    module = importlib.import_module(package)
+    name = module.__all__[0]
+    source = getattr(module, name)
+    assert vars(module)[name] is source  # loaded once, then an ordinary attribute
+    assert set(module.__all__) <= set(dir(module))
+    with pytest.raises(AttributeError, match=rf"module '{package}' has no attribute 'nothing'"):
+        _ = module.nothing
+
+
+def test_a_stub_that_lists_a_name_it_does_not_import_is_refused(tmp_path: Path) -> None:
+    init = tmp_path / "__init__.py"
+    (tmp_path / "__init__.pyi").write_text(
+        textwrap.dedent("""
+            from math import pi
+            __all__ = ["pi", "tau"]
+        """)
+    )
+    with pytest.raises(ImportError, match=r"__all__ names \['tau'\] that it does not import"):
+        attach_stub("anything", str(init))

@@ -1,0 +1,104 @@
+from validation.dataset import (
+    DATASET_SCHEMA_VERSION,
+    DatasetError,
+    DatasetExists,
+    SampleParameters,
+    UnknownSchema,
+    generate_dataset,
+    load,
+    sample_parameters,
+    verify_dataset,
+)
+from validation.encounter import write_encounter_report
+from validation.errors import ValidationError
+from validation.evaluation import (
+    evaluate,
+    sample_encounters,
+    summarise_outcomes,
+    write_evaluation_report,
+)
+from validation.metrics import (
+    EstimatorRun,
+    LandingScore,
+    landing_score,
+    rmse,
+    stage_confusion,
+    swaps_per_100_scans,
+)
+from validation.outcome import OUTCOMES, EncounterOutcome, clopper_pearson, encounter_outcome
+from validation.pedestrian import (
+    PedestrianDecision,
+    PedestrianParameters,
+    ReactivePedestrian,
+    RobotSighting,
+)
+from validation.report import (
+    EstimatorTrial,
+    run_estimator_trial,
+    sample_trials,
+    summarise,
+    write_estimator_report,
+)
+from validation.scenario import SCENARIOS, Scenario, UnknownScenario, sample_scenario, scenario
+from validation.simulation import EncounterRecord, load_record, run_encounter
+from validation.viewer import (
+    add_encounter_animation,
+    add_human,
+    human_page,
+    open_visualizer,
+    set_human_pose,
+    write_encounter_page,
+    write_human_page,
+)
+
+__all__ = [
+    "DATASET_SCHEMA_VERSION",
+    "OUTCOMES",
+    "SCENARIOS",
+    "DatasetError",
+    "DatasetExists",
+    "EncounterOutcome",
+    "EncounterRecord",
+    "EstimatorRun",
+    "EstimatorTrial",
+    "LandingScore",
+    "PedestrianDecision",
+    "PedestrianParameters",
+    "ReactivePedestrian",
+    "RobotSighting",
+    "SampleParameters",
+    "Scenario",
+    "UnknownScenario",
+    "UnknownSchema",
+    "ValidationError",
+    "add_encounter_animation",
+    "add_human",
+    "clopper_pearson",
+    "encounter_outcome",
+    "evaluate",
+    "generate_dataset",
+    "human_page",
+    "landing_score",
+    "load",
+    "load_record",
+    "open_visualizer",
+    "rmse",
+    "run_encounter",
+    "run_estimator_trial",
+    "sample_encounters",
+    "sample_parameters",
+    "sample_scenario",
+    "sample_trials",
+    "scenario",
+    "set_human_pose",
+    "stage_confusion",
+    "summarise",
+    "summarise_outcomes",
+    "swaps_per_100_scans",
+    "verify_dataset",
+    "write_encounter_page",
+    "write_encounter_report",
+    "write_estimator_report",
+    "write_evaluation_report",
+    "write_human_page",
+]
