@@ -6,7 +6,9 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-__all__ = ["add_parser", "run"]
+from validation.cli.arguments import Runner
+
+__all__ = ["add_parser", "register", "run"]
 
 DESCRIPTION = (
     "Read one sensor_msgs/LaserScan topic from a ROS 1 bag, a ROS 2 bag (its folder, .db3 or "
@@ -17,6 +19,12 @@ DESCRIPTION = (
     "FILE.params.toml beside it, and with --plot a picture of the scan points with each "
     "person's legs and landings."
 )
+
+
+def register(commands: Any) -> dict[str, Runner]:
+    """Add ``track`` to the CLI's subcommands; returns its runner."""
+    add_parser(commands)
+    return {"track": run}
 
 
 def add_parser(commands: Any) -> None:
@@ -119,7 +127,7 @@ def _same_file(a: Path, b: Path) -> bool:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``pedlab track``; returns the exit status."""
-    from biped.files import write_atomic
+    from common.files import write_atomic
     from estimation.tracker import MultiPersonTracker
     from robot.recording import read_log
     from validation.progress import ProgressBar

@@ -1,0 +1,59 @@
+"""The ``pedlab`` command.
+
+Every subcommand has defaults that work with no arguments and finish in seconds; ``--help``
+says what it writes where. Bad input ends the command with one line on standard error naming
+the value and the valid range, exit status 2, and no file written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from concurrent.futures.process import BrokenProcessPool
+
+from biped.errors import BipedError
+from control.errors import ControlError
+from robot.errors import RobotError
+from validation.cli import bench, loop, models, reports, scan, track
+from validation.cli.arguments import Runner
+from validation.errors import ValidationError
+
+__all__ = ["build_parser", "main"]
+
+_GROUPS = (models, track, reports, scan, loop, bench)  # in the order --help lists them
+
+
+def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Runner]]:
+    """The ``pedlab`` parser, and each command's runner by name."""
+    parser = argparse.ArgumentParser(
+        prog="pedlab",
+        description="A lab for robot-pedestrian interactive avoidance.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    runners: dict[str, Runner] = {}
+    for group in _GROUPS:
+        runners.update(group.register(commands))
+    return parser, runners
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``pedlab`` with ``argv`` (default: the process's arguments); returns the exit status."""
+    parser, runners = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return runners[args.command](args)
+    except (ValueError, BipedError, RobotError, ControlError, ValidationError) as err:
+        print(f"pedlab {args.command}: error: {err}", file=sys.stderr)
+        return 2
+    except OSError as err:  # an output path that is a folder, a read-only disk, a lost socket
+        where = f": {err.filename}" if err.filename else ""
+        print(f"pedlab {args.command}: error: {err.strerror or err}{where}", file=sys.stderr)
+        return 2
+    except BrokenProcessPool as err:  # a worker process died (killed, out of memory)
+        print(f"pedlab {args.command}: error: a worker process died: {err}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

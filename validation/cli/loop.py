@@ -1,0 +1,230 @@
+"""``pedlab demo``, ``encounter`` and ``evaluate``: the closed loop, once or by Monte Carlo."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import os
+import statistics
+from pathlib import Path
+from typing import Any, cast
+
+from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner
+
+__all__ = ["register"]
+
+
+def register(commands: Any) -> dict[str, Runner]:
+    """Add ``demo``, ``encounter``, ``evaluate`` to the CLI's subcommands; returns their runners."""
+    _add_demo(commands)
+    _add_encounter(commands)
+    _add_evaluate(commands)
+    return {"demo": _run_demo, "encounter": _run_encounter, "evaluate": _run_evaluate}
+
+
+def _add_demo(commands: Any) -> None:
+    demo = commands.add_parser(
+        "demo",
+        help="run the main job",
+        description="The main job: the seed's experiment in closed loop with voluntary "
+        "guidance (`pedlab encounter`, into OUTPUT/encounter/: report.html, replay.html, ...), "
+        "after the default human's URDF (human.urdf, human_meshes/) and its meshcat page "
+        "(human.html), and a normal walk of 8 steps (gait.parquet) with its animated page "
+        "(gait.html), all in the output folder.",
+    )
+    demo.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("out/demo"),
+        help="folder to write (default %(default)s)",
+    )
+
+
+def _add_encounter(commands: Any) -> None:
+    encounter = commands.add_parser(
+        "encounter",
+        help="run one robot-pedestrian encounter in closed loop",
+        description="Run one encounter in closed loop at the laser's rate: the reactive "
+        "pedestrian (whole body, deciding at its landings), the PowerBot's laser, the tracker "
+        "(scans only) and a controller. With no arguments: the seed's experiment (goal 5 m "
+        "ahead, the pedestrian starting there, face to face) with voluntary guidance. Prints "
+        "the outcome and writes to the output folder report.html (top view, a Fig. 9-style "
+        "plot, separation, the pedestrian's decisions), the PNGs, outcome.json, run.parquet + "
+        "run.json (replay with `pedlab view DIR`) and replay.html (meshcat, offline).",
+    )
+    encounter.add_argument(
+        "--scenario", default="head-on", help="scenario name (default %(default)s)"
+    )
+    encounter.add_argument(
+        "--controller", default="guidance", help="controller name (default %(default)s)"
+    )
+    encounter.add_argument("--seed", type=int, default=0, help="run seed (default %(default)s)")
+    encounter.add_argument(
+        "--p-comply", type=float, default=None, help="the pedestrian's compliance, in [0, 1]"
+    )
+    encounter.add_argument(
+        "--p-right", type=float, default=None, help="its preference for the right, in [0, 1]"
+    )
+    encounter.add_argument(
+        "--noise", type=float, default=None, help="range noise sigma [m] (default: the preset's)"
+    )
+    encounter.add_argument(
+        "--no-replay", action="store_true", help="skip replay.html (the slowest file)"
+    )
+    encounter.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("out/encounter"),
+        help="folder to write (default %(default)s)",
+    )
+
+
+def _add_evaluate(commands: Any) -> None:
+    evaluate = commands.add_parser(
+        "evaluate",
+        help="compare the controllers by Monte Carlo on shared seeds",
+        description="Sample --trials encounters (walker, offset, angle, p_comply, p_right, "
+        "noise) and run every controller on each with the same pedestrian and sensor noise. "
+        "Prints the side-by-side table (rates with Clopper-Pearson 95 %% intervals) and writes "
+        "results.parquet (one row per run), summary.json, table.md, the sensitivity plots "
+        "and report.html to the output folder. Runs on local processes, or on a Dask cluster "
+        "with --scheduler; the same seed gives the same table either way.",
+    )
+    evaluate.add_argument(
+        "--trials",
+        type=int,
+        default=300,
+        help="trials (default %(default)s: 1500 runs, about 25 min on two cores)",
+    )
+    evaluate.add_argument(
+        "--controllers",
+        default="all",
+        help="comma-separated names, or 'all' (default %(default)s)",
+    )
+    evaluate.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    evaluate.add_argument(
+        "--scenario", default="head-on", help="the scenario the trials vary (default %(default)s)"
+    )
+    evaluate.add_argument(
+        "--workers",
+        type=int,
+        default=max(1, min(4, os.cpu_count() or 1)),
+        help="local processes (default %(default)s: this machine's cores, at most 4)",
+    )
+    evaluate.add_argument(
+        "--scheduler",
+        default=None,
+        help="Dask distributed scheduler address (tcp://host:port) to run on",
+    )
+    evaluate.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("out/evaluate"),
+        help="folder to write (default %(default)s)",
+    )
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from biped.gait import GaitParameters
+    from biped.model import HumanModel
+    from biped.walker import Walker
+    from validation import viewer
+    from validation.progress import ProgressBar
+
+    human = HumanModel.for_subject(DEFAULT_HEIGHT_M, DEFAULT_MASS_KG)
+    urdf = human.export_urdf(args.output / "human.urdf")
+    page = viewer.write_human_page(human, args.output / "human.html")
+    print(f"wrote {urdf}, {urdf.parent / 'human_meshes'}/ and {page}")
+    from robot.model import PowerBot
+
+    walker = Walker(
+        human,
+        GaitParameters.normal(height_m=DEFAULT_HEIGHT_M),
+        section_height_m=PowerBot.load().laser_height_m,
+    )
+    walk = walker.walk(8, progress=ProgressBar())
+    gait = walk.save(args.output / "gait.parquet")
+    gait_page = viewer.write_gait_page(walk, args.output / "gait.html")
+    print(f"wrote {gait} ({walk.time_s[-1]:.1f} s of walking) and {gait_page}")
+    # The main job: the seed's experiment in closed loop, with voluntary guidance.
+    parser = argparse.ArgumentParser(prog="pedlab")
+    _add_encounter(parser.add_subparsers(dest="command"))
+    encounter = parser.parse_args(["encounter", "-o", str(args.output / "encounter")])
+    return _run_encounter(encounter)
+
+
+def _run_encounter(args: argparse.Namespace) -> int:
+    from biped.ballistic import SwingCache
+    from control import make_controller
+    from validation.encounter import write_encounter_report
+    from validation.scenario import scenario
+    from validation.simulation import run_encounter
+
+    chosen = scenario(args.scenario)
+    changes: dict[str, Any] = {}
+    if args.p_comply is not None:
+        changes["p_comply"] = args.p_comply
+    if args.p_right is not None:
+        changes["p_right"] = args.p_right
+    if changes:
+        chosen = dataclasses.replace(
+            chosen, pedestrian=dataclasses.replace(chosen.pedestrian, **changes)
+        )
+    if args.noise is not None:
+        chosen = dataclasses.replace(chosen, noise_sigma_m=args.noise)
+    controller = make_controller(args.controller)
+    # Swing solutions are kept in the output folder: a second run there skips the OCPs.
+    cache = SwingCache(args.output / "swing-cache")
+    record = run_encounter(chosen, controller, seed=args.seed, cache=cache)
+    outcome = write_encounter_report(record, args.output, replay=not args.no_replay)
+    turn = (
+        f"turn start {outcome.turn_start_s:.2f} s, {outcome.turn_after_true_landing_s * 1000:+.0f}"
+        f" ms from the true landing, {outcome.turn_after_estimated_landing_scans:.0f} scans "
+        f"after the tracker's"
+        if math.isfinite(outcome.turn_start_s)
+        else "no turn"
+    )
+    print(
+        f"{record.controller} in {chosen.name} (seed {args.seed}): {outcome.outcome}"
+        f" ({record.end}); minimum separation {outcome.min_separation_m:.2f} m, "
+        f"{outcome.intimate_s:.2f} s intimate, {outcome.personal_s:.2f} s personal; time to "
+        f"goal {outcome.time_to_goal_s:.2f} s; {turn}; {outcome.dances} dances; "
+        f"{record.duration_s:.1f} s simulated at {record.real_time_factor:.1f}x real time"
+    )
+    print(f"wrote {args.output / 'report.html'}")
+    return 0
+
+
+def _run_evaluate(args: argparse.Namespace) -> int:
+    from control import CONTROLLERS
+    from validation.evaluation import evaluate, format_table, write_evaluation_report
+    from validation.progress import ProgressBar
+
+    names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
+    cache = args.output / "swing-cache"
+    rows, timings = evaluate(
+        args.trials,
+        names,
+        seed=args.seed,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        cache_dir=str(cache),
+        base=args.scenario,
+        progress=ProgressBar(),
+    )
+    settings = {
+        "trials": args.trials,
+        "controllers": names,
+        "seed": args.seed,
+        "base": args.scenario,
+    }
+    summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
+    print(format_table(summary), end="")
+    factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
+    print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
+    print(f"wrote {args.output / 'report.html'}")
+    return 0

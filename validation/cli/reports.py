@@ -1,0 +1,149 @@
+"""``pedlab report`` and ``dataset``: the estimator's accuracy report and gait datasets."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any, cast
+
+from validation.cli.arguments import Runner
+
+__all__ = ["register"]
+
+
+def register(commands: Any) -> dict[str, Runner]:
+    """Add ``report``, ``dataset`` to the CLI's subcommands; returns their runners."""
+    _add_report(commands)
+    _add_dataset(commands)
+    return {"report": _run_report, "dataset": _run_dataset}
+
+
+def _add_report(commands: Any) -> None:
+    report = commands.add_parser(
+        "report",
+        help="accuracy reports",
+        description="report estimator: sample walkers (the seed's 0.7 m and 0.4 m strides "
+        "first), scan them from a standing PowerBot, track them with the seed's filter (A_ave "
+        "as written and consistent) and the constant-velocity baseline, and write report.html, "
+        "the plots (PNG) and metrics.json to the output folder.",
+    )
+    report.add_argument("what", choices=["estimator"], help="which report")
+    report.add_argument("--trials", type=int, default=50, help="walkers (default %(default)s)")
+    report.add_argument(
+        "--spec", default="sick-lms200-1deg", help="laser preset (default %(default)s)"
+    )
+    report.add_argument(
+        "--noise", type=float, default=0.005, help="range noise sigma [m] (default %(default)s)"
+    )
+    report.add_argument("--seed", type=int, default=0, help="sampling seed (default %(default)s)")
+    report.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("out/report"),
+        help="folder to write (default %(default)s)",
+    )
+
+
+def _add_dataset(commands: Any) -> None:
+    dataset = commands.add_parser(
+        "dataset",
+        help="generate or verify a gait dataset",
+        description="Generate N samples (a sampled walker, its ground truth, a robot and its "
+        "laser scans) into OUTPUT/samples/NNNNNN/ and a manifest (sha256 and row counts) "
+        "written last; `pedlab dataset verify DIR` checks a dataset against its manifest.",
+    )
+    dataset.add_argument("mode", nargs="?", choices=["verify"], help="verify instead of generating")
+    dataset.add_argument("target", nargs="?", type=Path, help="with verify: the dataset folder")
+    dataset.add_argument("-n", type=int, default=20, help="samples (default %(default)s)")
+    dataset.add_argument(
+        "-o",
+        "--output",
+        type=Path,
+        default=Path("out/dataset"),
+        help="folder to write (default %(default)s)",
+    )
+    dataset.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    dataset.add_argument(
+        "--workers", type=int, default=1, help="local processes (default %(default)s)"
+    )
+    dataset.add_argument(
+        "--spec", default="sick-lms200-1deg", help="laser preset (default %(default)s)"
+    )
+    dataset.add_argument(
+        "--formats",
+        default="parquet",
+        help="scan formats, comma separated: parquet,mcap (default %(default)s)",
+    )
+    dataset.add_argument(
+        "--scheduler",
+        default=None,
+        help="Dask distributed scheduler address (tcp://host:port) to run on",
+    )
+    dataset.add_argument("--resume", action="store_true", help="finish an interrupted dataset")
+    dataset.add_argument("--force", action="store_true", help="replace an existing dataset")
+
+
+def _run_report(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from biped.ballistic import SwingCache
+    from robot.laser import LaserSpec
+    from validation.progress import ProgressBar
+    from validation.report import run_estimator_trial, sample_trials, write_estimator_report
+
+    if not (1 <= args.trials <= 10_000):
+        raise ValueError(f"trials must be in [1, 10000], got {args.trials}")
+    LaserSpec.preset(args.spec, noise_sigma_m=args.noise)  # refuse a bad spec before the work
+    trials = sample_trials(
+        args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
+    )
+    progress = ProgressBar()
+    cache = SwingCache()
+    walks, runs = [], []
+    for k, trial in enumerate(trials):
+        progress("trial", k, len(trials))
+        walk, run = run_estimator_trial(trial, cache)
+        walks.append(walk)
+        runs.append(run)
+    progress("trial", len(trials), len(trials))
+    metrics = write_estimator_report(args.output, trials, walks, runs)
+    print(f"wrote {args.output / 'report.html'}, metrics.json and the plots")
+    variants = cast("dict[str, dict[str, float]]", metrics["variants"])
+    for name, values in variants.items():
+        print(
+            f"{name:>18}: hidden RMSE {values['hidden_position_rmse_m'] * 100:.1f} cm, "
+            f"stage {values['stage_accuracy'] * 100:.1f} %, landing latency median "
+            f"{values['landing_latency_median_s'] * 1000:.0f} ms, precision "
+            f"{values['landing_precision'] * 100:.0f} %, "
+            f"recall {values['landing_recall'] * 100:.0f} %"
+        )
+    return 0
+
+
+def _run_dataset(args: argparse.Namespace) -> int:
+    from validation.dataset import DatasetError, generate_dataset, verify_dataset
+    from validation.progress import ProgressBar
+
+    try:
+        if args.mode == "verify":
+            target = args.target or args.output
+            problems = verify_dataset(target)
+            for problem in problems:
+                print(f"{target}/{problem}", file=sys.stderr)
+            if problems:
+                return 1
+            print(f"{target}: every file matches the manifest")
+            return 0
+        manifest = generate_dataset(
+            args.output, args.n, seed=args.seed, workers=args.workers, spec=args.spec,
+            formats=[f.strip() for f in args.formats.split(",") if f.strip()],
+            resume=args.resume, force=args.force, scheduler=args.scheduler,
+            progress=ProgressBar(),
+        )  # fmt: skip
+    except DatasetError as err:
+        raise ValueError(str(err)) from err
+    files = manifest["files"]
+    print(f"wrote {args.output}: {args.n} samples, {len(files)} files and manifest.json")  # type: ignore[arg-type]
+    return 0
