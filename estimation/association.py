@@ -58,7 +58,8 @@ class AssociationParameters:
             in [0, 1].
         hold_s: ... and within this time [s], in [0, 10].
         hold_margin_s: ... who stood there since before its background began, or at most this
-            much after (the background's first hit is the foot arriving) [s], in [0, 10].
+            much after (the background's first hit is the foot arriving) [s], in [0, 10]; or
+            whose person had a leg there when its background began (its own background).
         max_leg_speed_mps: No foot moves faster (a swing peaks at about 2.5 times the walking
             speed): a candidate farther from where a leg was last measured than this speed
             times the time since, plus :attr:`jump_slack_m`, is not that leg [m/s], in

@@ -21,9 +21,10 @@ A leg candidate is **on background** when at least half of its points fall in st
 their eight neighbours; its :meth:`StaticWorldModel.occupied_since` is when the oldest of those
 cells began to be hit (its score rose from below 0.05). The tracker starts no person from
 background candidates, and a leg keeps one only if it already stood there before that
-background began (:mod:`estimation.person`): a person who stops becomes background after a
-while and is kept, while a track that drifted onto a chair, or was born on it before the map
-knew it, loses it.
+background began, or the background began where that person's leg then was
+(:mod:`estimation.person`): a person who stops, or steps about one spot, becomes background
+after a while and is kept, while a track that drifted onto a chair, or was born on it before
+the map knew it, loses it.
 
 **Free space.** The map also remembers the last :attr:`BackgroundParameters.free_memory_s` of
 scans (one every 50 ms at most) and answers :meth:`StaticWorldModel.seen_free`: whether a

@@ -19,6 +19,7 @@ Per scan the tracker calls, in order:
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass, field
 from typing import TypeVar
 
@@ -36,6 +37,10 @@ T = TypeVar("T")
 
 _SWAP_SCANS = 20  # scans the left leg must stay right of the walking line before a rename
 _DIRECTION_TAU_S = 0.3  # time constant of the body velocity the walking direction follows
+_OWN_BACKGROUND_M = 0.2  # a background this near where the person's leg was measured ...
+_OWN_BACKGROUND_S = 0.5  # ... this close in time to when it began is the person's own
+_TRAIL_S = 30.0  # how far back the person's trail of measured leg centres reaches
+_TRAIL_STEP_S = 0.05  # a leg centre joins the trail at most this often, unless it moved
 _SIDE_MARGIN_M = 0.04  # how far across the walking line a leg must be to count as on a side
 
 
@@ -212,6 +217,16 @@ class Person:
         }
         self.association = association if association is not None else AssociationParameters()
         self._body = self.body_position  # as predicted, for the search radius
+        self._trail: deque[tuple[float, np.ndarray]] = deque()  # measured leg centres
+
+    def _remember(self, where: np.ndarray, time_s: float) -> None:
+        """Add a measured leg centre to the trail (one per leg per 50 ms, the last 30 s)."""
+        trail = self._trail
+        recent = [w for t, w in list(trail)[-2:] if time_s - t < _TRAIL_STEP_S]
+        if not any(float(np.hypot(*(w - where))) <= _OWN_BACKGROUND_M / 2 for w in recent):
+            trail.append((time_s, where.copy()))
+        while trail and trail[0][0] < time_s - _TRAIL_S:
+            trail.popleft()
 
     @property
     def body_position(self) -> np.ndarray:
@@ -264,8 +279,9 @@ class Person:
         A candidate on background (``background_since_s`` finite: when its background began)
         goes only to a leg last measured within :attr:`AssociationParameters.hold_m` of it,
         at most :attr:`AssociationParameters.hold_s` ago, that stood there since before the
-        background began: a person who stopped, not furniture. The search radius is measured
-        from the body as predicted at this scan.
+        background began, or whose person had a leg there when it began (its own background:
+        a person who steps about one spot for seconds): a person who stopped, not furniture.
+        The search radius is measured from the body as predicted at this scan.
         """
         association = self.association
         if float(np.hypot(*(candidate.position - self._body))) > association.search_radius_m:
@@ -282,8 +298,26 @@ class Person:
         return (
             held
             and float(np.hypot(*(candidate.position - anchor))) <= association.hold_m
-            and background_since_s >= since - association.hold_margin_s
+            and (
+                background_since_s >= since - association.hold_margin_s
+                or self._was_at(candidate.position, background_since_s)
+            )
         )
+
+    def _was_at(self, point: np.ndarray, time_s: float) -> bool:
+        """Whether a leg of this person was measured near ``point`` when ``time_s`` came.
+
+        A background that began where this person then stood is its own: a person who steps
+        about one spot for seconds makes it background before either foot has stood still.
+        """
+        if not self._trail:
+            return False
+        times = np.fromiter((t for t, _ in self._trail), dtype=float, count=len(self._trail))
+        near_then = np.abs(times - time_s) <= _OWN_BACKGROUND_S
+        if not near_then.any():
+            return False
+        where = np.array([w for (t, w), k in zip(self._trail, near_then, strict=True) if k])
+        return bool((np.hypot(*(where - point).T) <= _OWN_BACKGROUND_M).any())
 
     def costs(
         self, candidates: list[LegCandidate], background: list[float]
@@ -343,6 +377,7 @@ class Person:
             self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)
             self._measured[side] = (where.copy(), time_s)
+            self._remember(where, time_s)
             nis[side] = legs[side].nis
             if float(np.hypot(*(where - self._anchors[side][0]))) > self.association.hold_m:
                 self._anchors[side] = (where.copy(), time_s)

@@ -119,3 +119,20 @@ def test_a_leg_takes_no_candidate_farther_than_a_foot_can_move(
     person.predict(0.1)
     cost, _ = person.costs([_candidate(distance_m, 0.1)], [float("inf")])
     assert np.isfinite(cost[0, 0]) == taken
+
+
+def test_a_leg_keeps_the_background_its_own_person_made_and_not_older_furniture() -> None:
+    # A person stepping to and fro on one spot: the left foot stands 0.4 s at (0, 0.1), then
+    # 0.4 s at (0.15, 0.1), ..., so where it "has stood since" keeps restarting while the
+    # spot turns background.
+    person = Person(1, (np.array([0.0, 0.1]), np.array([0.0, -0.1])), 0.0)
+    rng = np.random.default_rng(0)
+    for k in range(1, 4 * 75):
+        left = np.array([0.15 * (k // 30 % 2), 0.1]) + rng.normal(0.0, 0.002, 2)
+        _step(person, k / RATE_HZ, [_candidate(*left), _candidate(0.0, -0.1)])
+    here = _candidate(*person.legs["left"].position)
+    _, anchored = person._anchors["left"]
+    began_while_it_stood = 1.0  # the spot's background began at 1 s, the foot there
+    assert began_while_it_stood < anchored - person.association.hold_margin_s
+    assert person.may_take("left", here, began_while_it_stood)
+    assert not person.may_take("left", here, -5.0)  # furniture that was there before it
