@@ -175,6 +175,8 @@ class Controller(abc.ABC):
         events: What the controller decided so far, oldest first.
         requested: The last command before clipping, ``None`` before the first call.
         dt_s: The time step of the last call [s].
+        mode: What it is doing now, one word (``""`` for a controller without modes; see
+            :class:`~control.guidance.GuidanceMode`).
     """
 
     name: ClassVar[str] = "controller"
@@ -188,6 +190,7 @@ class Controller(abc.ABC):
         self.events: list[ControlEvent] = []
         self.requested: Command | None = None
         self.dt_s = FIRST_STEP_S
+        self.mode: str = ""
         self._last_time_s: float | None = None
         self._reached_goal: np.ndarray | None = None
         self._logged_speed_mps = self.cruise.speed_mps

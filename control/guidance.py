@@ -210,6 +210,7 @@ class VoluntaryGuidance(Controller):
     """
 
     name = "guidance"
+    mode: GuidanceMode
 
     def __init__(self, parameters: GuidanceParameters | None = None) -> None:
         self.parameters = parameters if parameters is not None else GuidanceParameters()

@@ -9,7 +9,7 @@ from estimation.association import (
 )
 from estimation.background import BackgroundParameters, StaticWorldModel
 from estimation.deletion import DeletionParameters, PersonDeleter
-from estimation.errors import EstimationError
+from estimation.errors import EstimationError, TimestampError
 from estimation.initiation import InitiationParameters, PersonInitiator
 from estimation.kalman import (
     FilterParameters,
@@ -37,7 +37,6 @@ from estimation.stage import (
 from estimation.tracker import (
     MultiPersonTracker,
     PedestrianTracker,
-    TimestampError,
     TrackerParameters,
 )
 

@@ -33,6 +33,7 @@ from enum import Enum
 import numpy as np
 
 from common.checks import check_in_range
+from estimation.errors import TimestampError
 
 __all__ = [
     "FilterParameters",
@@ -248,11 +249,11 @@ class LegFilter:
         ``density_m2ps3`` chooses q for this step (default: the idling one).
 
         Raises:
-            ValueError: If ``time_s`` is before the estimate's time.
+            TimestampError: If ``time_s`` is before the estimate's time (a ``ValueError``).
         """
         dt = float(time_s) - self.time_s
         if dt < 0.0:
-            raise ValueError(
+            raise TimestampError(
                 f"time_s must not go backwards: {time_s!r} s is before the estimate "
                 f"at {self.time_s!r} s"
             )

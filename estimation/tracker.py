@@ -39,7 +39,7 @@ from estimation.association import AssociationParameters, assign
 from estimation.background import BackgroundParameters, StaticWorldModel
 from estimation.config import from_mapping, to_toml
 from estimation.deletion import DeletionParameters, PersonDeleter
-from estimation.errors import EstimationError
+from estimation.errors import TimestampError
 from estimation.initiation import Birth, InitiationParameters, PersonInitiator
 from estimation.kalman import FilterParameters
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
@@ -55,10 +55,6 @@ __all__ = [
     "TimestampError",
     "TrackerParameters",
 ]
-
-
-class TimestampError(EstimationError, ValueError):
-    """A scan older than the one before it."""
 
 
 @dataclass(frozen=True)

@@ -1,6 +1,6 @@
 from robot.base import BaseState, DifferentialDrive, DriveLimits, DriveStep
-from robot.errors import RobotError
-from robot.laser import PRESETS, Clutter, LaserScanner, LaserSpec, Scan, UnknownPreset, cast_rays
+from robot.errors import RobotError, UnknownPreset
+from robot.laser import PRESETS, Clutter, LaserScanner, LaserSpec, Scan, cast_rays
 from robot.log import (
     LASER_SCAN_MSGDEF,
     TF_MESSAGE_MSGDEF,

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-__all__ = ["LogError", "RobotError"]
+from collections.abc import Iterable
+
+__all__ = ["LogError", "RobotError", "UnknownPreset"]
 
 
 class RobotError(Exception):
@@ -11,3 +13,20 @@ class RobotError(Exception):
 
 class LogError(RobotError, ValueError):
     """A laser log that cannot be read: not a log, damaged, no such topic, malformed scans."""
+
+
+class UnknownPreset(RobotError, KeyError):
+    """A laser preset name that does not exist; lists those that do.
+
+    Attributes:
+        name: The name asked for.
+        available: The preset names, sorted.
+    """
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = sorted(available)
+        super().__init__(f"no laser preset {name!r}; presets: {', '.join(self.available)}")
+
+    def __str__(self) -> str:
+        return str(self.args[0])

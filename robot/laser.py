@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robot.errors import RobotError
+from robot.errors import UnknownPreset
 
 __all__ = [
     "PRESETS",
@@ -34,18 +34,6 @@ __all__ = [
     "UnknownPreset",
     "cast_rays",
 ]
-
-
-class UnknownPreset(RobotError, KeyError):
-    """A laser preset name that does not exist; lists those that do."""
-
-    def __init__(self, name: str) -> None:
-        self.name = name
-        self.available = sorted(PRESETS)
-        super().__init__(f"no laser preset {name!r}; presets: {', '.join(self.available)}")
-
-    def __str__(self) -> str:
-        return str(self.args[0])
 
 
 @dataclass(frozen=True)
@@ -130,7 +118,7 @@ class LaserSpec:
             ValueError: If a change is not a field or is out of its range.
         """
         if name not in PRESETS:
-            raise UnknownPreset(name)
+            raise UnknownPreset(name, PRESETS)
         fields = {f.name for f in dataclasses.fields(cls)} - {"name"}
         unknown = sorted(set(changes) - fields)
         if unknown:

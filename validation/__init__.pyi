@@ -1,16 +1,19 @@
 from validation.dataset import (
     DATASET_SCHEMA_VERSION,
-    DatasetError,
-    DatasetExists,
     SampleParameters,
-    UnknownSchema,
     generate_dataset,
     load,
     sample_parameters,
     verify_dataset,
 )
 from validation.encounter import write_encounter_report
-from validation.errors import ValidationError
+from validation.errors import (
+    DatasetError,
+    DatasetExists,
+    UnknownScenario,
+    UnknownSchema,
+    ValidationError,
+)
 from validation.evaluation import (
     evaluate,
     sample_encounters,
@@ -39,7 +42,7 @@ from validation.report import (
     summarise,
     write_estimator_report,
 )
-from validation.scenario import SCENARIOS, Scenario, UnknownScenario, sample_scenario, scenario
+from validation.scenario import SCENARIOS, Scenario, sample_scenario, scenario
 from validation.simulation import EncounterRecord, load_record, run_encounter
 from validation.viewer import (
     add_encounter_animation,

@@ -35,7 +35,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from common.files import write_atomic
-from validation.errors import ValidationError
+from validation.errors import DatasetError, DatasetExists, UnknownSchema
 from validation.parallel import map_jobs
 
 if TYPE_CHECKING:
@@ -58,18 +58,6 @@ DATASET_SCHEMA_VERSION = 1
 """Version of the folder layout and file schemas written here."""
 
 FORMATS = ("parquet", "mcap")
-
-
-class DatasetError(ValidationError):
-    """A dataset problem: the message says which file and what to do."""
-
-
-class DatasetExists(DatasetError):
-    """The output folder already holds a dataset (use --force, or --resume)."""
-
-
-class UnknownSchema(DatasetError):
-    """A dataset written with another schema version."""
 
 
 @dataclass(frozen=True)

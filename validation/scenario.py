@@ -19,21 +19,10 @@ import numpy as np
 from biped import GaitParameters
 from common.checks import check_in_range
 from robot import PRESETS, LaserSpec
-from validation.errors import ValidationError
+from validation.errors import UnknownScenario
 from validation.pedestrian import PedestrianParameters
 
 __all__ = ["SCENARIOS", "Scenario", "UnknownScenario", "sample_scenario", "scenario"]
-
-
-class UnknownScenario(ValidationError, KeyError):
-    """No scenario has this name; the message lists the names there are."""
-
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self.name = name
-
-    def __str__(self) -> str:
-        return f"unknown scenario {self.name!r}; scenarios: {', '.join(sorted(SCENARIOS))}"
 
 
 @dataclass(frozen=True)
@@ -157,7 +146,7 @@ def scenario(name: str = "head-on", **changes: object) -> Scenario:
         UnknownScenario: If there is no such name (the message lists them).
     """
     if name not in SCENARIOS:
-        raise UnknownScenario(name)
+        raise UnknownScenario(name, SCENARIOS)
     return dataclasses.replace(SCENARIOS[name], **changes)  # type: ignore[arg-type]
 
 

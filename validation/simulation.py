@@ -277,7 +277,7 @@ def run_encounter(
                 landing = estimate.stage.landing
                 landings.append((landing.time_s, landing.side, t))
         rows["separation"].append(np.array(separation))
-        modes.append(str(getattr(control, "mode", "")))
+        modes.append(str(control.mode))
         if progress is not None and k % 75 == 0:
             progress(t, scenario.timeout_s)
         if separation == 0.0:
