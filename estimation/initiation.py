@@ -86,9 +86,9 @@ class InitiationParameters:
         jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
         exclusion_m: Candidates this near a tracked person's leg start nothing [m].
         warmup_s: No birth this soon after the first scan [s], in [0, 60]. About 1.5 s is
-            the time a cell hit at every scan takes to become background; the default is 0
-            (on the shared real logs a warm-up lost a walker present from the start more
-            often than it saved false births).
+            the time a cell hit at every scan takes to become background; the default is 0:
+            a warm-up loses a walker present from the start, and the free-space test keeps
+            the furniture of the first seconds from becoming a person.
     """
 
     window_s: float = 1.0

@@ -16,14 +16,11 @@ of the legs:
 
 The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as the cut passes
 from foot to shank and overshoots at the heel strike (the laser sees the front of a dorsiflexed
-foot), so the filtered speed both dips before and stays high after the real landing. On the
-accuracy report's 50 walkers (``pedlab report estimator``) the footprint rule finds 87 % of the
-heel strikes within ± 100 ms (92 % of its landings are real), the seed's rule 71 % (84 %). But
-the footprint's price is its wait: it reports a landing a median 0.15 s after the heel strike
-(the seed's rule 0.05 s), after the walker has chosen its next step at the toe-off, and the
-voluntary guidance needs the landing before that: in ``pedlab evaluate`` (300 trials, with the
-earlier one-person tracker) guidance collided in 7.0 % with the seed's rule and 15.7 % with the
-footprint rule, so the seed's rule is the default.
+foot), so the filtered speed both dips before and stays high after the real landing. The
+footprint rule finds more of the heel strikes, and more of its landings are real; its price is
+its wait: it reports a landing after the foot has settled, after the walker has chosen its
+next step at the toe-off, and the voluntary guidance needs the landing before that. So the
+seed's rule is the default (the README's estimator report and evaluation give the figures).
 
 Either way a leg hidden all its swing lands when the longest plausible swing has passed. A
 detector answers with a :class:`LandingDecision`: a landing (with the swing's idle time when

@@ -101,9 +101,9 @@ class StageParameters:
         still_scans: By the speed rule, scans of stillness that make a landing.
         slow_scans: By the speed rule, consecutive scans the idling leg's speed must stay
             below v_min for a landing (1, the default: the seed's rule, at the first such
-            scan); the landing is dated to the first of them. With the earlier tracker, on the
-            accuracy report's first 20 trials, 3 raised the landing recall from 43 % to 53 %
-            but lowered the precision from 62 % to 58 % and doubled the hidden-leg RMSE.
+            scan); the landing is dated to the first of them. More scans find more landings
+            and fewer real ones among them, and leave the swing's input on longer (see
+            CHANGELOG.md for what it measured).
         v_min_floor_mps: The seed's fixed v_min suits a brisk walk; a slow walker's foot may
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
             walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
@@ -113,15 +113,14 @@ class StageParameters:
         footprint_s: How long the measured centres must stay put to make a footprint [s]
             (at 75 Hz, 0.065 s is 6 centres spanning 67 ms; at least 3 at any rate): the
             detection waits this long after the foot has settled (the landing itself is dated
-            back). Mid-swing pauses of the section's centroid last 2-4 scans (27-53 ms);
-            0.08 s finds as many landings, 13 ms later.
+            back). It must outlast the mid-swing pauses of the section's centroid (2-4 scans
+            at 75 Hz) and no more.
         footprint_m: Radius within which they stay [m]. A standing leg's measured centre
             wanders by a few millimetres with the LMS200's 5 mm range noise, more as the foot
-            settles and the section changes; 3 cm finds 4-8 % fewer landings on the report.
+            settles and the section changes, so a tighter radius misses landings.
         settle_scans: By the footprint rule, after this many scans of stillness the idling leg
-            counts as supporting for its filter's input while the footprint is confirmed (on
-            the report, when it was added: hidden-leg RMSE 17.8 → 16.8 cm, stage accuracy
-            0.74 → 0.76). A swing's slow start (up to 2 cm a scan, 1.5 m/s at 75 Hz) counts as
+            counts as supporting for its filter's input while the footprint is confirmed. A
+            swing's slow start (up to 2 cm a scan, 1.5 m/s at 75 Hz) counts as
             settling too: its prediction is then at constant velocity.
     """
 
