@@ -52,7 +52,7 @@ from biped.dynamics import CasadiDynamics
 from biped.errors import GaitInfeasible
 from biped.gait import GaitParameters
 from biped.model import HumanModel
-from common.checks import check_in_range
+from common.checks import check_in_range, check_integer
 from common.files import write_atomic
 
 __all__ = [
@@ -296,7 +296,8 @@ class SwingSpec:
         check_in_range("hip_travel_m", self.hip_travel_m, 0.0, 1.5, "m")
         check_in_range("clearance_m", self.clearance_m, 0.0, 0.1, "m")
         check_in_range("toe_off_plantarflexion_rad", self.toe_off_plantarflexion_rad, 0.0, 0.7)
-        if not (8 <= self.intervals <= 200) or self.intervals % 2:
+        check_integer("intervals", self.intervals, 8, 200)
+        if self.intervals % 2:
             raise ValueError(f"intervals must be even and in [8, 200], got {self.intervals!r}")
 
     def __str__(self) -> str:

@@ -44,7 +44,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from common.checks import check_in_range
+from common.checks import check_in_range, check_interval
 from estimation.legs import LegCandidate
 
 __all__ = ["Birth", "InitiationParameters", "PersonInitiator"]
@@ -118,12 +118,7 @@ class InitiationParameters:
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
         check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
         check_in_range("warmup_s", self.warmup_s, 0.0, 60.0, "s")
-        low, high = self.pair_distance_m
-        if not (0.0 <= low < high <= 2.0):
-            raise ValueError(
-                "pair_distance_m must be (low, high) with 0 <= low < high <= 2 m, "
-                f"got {(low, high)}"
-            )
+        check_interval("pair_distance_m", self.pair_distance_m, 0.0, 2.0, "m")
 
 
 @dataclass(frozen=True)

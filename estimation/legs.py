@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from common.checks import check_in_range
+from common.checks import check_in_range, check_interval
 from robot.laser import Scan
 
 __all__ = ["DetectorParameters", "LegCandidate", "detect_legs"]
@@ -62,7 +62,10 @@ class DetectorParameters:
 
     def __post_init__(self) -> None:
         check_in_range("jump_m", self.jump_m, 0.0, 1.0, "m", open_low=True)
+        check_in_range("min_width_m", self.min_width_m, 0.0, 1.0, "m")
         check_in_range("max_width_m", self.max_width_m, self.min_width_m, 1.0, "m")
+        check_interval("radius_range_m", self.radius_range_m, 0.0, 0.5, "m", open_low=True)
+        check_in_range("max_range_m", self.max_range_m, 0.0, 1000.0, "m", open_low=True)
         check_in_range("merged_max_m", self.merged_max_m, self.max_width_m, 2.0, "m")
         check_in_range("min_leg_width_m", self.min_leg_width_m, 0.0, 0.5, "m")
         check_in_range("max_spacing_beams", self.max_spacing_beams, 0.0, 100.0, open_low=True)

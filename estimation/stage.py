@@ -32,7 +32,7 @@ from itertools import pairwise
 import numpy as np
 
 from biped.gait import AccelerationForm, GaitParameters, seed_acceleration_magnitude
-from common.checks import check_in_range
+from common.checks import check_in_range, check_integer, check_interval
 from estimation.kalman import LegPhase
 from estimation.landing import (
     Landing,
@@ -141,22 +141,20 @@ class StageParameters:
 
     def __post_init__(self) -> None:
         check_in_range("v_min_mps", self.v_min_mps, 0.0, 3.0, "m/s", open_low=True)
-        check_in_range("history", self.history, 2, 100)
-        check_in_range("still_scans", self.still_scans, 2, 50)
-        check_in_range("slow_scans", self.slow_scans, 1, 50)
+        check_integer("history", self.history, 2, 100)
+        check_integer("still_scans", self.still_scans, 2, 50)
+        check_integer("slow_scans", self.slow_scans, 1, 50)
         check_in_range("still_m", self.still_m, 0.0, 0.5, "m", open_low=True)
         check_in_range("v_min_floor_mps", self.v_min_floor_mps, 0.0, self.v_min_mps, "m/s")
         check_in_range("footprint_s", self.footprint_s, 0.0, 0.5, "s", open_low=True)
         check_in_range("footprint_m", self.footprint_m, 0.0, 0.5, "m", open_low=True)
-        check_in_range("settle_scans", self.settle_scans, 2, 50)
-        for name, (low, high) in (
-            ("idle_time_range_s", self.idle_time_range_s),
-            ("stride_range_m", self.stride_range_m),
-        ):
-            if not (0.0 < low < high):
-                raise ValueError(
-                    f"{name} must be (low, high) with 0 < low < high, got {(low, high)}"
-                )
+        check_integer("settle_scans", self.settle_scans, 2, 50)
+        check_interval("idle_time_range_s", self.idle_time_range_s, 0.0, 10.0, "s", open_low=True)
+        check_interval("stride_range_m", self.stride_range_m, 0.0, 5.0, "m", open_low=True)
+        if not isinstance(self.form, AccelerationForm):
+            raise ValueError(f"form must be an AccelerationForm, got {self.form!r}")
+        if not isinstance(self.landing_rule, LandingRule):
+            raise ValueError(f"landing_rule must be a LandingRule, got {self.landing_rule!r}")
 
 
 @dataclass(frozen=True)

@@ -68,12 +68,18 @@ class LaserSpec:
 
     def __post_init__(self) -> None:
         checks = (
+            ("angle_min_rad", abs(self.angle_min_rad) <= 2 * math.pi, "in [-2π, 2π]"),
             ("angle_increment_rad", self.angle_increment_rad > 0.0, "> 0"),
-            ("rate_hz", self.rate_hz > 0.0 and math.isfinite(self.rate_hz), "> 0"),
+            ("rate_hz", self.rate_hz > 0.0 and math.isfinite(self.rate_hz), "> 0 and finite"),
             ("range_min_m", self.range_min_m >= 0.0, ">= 0"),
-            ("range_max_m", self.range_max_m > self.range_min_m, "> range_min_m"),
-            ("noise_sigma_m", self.noise_sigma_m >= 0.0, ">= 0"),
-            ("quantisation_m", self.quantisation_m >= 0.0, ">= 0"),
+            (
+                "range_max_m",
+                self.range_max_m > self.range_min_m and math.isfinite(self.range_max_m),
+                "> range_min_m and finite",
+            ),
+            ("noise_sigma_m", 0.0 <= self.noise_sigma_m <= 1.0, "in [0, 1] m"),
+            ("quantisation_m", 0.0 <= self.quantisation_m <= 1.0, "in [0, 1] m"),
+            ("bias_m", abs(self.bias_m) <= 1.0, "in [-1, 1] m"),
             ("dropout_probability", 0.0 <= self.dropout_probability < 1.0, "in [0, 1)"),
             (
                 "angle_max_rad",
@@ -158,6 +164,17 @@ class Clutter:
 
     circles: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     segments: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 2)))
+
+    def __post_init__(self) -> None:
+        for name, shape in (("circles", (3,)), ("segments", (2, 2))):
+            value = np.asarray(getattr(self, name))
+            if value.ndim != 1 + len(shape) or value.shape[1:] != shape:
+                raise ValueError(f"{name} must have shape (n, {', '.join(map(str, shape))}), "
+                                 f"got {value.shape}")  # fmt: skip
+            if not np.isfinite(value).all():
+                raise ValueError(f"{name} must be finite, got {value.tolist()!r}")
+        if (np.asarray(self.circles)[:, 2] <= 0.0).any():
+            raise ValueError(f"circle radii must be > 0 m, got {self.circles[:, 2].tolist()!r}")
 
 
 @dataclass(frozen=True)

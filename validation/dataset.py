@@ -34,7 +34,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from common.checks import check_in_range, check_integer
 from common.files import write_atomic
+from validation.checks import check_walker_and_laser
 from validation.errors import DatasetError, DatasetExists, UnknownSchema
 from validation.parallel import map_jobs
 
@@ -58,6 +60,9 @@ DATASET_SCHEMA_VERSION = 1
 """Version of the folder layout and file schemas written here."""
 
 FORMATS = ("parquet", "mcap")
+
+ROBOT_MOTIONS = ("static", "approaching", "crossing")
+"""How a sample's robot moves."""
 
 
 @dataclass(frozen=True)
@@ -106,6 +111,29 @@ class SampleParameters:
     spec: str
     seed: int
 
+    def __post_init__(self) -> None:
+        check_integer("index", self.index, 0, 10**9)
+        check_walker_and_laser(
+            height_m=self.height_m, mass_kg=self.mass_kg, stride_m=self.stride_m,
+            period_s=self.period_s, steps=self.steps, noise_sigma_m=self.noise_sigma_m,
+            spec=self.spec, seed=self.seed,
+        )  # fmt: skip
+        check_in_range("speed_mps", self.speed_mps, 0.0, 5.0, "m/s", open_low=True)
+        check_in_range("step_width_m", self.step_width_m, 0.0, 0.4, "m")
+        check_in_range("lateral_shift_m", self.lateral_shift_m, -1.0, 1.0, "m")
+        check_in_range("heading_change_rad", self.heading_change_rad, -math.pi, math.pi, "rad")
+        if self.robot not in ROBOT_MOTIONS:
+            raise ValueError(f"robot must be one of {', '.join(ROBOT_MOTIONS)}, got {self.robot!r}")
+        for name in ("robot_x_m", "robot_y_m"):
+            check_in_range(name, getattr(self, name), -1e3, 1e3, "m")
+        check_in_range("robot_yaw_rad", self.robot_yaw_rad, -2 * math.pi, 2 * math.pi, "rad")
+        check_in_range("robot_speed_mps", self.robot_speed_mps, -2.0, 2.0, "m/s")
+        check_in_range("dropout_probability", self.dropout_probability, 0.0, 0.999)
+        for x, y, r in self.poles:
+            check_in_range("pole x", x, -1e3, 1e3, "m")
+            check_in_range("pole y", y, -1e3, 1e3, "m")
+            check_in_range("pole radius", r, 0.0, 1.0, "m", open_low=True)
+
 
 def _round(x: float, digits: int = 4) -> float:
     return float(round(float(x), digits))
@@ -134,7 +162,7 @@ def sample_parameters(index: int, rng: np.random.Generator, spec: str) -> Sample
     heading = float(rng.uniform(-0.3, 0.3)) if path == "curved" else 0.0
     shift = float(rng.uniform(-0.4, 0.4)) if path == "dodge" else 0.0
     steps = 8
-    robot = str(rng.choice(["static", "approaching", "crossing"]))
+    robot = str(rng.choice(list(ROBOT_MOTIONS)))
     if robot == "crossing":
         x, y, yaw, v = 2.5, -3.0, math.pi / 2, float(rng.uniform(0.3, 0.8))
     else:

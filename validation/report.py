@@ -33,6 +33,7 @@ from robot.base import BaseState
 from robot.laser import LaserSpec
 from robot.model import PowerBot
 from robot.survey import WalkScan, scan_walk
+from validation.checks import check_walker_and_laser
 from validation.html import STYLE, figure_png
 from validation.metrics import (
     SIDES,
@@ -105,6 +106,13 @@ class EstimatorTrial:
     spec: str
     steps: int
     seed: int
+
+    def __post_init__(self) -> None:
+        check_walker_and_laser(
+            height_m=self.height_m, mass_kg=self.mass_kg, stride_m=self.stride_m,
+            period_s=self.period_s, steps=self.steps, noise_sigma_m=self.noise_sigma_m,
+            spec=self.spec, seed=self.seed,
+        )  # fmt: skip
 
 
 def sample_trials(

@@ -77,7 +77,7 @@ class Scenario:
             check_in_range("stride_m", self.stride_m, 0.3, 2.0, "m")
         if self.laser not in PRESETS:
             raise ValueError(f"laser must be one of {sorted(PRESETS)}, got {self.laser!r}")
-        if self.noise_sigma_m >= 0.0:
+        if self.noise_sigma_m >= 0.0 or not self.noise_sigma_m < 0.0:  # NaN is refused too
             check_in_range("noise_sigma_m", self.noise_sigma_m, 0.0, 0.2, "m")
         check_in_range("dropout_probability", self.dropout_probability, 0.0, 0.9)
         check_in_range("timeout_s", self.timeout_s, 2.0, 120.0, "s")
