@@ -32,7 +32,7 @@ from biped.gait import (
 from biped.model import FREE_JOINTS, LEG_LINKS, HumanModel, VisualMesh, source_urdf_path
 from biped.section import LegSection, LegSectioner
 from biped.trajectory import GaitTrajectory
-from biped.walker import LiveWalk, Step, Walker, configuration_to_world
+from biped.walk import LiveWalk, Step, Walker, configuration_to_world
 
 __all__ = [
     "FREE_JOINTS",

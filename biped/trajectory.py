@@ -1,6 +1,6 @@
 """The ground truth of a walk: q(t), the ankles, the laser-height sections, events and stages.
 
-:class:`GaitTrajectory` is what :class:`~biped.walker.Walker` produces and what everything
+:class:`GaitTrajectory` is what :class:`~biped.walk.Walker` produces and what everything
 downstream compares against. It saves to and loads from one Parquet file: a row per sample,
 column names with their units (``ankle_left_x_m``), and the parameters and gait events in the
 file's metadata (JSON under the key ``pedlab``).
@@ -16,11 +16,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from biped.gait import GaitEvent, GaitParameters
-from biped.model import FREE_JOINTS
+from biped.gait import GaitEvent, GaitParameters, stage_labels
+from biped.model import FREE_JOINTS, HumanModel
+from biped.section import LegSectioner
 from common.files import write_atomic
 
 __all__ = ["SCHEMA_VERSION", "GaitTrajectory"]
@@ -176,3 +178,50 @@ class GaitTrajectory:
             height_m=float(metadata["height_m"]),
             mass_kg=float(metadata["mass_kg"]),
         )
+
+
+def ground_truth(
+    human: HumanModel,
+    times: np.ndarray,
+    q: np.ndarray,
+    events: list[GaitEvent],
+    gait: GaitParameters,
+    section_height_m: float = 0.1,
+) -> GaitTrajectory:
+    """The ground truth of a sampled walk: ankles and leg sections by pinocchio FK on q(t).
+
+    Args:
+        human: The walker's model.
+        times: Sample times [s].
+        q: Configurations, one row per sample.
+        events: The walk's gait events, in time order; the stages follow from them.
+        gait: The gait walked.
+        section_height_m: Height of the legs' cross-sections [m].
+    """
+    model, data = human.model, human.model.createData()
+    ankle_ids = {side: human.frame_id(f"{side}_foot_segment") for side in ("left", "right")}
+    ankles = {side: np.zeros((len(times), 3)) for side in ankle_ids}
+    sectioner = LegSectioner(human)
+    centroids = {side: np.full((len(times), 2), np.nan) for side in ankle_ids}
+    for k, row in enumerate(q):
+        pin.framesForwardKinematics(model, data, row)
+        for side, frame in ankle_ids.items():
+            ankles[side][k] = data.oMf[frame].translation
+        for side, section in sectioner.sections(row, section_height_m).items():
+            centroids[side][k] = section.centroid
+    velocities = {side: np.gradient(path, times, axis=0) for side, path in ankles.items()}
+    stage, seed_stage = stage_labels(times, events)
+    return GaitTrajectory(
+        time_s=times,
+        q=q,
+        ankle_m=ankles,
+        ankle_velocity_mps=velocities,
+        section_centroid_m=centroids,
+        section_height_m=section_height_m,
+        stage=stage,
+        seed_stage=seed_stage,
+        events=tuple(events),
+        gait=gait,
+        height_m=human.height_m,
+        mass_kg=human.mass_kg,
+    )

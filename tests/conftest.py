@@ -9,7 +9,7 @@ from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
-from biped.walker import Walker
+from biped.walk import Walker
 
 
 @pytest.fixture(scope="session")

@@ -6,7 +6,8 @@ import importlib
 
 import pytest
 
-PACKAGES = ["common", "biped", "robot", "estimation", "control", "validation"]
+PACKAGES = ["common", "biped", "biped.walk", "robot", "estimation", "control", "validation"]
+WITH_ERRORS = ["biped", "robot", "estimation", "control", "validation"]
 
 
 @pytest.mark.parametrize("package", PACKAGES)
@@ -28,7 +29,7 @@ def test_all_is_sorted_and_unique(package: str) -> None:
     assert exported == sorted(set(exported), key=key)
 
 
-@pytest.mark.parametrize("package", PACKAGES[1:])  # common has no errors of its own
+@pytest.mark.parametrize("package", WITH_ERRORS)
 def test_package_errors_share_one_base(package: str) -> None:
     errors = importlib.import_module(f"{package}.errors")
     classes = [

@@ -27,7 +27,7 @@ from biped.dynamics import CasadiDynamics
 from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
-from biped.walker import Walker
+from biped.walk import Walker
 from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 from robot.model import PowerBot
 

@@ -25,7 +25,7 @@ def check_walker_and_laser(
     """Raise ``ValueError`` naming the first value out of its range.
 
     The ranges are those the models themselves accept (:class:`~biped.model.HumanModel`,
-    :class:`~biped.gait.GaitParameters`, :meth:`~biped.walker.Walker.straight_plan`,
+    :class:`~biped.gait.GaitParameters`, :meth:`~biped.walk.Walker.straight_plan`,
     :class:`~robot.laser.LaserSpec`), so a bad record is refused when it is read, not deep
     inside the run it starts.
     """

@@ -242,7 +242,7 @@ def generate_sample(
     from biped.ballistic import SwingCache
     from biped.gait import GaitParameters
     from biped.model import HumanModel
-    from biped.walker import Step, Walker
+    from biped.walk import Step, Walker
     from robot.base import BaseState
     from robot.laser import Clutter, LaserSpec
     from robot.log import mcap_bytes

@@ -25,7 +25,7 @@ from biped.ballistic import SwingCache
 from biped.gait import AccelerationForm, GaitParameters
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
-from biped.walker import Walker
+from biped.walk import Walker
 from common.files import write_atomic
 from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters

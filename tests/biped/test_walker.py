@@ -13,7 +13,7 @@ from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.trajectory import Q_COLUMNS, GaitTrajectory
-from biped.walker import LiveWalk, Step, Walker
+from biped.walk import LiveWalk, Step, Walker
 
 DRIFT_TOLERANCE_M = 2e-3  # the issue: stance foot drift < 2 mm
 RHYTHM_TOLERANCE = 0.02  # heel strikes every half period ± 2 %

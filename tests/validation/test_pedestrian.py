@@ -11,7 +11,7 @@ import pytest
 from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
-from biped.walker import Walker
+from biped.walk import Walker
 from validation.pedestrian import (
     LEFT,
     RIGHT,

@@ -131,7 +131,7 @@ def _add_evaluate(commands: Any) -> None:
 def _run_demo(args: argparse.Namespace) -> int:
     from biped.gait import GaitParameters
     from biped.model import HumanModel
-    from biped.walker import Walker
+    from biped.walk import Walker
     from validation import viewer
     from validation.progress import ProgressBar
 

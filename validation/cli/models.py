@@ -167,7 +167,7 @@ def _serve(vis: Visualizer, what: str) -> int:
 
 def _run_gait(args: argparse.Namespace) -> int:
     from biped.gait import GaitParameters
-    from biped.walker import Walker
+    from biped.walk import Walker
     from validation.progress import ProgressBar
 
     gait = GaitParameters.from_step(args.step_length, args.period, step_width_m=args.width)

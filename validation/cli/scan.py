@@ -82,7 +82,7 @@ def _run_scan(args: argparse.Namespace) -> int:
     if args.gait is None:
         from biped.gait import GaitParameters
         from biped.model import HumanModel
-        from biped.walker import Walker
+        from biped.walk import Walker
 
         walker = Walker(
             HumanModel.for_subject(DEFAULT_HEIGHT_M, DEFAULT_MASS_KG),

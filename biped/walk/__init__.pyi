@@ -1,0 +1,6 @@
+from biped.walk.frames import configuration_to_world
+from biped.walk.live import LiveWalk
+from biped.walk.placement import Step
+from biped.walk.walker import Walker
+
+__all__ = ["LiveWalk", "Step", "Walker", "configuration_to_world"]
