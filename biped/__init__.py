@@ -2,7 +2,7 @@
 
 A z-up, scaled lower-body URDF of example-robot-data's human (:class:`HumanModel`); rigid body
 dynamics written in CasADi from any pinocchio model (:class:`CasadiDynamics`); the seed's gait
-model and gait events (:mod:`biped.gait`); the swing as a ballistic OCP (:mod:`biped.ballistic`);
+model and gait events (:mod:`biped.gait`); the swing as a ballistic OCP (:mod:`biped.swing`);
 the whole-body walk by placo (:class:`Walker`) and its ground truth (:class:`GaitTrajectory`),
 with the legs' cross-sections at the laser's height (:class:`LegSectioner`).
 """

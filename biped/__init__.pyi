@@ -5,17 +5,6 @@ from biped.anthropometry import (
     SEGMENT_MASS_FRACTIONS,
     SegmentNorm,
 )
-from biped.ballistic import (
-    SegmentParameters,
-    SwingCache,
-    SwingProblem,
-    SwingSolution,
-    SwingSpec,
-    SwingVerification,
-    build_swing_problem,
-    planar_swing_model,
-    solve_swing,
-)
 from biped.dynamics import SUPPORTED_JOINTS, CasadiDynamics
 from biped.errors import BipedError, FrameNotFound, GaitInfeasible, UnsupportedJoint
 from biped.gait import (
@@ -31,6 +20,17 @@ from biped.gait import (
 )
 from biped.model import FREE_JOINTS, LEG_LINKS, HumanModel, VisualMesh, source_urdf_path
 from biped.section import LegSection, LegSectioner
+from biped.swing import (
+    SegmentParameters,
+    SwingCache,
+    SwingProblem,
+    SwingSolution,
+    SwingSpec,
+    SwingVerification,
+    build_swing_problem,
+    planar_swing_model,
+    solve_swing,
+)
 from biped.trajectory import GaitTrajectory
 from biped.walk import LiveWalk, Step, Walker, configuration_to_world
 

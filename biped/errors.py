@@ -50,7 +50,7 @@ class GaitInfeasible(BipedError):
 
     Attributes:
         status: IPOPT's return status, e.g. ``"Infeasible_Problem_Detected"``.
-        parameters: What was asked (a :class:`biped.ballistic.SwingSpec` or gait parameters).
+        parameters: What was asked (a :class:`biped.swing.SwingSpec` or gait parameters).
     """
 
     def __init__(self, status: str, parameters: object) -> None:

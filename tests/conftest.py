@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
+from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
 

@@ -9,7 +9,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from biped.ballistic import SwingSpec
+from biped.swing import SwingSpec
 from common.checks import check_integer, check_interval
 from estimation.initiation import InitiationParameters
 from estimation.legs import DetectorParameters

@@ -16,17 +16,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from biped.ballistic import (
+from biped.dynamics import CasadiDynamics
+from biped.gait import GaitParameters
+from biped.model import HumanModel
+from biped.section import LegSectioner
+from biped.swing import (
     SegmentParameters,
     SwingCache,
     SwingSpec,
     build_swing_problem,
     solve_swing,
 )
-from biped.dynamics import CasadiDynamics
-from biped.gait import GaitParameters
-from biped.model import HumanModel
-from biped.section import LegSectioner
 from biped.walk import Walker
 from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 from robot.model import PowerBot

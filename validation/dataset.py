@@ -239,9 +239,9 @@ def generate_sample(
     parameters: SampleParameters, folder: Path, formats: tuple[str, ...], cache_dir: Path | None
 ) -> dict[str, dict[str, object]]:
     """Make one sample's files in ``folder``; returns ``{file: {sha256, rows}}``."""
-    from biped.ballistic import SwingCache
     from biped.gait import GaitParameters
     from biped.model import HumanModel
+    from biped.swing import SwingCache
     from biped.walk import Step, Walker
     from robot.base import BaseState
     from robot.laser import Clutter, LaserSpec

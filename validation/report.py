@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.ballistic import SwingCache
 from biped.gait import AccelerationForm, GaitParameters
 from biped.model import HumanModel
+from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
 from common.files import write_atomic

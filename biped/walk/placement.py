@@ -8,8 +8,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from biped.ballistic import SwingSolution
 from biped.gait import GaitEvent
+from biped.swing import SwingSolution
 from biped.walk.frames import Pose, heading_vector
 from common.checks import check_in_range
 

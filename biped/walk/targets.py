@@ -7,7 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from biped.ballistic import SegmentParameters, plantarflexion_rad
+from biped.swing.model import SegmentParameters
+from biped.swing.problem import plantarflexion_rad
 from biped.walk.frames import Pose, heading_vector, rot_y, rot_z, smoothstep, transform
 from biped.walk.placement import SwingPlan
 

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from biped.ballistic import SwingSolution
 from biped.gait import GaitEvent, GaitParameters
+from biped.swing import SwingSolution
 from biped.walk.frames import Pose, rot_z, smoothstep, transform
 from biped.walk.placement import SwingPlan
 from biped.walk.targets import BodyTargets

@@ -8,7 +8,7 @@ A :class:`Walker` turns a plan (a list of :class:`Step`) into a
    the new heading and ``width`` beside it, the walking line shifted by ``lateral_shift`` —
    pedestrians avoid by foot placement. After the last step the walker comes to rest in
    double support, one foot ahead of the other (a stop, without a closing step).
-2. **Sagittal paths.** Each swing is the ballistic OCP of :mod:`biped.ballistic` between the
+2. **Sagittal paths.** Each swing is the ballistic OCP of :mod:`biped.swing` between the
    previous and the new placement (cached by parameters): it fixes the swing foot's path and
    pitch and the hip's path over the stance foot. Double support joins swings: the hip follows
    a cubic Hermite between the states at the two ends, the leading foot rolls flat about its
@@ -29,9 +29,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from biped.ballistic import SegmentParameters, SwingCache, SwingSolution, SwingSpec
 from biped.gait import GaitParameters
 from biped.model import HumanModel
+from biped.swing import SegmentParameters, SwingCache, SwingSolution, SwingSpec
 from biped.trajectory import GaitTrajectory, ground_truth
 from biped.walk.frames import Pose
 from biped.walk.placement import FootPlacer, Step, SwingPlan

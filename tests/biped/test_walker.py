@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
+from biped.swing import SwingCache
 from biped.trajectory import Q_COLUMNS, GaitTrajectory
 from biped.walk import LiveWalk, Step, Walker
 

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from biped.ballistic import SwingCache
+from biped.swing import SwingCache
 from validation.scenario import scenario
 from validation.simulation import EncounterRecord, run_encounter
 

@@ -8,9 +8,9 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from biped.ballistic import SwingCache
 from biped.gait import GaitParameters
 from biped.model import HumanModel
+from biped.swing import SwingCache
 from biped.walk import Walker
 from validation.pedestrian import (
     LEFT,

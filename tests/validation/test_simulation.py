@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import shapely
 
-from biped.ballistic import SwingCache
 from biped.model import HumanModel
 from biped.section import LegSectioner
+from biped.swing import SwingCache
 from control import Command, Controller, Situation, make_controller
 from estimation import PedestrianEstimate, PedestrianTracker
 from robot.base import BaseState

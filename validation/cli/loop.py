@@ -158,7 +158,7 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 
 def _run_encounter(args: argparse.Namespace) -> int:
-    from biped.ballistic import SwingCache
+    from biped.swing import SwingCache
     from control import make_controller
     from validation.encounter import write_encounter_report
     from validation.scenario import scenario

@@ -88,7 +88,7 @@ def _add_dataset(commands: Any) -> None:
 def _run_report(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from biped.ballistic import SwingCache
+    from biped.swing import SwingCache
     from robot.laser import LaserSpec
     from validation.progress import ProgressBar
     from validation.report import run_estimator_trial, sample_trials, write_estimator_report

@@ -9,7 +9,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from biped.ballistic import (
+from biped.dynamics import CasadiDynamics
+from biped.errors import GaitInfeasible
+from biped.gait import GaitParameters
+from biped.model import HumanModel
+from biped.swing import (
     SegmentParameters,
     SwingCache,
     SwingSolution,
@@ -18,10 +22,6 @@ from biped.ballistic import (
     planar_swing_model,
     solve_swing,
 )
-from biped.dynamics import CasadiDynamics
-from biped.errors import GaitInfeasible
-from biped.gait import GaitParameters
-from biped.model import HumanModel
 
 ANKLE_PATH_TOLERANCE_M = 1e-3  # the issue: re-integration within 1 mm
 HEEL_STRIKE_TOLERANCE_S = 1e-3  # and heel strike within 1 ms

@@ -1,0 +1,16 @@
+from biped.swing.cache import SwingCache
+from biped.swing.model import SegmentParameters, planar_swing_model
+from biped.swing.problem import SwingProblem, SwingSpec, build_swing_problem
+from biped.swing.solution import SwingSolution, SwingVerification, solve_swing
+
+__all__ = [
+    "SegmentParameters",
+    "SwingCache",
+    "SwingProblem",
+    "SwingSolution",
+    "SwingSpec",
+    "SwingVerification",
+    "build_swing_problem",
+    "planar_swing_model",
+    "solve_swing",
+]

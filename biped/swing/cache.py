@@ -1,0 +1,147 @@
+"""Swing solutions kept by their parameters, in memory and on disk."""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+from collections import OrderedDict
+from pathlib import Path
+
+import numpy as np
+
+from biped.model import HumanModel
+from biped.swing.model import SegmentParameters
+from biped.swing.problem import (
+    SwingSpec,
+    build_swing_problem,
+)
+from biped.swing.solution import SwingSolution, solve_swing
+from common.files import write_atomic
+
+__all__ = ["FORMULATION_VERSION", "SwingCache"]
+
+
+FORMULATION_VERSION = 1
+"""Bumped whenever the OCP's model, constraints or solver options change: cached solutions of
+another formulation are not reused."""
+
+
+class SwingCache:
+    """Solved swings kept by (segment parameters, spec), in memory and optionally on disk.
+
+    Args:
+        folder: If given, solutions are also stored there (one ``.npz`` per key, written
+            atomically) and found again by later processes.
+        max_entries: In-memory entries kept, least recently used dropped first.
+
+    Attributes:
+        hits: Lookups answered from the cache.
+        misses: Lookups that had to solve.
+    """
+
+    def __init__(self, folder: str | Path | None = None, max_entries: int = 256) -> None:
+        if max_entries < 1:
+            raise ValueError(f"max_entries must be >= 1, got {max_entries!r}")
+        self.folder = Path(folder) if folder is not None else None
+        self.max_entries = max_entries
+        self._entries: OrderedDict[str, SwingSolution] = OrderedDict()
+        self.hits = 0
+        self.misses = 0
+
+    @staticmethod
+    def key(segments: SegmentParameters, spec: SwingSpec) -> str:
+        """A stable digest of the parameters (rounded to 1e-9)."""
+        payload = json.dumps(
+            {
+                "formulation": FORMULATION_VERSION,
+                "segments": segments.key(),
+                "spec": dataclasses.astuple(spec),
+            },
+            sort_keys=True,
+        )
+        return hashlib.sha256(payload.encode()).hexdigest()[:32]
+
+    def solve(
+        self, human_or_segments: HumanModel | SegmentParameters, spec: SwingSpec
+    ) -> SwingSolution:
+        """The cached solution, or a new solve stored for next time."""
+        segments = (
+            human_or_segments
+            if isinstance(human_or_segments, SegmentParameters)
+            else SegmentParameters.from_human(human_or_segments)
+        )
+        key = self.key(segments, spec)
+        if key in self._entries:
+            self.hits += 1
+            self._entries.move_to_end(key)
+            return self._entries[key]
+        stored = self._load(key, segments, spec)
+        if stored is not None:
+            self.hits += 1
+            self._remember(key, stored)
+            return stored
+        self.misses += 1
+        solution = solve_swing(build_swing_problem(segments, spec))
+        self._remember(key, solution)
+        self._store(key, solution)
+        return solution
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+    def _remember(self, key: str, solution: SwingSolution) -> None:
+        self._entries[key] = solution
+        self._entries.move_to_end(key)
+        while len(self._entries) > self.max_entries:
+            self._entries.popitem(last=False)
+
+    def _path(self, key: str) -> Path | None:
+        return None if self.folder is None else self.folder / f"swing-{key}.npz"
+
+    def _store(self, key: str, solution: SwingSolution) -> None:
+        path = self._path(key)
+        if path is None:
+            return
+        import io
+
+        buffer = io.BytesIO()
+        np.savez(
+            buffer,
+            time_s=solution.time_s,
+            q=solution.q,
+            v=solution.v,
+            torque_nm=solution.torque_nm,
+            meta=np.array(
+                json.dumps(
+                    {
+                        "status": solution.status,
+                        "iterations": solution.iterations,
+                        "solve_time_s": solution.solve_time_s,
+                        "cost": solution.cost,
+                    }
+                )
+            ),
+        )
+        write_atomic(path, buffer.getvalue())
+
+    def _load(self, key: str, segments: SegmentParameters, spec: SwingSpec) -> SwingSolution | None:
+        path = self._path(key)
+        if path is None or not path.is_file():
+            return None
+        with np.load(path) as stored:
+            if stored["q"].shape != (spec.intervals + 1, 3):
+                return None  # not this spec's solution: solve again
+            meta = json.loads(str(stored["meta"]))
+            return SwingSolution(
+                spec=spec,
+                segments=segments,
+                time_s=stored["time_s"].copy(),
+                q=stored["q"].copy(),
+                v=stored["v"].copy(),
+                torque_nm=stored["torque_nm"].copy(),
+                status=meta["status"],
+                iterations=int(meta["iterations"]),
+                solve_time_s=float(meta["solve_time_s"]),
+                cost=float(meta["cost"]),
+            )
