@@ -22,22 +22,42 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import IntEnum
+from typing import Literal
 
 import numpy as np
 
 from common.checks import check_in_range
 
 __all__ = [
+    "SIDES",
+    "SIDE_PAIRS",
     "AccelerationForm",
     "GaitEvent",
     "GaitParameters",
+    "Side",
     "Stage",
+    "other",
     "seed_acceleration_magnitude",
     "seed_idling_acceleration",
     "seed_idling_speed",
     "seed_stage",
     "stage_labels",
 ]
+
+Side = Literal["left", "right"]
+"""A leg or a foot, the walker's own left or right."""
+
+SIDES: tuple[str, str] = ("left", "right")
+"""Both sides, left first (the order of every per-leg table)."""
+
+SIDE_PAIRS: tuple[tuple[str, str], tuple[str, str]] = (("left", "right"), ("right", "left"))
+"""Each side with the other one."""
+
+
+def other(side: str) -> str:
+    """The other side: ``other("left") == "right"``."""
+    return "right" if side == "left" else "left"
+
 
 WALK_RATIO_M_PER_STEPS_PER_MIN = 0.0068
 """Step length over cadence for an adult of 1.75 m [m/(steps/min)]: nearly constant over
@@ -264,7 +284,7 @@ class GaitEvent:
     kind: str
 
     def __post_init__(self) -> None:
-        if self.side not in ("left", "right"):
+        if self.side not in SIDES:
             raise ValueError(f"side must be 'left' or 'right', got {self.side!r}")
         if self.kind not in ("toe_off", "mid_swing", "heel_strike"):
             raise ValueError(

@@ -41,6 +41,7 @@ import trimesh
 
 from biped.anthropometry import check_subject
 from biped.errors import BipedError, FrameNotFound
+from biped.gait import SIDES
 from common.files import replace_folder, write_atomic
 
 __all__ = [
@@ -56,14 +57,13 @@ _SOURCE_URDF_SUFFIX = "example-robot-data/robots/human_description/robots/human.
 
 FREE_JOINTS: tuple[str, ...] = tuple(
     f"{side}_{joint}"
-    for side in ("left", "right")
+    for side in SIDES
     for joint in ("hip_Z", "hip_X", "hip_Y", "knee_Z", "ankle_Z", "ankle_X")
 )
 """The 12 actuated leg joints, in pinocchio's order for one side, left side first."""
 
 LEG_LINKS: dict[str, tuple[str, ...]] = {
-    side: (f"{side}_upperleg", f"{side}_lowerleg", f"{side}_foot_segment")
-    for side in ("left", "right")
+    side: (f"{side}_upperleg", f"{side}_lowerleg", f"{side}_foot_segment") for side in SIDES
 }
 """The links of each leg that carry meshes, hip to toe."""
 
@@ -330,7 +330,7 @@ class HumanModel:
         root_link = robot.findall("link")[-1]
         robot.remove(root_link)
         robot.insert(0, root_link)
-        for side in ("left", "right"):
+        for side in SIDES:
             _add_fixed_frame(
                 robot,
                 f"{side}_sole",

@@ -20,7 +20,7 @@ import pinocchio as pin
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from biped.gait import GaitEvent, GaitParameters, stage_labels
+from biped.gait import SIDES, GaitEvent, GaitParameters, stage_labels
 from biped.model import FREE_JOINTS, HumanModel
 from biped.section import LegSectioner
 from common.files import write_atomic
@@ -114,7 +114,7 @@ class GaitTrajectory:
         columns: dict[str, Any] = {"t_s": self.time_s}
         for k, name in enumerate(Q_COLUMNS):
             columns[name] = self.q[:, k]
-        for side in ("left", "right"):
+        for side in SIDES:
             for k, axis in enumerate("xyz"):
                 columns[f"ankle_{side}_{axis}_m"] = self.ankle_m[side][:, k]
             for k, axis in enumerate("xyz"):
@@ -163,7 +163,7 @@ class GaitTrajectory:
         def stack(*names: str) -> np.ndarray:
             return np.column_stack([np.asarray(data[n], dtype=float) for n in names])
 
-        sides = ("left", "right")
+        sides = SIDES
         return cls(
             time_s=np.asarray(data["t_s"], dtype=float),
             q=stack(*Q_COLUMNS),
@@ -199,7 +199,7 @@ def ground_truth(
         section_height_m: Height of the legs' cross-sections [m].
     """
     model, data = human.model, human.model.createData()
-    ankle_ids = {side: human.frame_id(f"{side}_foot_segment") for side in ("left", "right")}
+    ankle_ids = {side: human.frame_id(f"{side}_foot_segment") for side in SIDES}
     ankles = {side: np.zeros((len(times), 3)) for side in ankle_ids}
     sectioner = LegSectioner(human)
     centroids = {side: np.full((len(times), 2), np.nan) for side in ankle_ids}

@@ -62,6 +62,7 @@ from enum import Enum, StrEnum
 
 import numpy as np
 
+from biped.gait import other
 from common.checks import check_in_range
 from control.controller import (
     Command,
@@ -367,7 +368,7 @@ class VoluntaryGuidance(Controller):
         previous = self._landings.get(landing.side)
         position = np.asarray(landing.position, dtype=float)
         self._landings[landing.side] = (landing.time_s, position)
-        other_side = "left" if landing.side == "right" else "right"
+        other_side = other(landing.side)
         start = np.array(pedestrian.legs[other_side].position, dtype=float)
         swing = self._swing_velocities.pop(landing.side, [])
         idle_s = pedestrian.stage.idle_time_s

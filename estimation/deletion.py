@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from biped.gait import SIDE_PAIRS, SIDES
 from common.checks import check_in_range
 from estimation.person import Person
 
@@ -95,7 +96,7 @@ class PersonDeleter:
 
     def _on_one_leg(self, person: Person, time_s: float) -> bool:
         legs = person.legs
-        for side, other in (("left", "right"), ("right", "left")):
+        for side, other in SIDE_PAIRS:
             unseen = time_s - legs[other].updated_s
             if person.on_background[side] and unseen >= self.parameters.one_leg_s:
                 return True
@@ -113,8 +114,8 @@ class PersonDeleter:
 
     def _duplicates(self, person: Person, older: Person) -> bool:
         limit = self.parameters.duplicate_m
-        a = [person.legs[s].position for s in ("left", "right")]
-        b = [older.legs[s].position for s in ("left", "right")]
+        a = [person.legs[s].position for s in SIDES]
+        b = [older.legs[s].position for s in SIDES]
         straight = max(np.hypot(*(a[0] - b[0])), np.hypot(*(a[1] - b[1])))
         crossed = max(np.hypot(*(a[0] - b[1])), np.hypot(*(a[1] - b[0])))
         return bool(min(straight, crossed) <= limit)

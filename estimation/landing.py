@@ -36,6 +36,8 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
+from biped.gait import SIDES
+
 if TYPE_CHECKING:
     from estimation.stage import StageParameters
 
@@ -50,7 +52,6 @@ __all__ = [
     "landing_detector",
 ]
 
-SIDES = ("left", "right")
 UNSEEN_LIFTOFF_S = 0.05
 """A leg not measured this long (or 1.5 scans) after its lift-off may have swung unseen [s]."""
 OBSERVATIONS_KEPT_S = 0.5

@@ -25,6 +25,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from biped.gait import SIDE_PAIRS, other
 from estimation.association import AssociationParameters, leg_costs
 from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_input
 from estimation.landing import Landing
@@ -265,7 +266,7 @@ class Person:
         # A foot lands ahead of the other one: only a leg last seen there may stop.
         self._stoppable = {
             side
-            for side, other in (("left", "right"), ("right", "left"))
+            for side, other in SIDE_PAIRS
             if p.stop_hypothesis
             and float(
                 np.dot(self.legs[side].x_post[:2] - self.legs[other].position, self.direction)
@@ -384,7 +385,7 @@ class Person:
         self._rejoin(hidden, time_s)
         idling = previous.idling
         if self._check_sides(hidden, observed):  # rename everything that is kept by side
-            idling = {"left": "right", "right": "left", None: None}[idling]
+            idling = other(idling) if idling is not None else None
             hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
             self._stage.swap_sides()
         # The supporting foot is at rest (the seed's model: its velocity is zero since landing)
@@ -467,7 +468,7 @@ class Person:
             self.parameters.max_leg_separation_m
         ):
             return
-        for lost, seen in (("left", "right"), ("right", "left")):
+        for lost, seen in SIDE_PAIRS:
             if hidden[lost] and not hidden[seen]:
                 legs[lost] = LegFilter(legs[seen].position, time_s, legs[lost].parameters)
                 self._measured[lost] = (legs[seen].position, -np.inf)  # a guess, as at birth

@@ -31,7 +31,7 @@ from itertools import pairwise
 
 import numpy as np
 
-from biped.gait import AccelerationForm, GaitParameters, seed_acceleration_magnitude
+from biped.gait import SIDES, AccelerationForm, GaitParameters, other, seed_acceleration_magnitude
 from common.checks import check_in_range, check_integer, check_interval
 from estimation.kalman import LegPhase
 from estimation.landing import (
@@ -52,8 +52,6 @@ __all__ = [
     "side_by_eq19",
     "side_by_walking_direction",
 ]
-
-SIDES = ("left", "right")
 
 
 def side_by_eq19(idling: np.ndarray, supporting: np.ndarray, robot_yaw_rad: float) -> str:
@@ -232,12 +230,11 @@ class StageEstimator:
 
     def swap_sides(self) -> None:
         """Rename left and right in the state."""
-        other = {"left": "right", "right": "left"}
         if self._idling is not None:
-            self._idling = other[self._idling]
+            self._idling = other(self._idling)
         self.detector.swap_sides()
         self._landings = deque(
-            (Landing(x.time_s, other[x.side], x.position) for x in self._landings),
+            (Landing(x.time_s, other(x.side), x.position) for x in self._landings),
             maxlen=self.parameters.history,
         )
         self._learned = None
@@ -344,8 +341,8 @@ class StageEstimator:
         if self._idling is None:
             stage = 0
         else:
-            other = "left" if self._idling == "right" else "right"
-            ahead = float(np.dot(positions[self._idling] - positions[other], walking_direction))
+            supporting = positions[other(self._idling)]
+            ahead = float(np.dot(positions[self._idling] - supporting, walking_direction))
             first = 1 if self._idling == "right" else 3
             stage = first if ahead < 0.0 else first + 1
         self._stage_now = stage

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from biped.gait import SIDES
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.trajectory import GaitTrajectory
@@ -116,7 +117,7 @@ def scan_walk(
         else:
             distance = {
                 side: float(np.hypot(*(sections[side].centroid - np.array(pose[:2]))))
-                for side in ("left", "right")
+                for side in SIDES
             }
             rear = "left" if distance["left"] > distance["right"] else "right"
         results.append(WalkScan(LoggedScan(scan, base), beams_on, int(walk.stage[sample]), rear))

@@ -6,7 +6,16 @@ import importlib
 
 import pytest
 
-PACKAGES = ["common", "biped", "biped.swing", "biped.walk", "robot", "estimation", "control", "validation"]
+PACKAGES = [
+    "common",
+    "biped",
+    "biped.swing",
+    "biped.walk",
+    "robot",
+    "estimation",
+    "control",
+    "validation",
+]
 WITH_ERRORS = ["biped", "robot", "estimation", "control", "validation"]
 
 

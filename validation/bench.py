@@ -17,7 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from biped.dynamics import CasadiDynamics
-from biped.gait import GaitParameters
+from biped.gait import SIDES, GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.swing import (
@@ -303,7 +303,7 @@ def crowd_scans(
         if walkers:
             sections = sectioner.sections(walk.configuration_at(t), 0.1)
             for rotation, centre in placements:
-                for side in ("left", "right"):
+                for side in SIDES:
                     outline = sections[side].segments.reshape(-1, 2)
                     placed = (outline - middle) @ rotation.T + centre
                     segments.append(placed.reshape(-1, 2, 2))

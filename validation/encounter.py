@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped.gait import SIDES
 from common.files import write_atomic
 from validation.html import figure_png, image_tag, page
 from validation.outcome import INTIMATE_M, PERSONAL_M, EncounterOutcome, encounter_outcome
@@ -64,7 +65,7 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
         corners = record.footprint_m @ np.array([[c, s], [-s, c]]) + np.array([x, y])
         closed = np.vstack([corners, corners[:1]])
         axis.plot(closed[:, 0], closed[:, 1], color=_ROBOT, alpha=0.25, linewidth=0.8)
-    for index, side in enumerate(("left", "right")):
+    for index, side in enumerate(SIDES):
         true = record.section_centroid[:, index]
         axis.plot(true[:, 0], true[:, 1], ".", color=_LEG[side], markersize=2, alpha=0.5)
         estimated = record.estimate_position[:, index]
@@ -102,7 +103,7 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     for panel, (axis, column, label) in enumerate(
         zip(axes, (0, 1), ("x [m] (along the robot's path)", "y [m] (across it)"), strict=True)
     ):
-        for index, side in enumerate(("left", "right")):
+        for index, side in enumerate(SIDES):
             axis.plot(
                 time,
                 record.estimate_position[:, index, column],

@@ -31,8 +31,6 @@ __all__ = [
     "swaps_per_100_scans",
 ]
 
-SIDES = ("left", "right")
-
 
 def rmse(errors: np.ndarray) -> float:
     """Root mean square of the norms of error vectors (shape (n, k)) or of scalars; NaN if empty."""

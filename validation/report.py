@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.gait import AccelerationForm, GaitParameters
+from biped.gait import SIDES, AccelerationForm, GaitParameters
 from biped.model import HumanModel
 from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
@@ -36,7 +36,6 @@ from robot.survey import WalkScan, scan_walk
 from validation.checks import check_walker_and_laser
 from validation.html import STYLE, figure_png
 from validation.metrics import (
-    SIDES,
     EstimatorRun,
     landing_score,
     rmse,

@@ -18,6 +18,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from biped.gait import SIDES
 from common.files import write_atomic
 from estimation.person import PedestrianEstimate
 from robot.laser import Scan
@@ -45,7 +46,7 @@ def tracks_table(
         "t_s": np.array([e.time_s for e in rows], dtype=float),
         "person_id": np.array([e.person_id for e in rows], dtype=np.int32),
     }
-    for side in ("left", "right"):
+    for side in SIDES:
         for k, axis in enumerate("xy"):
             columns[f"{side}_{axis}_m"] = np.array([e.legs[side].position[k] for e in rows])
         for k, axis in enumerate("xy"):

@@ -19,6 +19,7 @@ import meshcat.animation as manim
 import meshcat.geometry as mg
 import numpy as np
 
+from biped.gait import SIDES
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 from common.files import write_atomic
@@ -247,7 +248,7 @@ def add_encounter_animation(
     goal[:2, 3] = record.goal_xy
     vis["goal"].set_object(mg.Cylinder(0.01, 0.15), mg.MeshLambertMaterial(color=0x222222))
     vis["goal"].set_transform(goal @ _rot_x_90())
-    for side in ("left", "right"):
+    for side in SIDES:
         for state, geometry in (("seen", mg.Sphere(0.05)), ("hidden", mg.Sphere(0.03))):
             material = mg.MeshLambertMaterial(
                 color=_LEG_RGB[side], opacity=1.0 if state == "seen" else 0.35, transparent=True
@@ -295,7 +296,7 @@ def add_encounter_animation(
             for f in (frame - 1, frame, frame + 1):
                 if 0 <= f < frames:
                     frame_vis["beams"][f"{f:04d}"].set_property("visible", "boolean", f == frame)
-            for index, side in enumerate(("left", "right")):
+            for index, side in enumerate(SIDES):
                 position = record.estimate_position[k, index]
                 hidden = bool(record.estimate_hidden[k, index])
                 for state in ("seen", "hidden"):

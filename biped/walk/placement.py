@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from biped.gait import GaitEvent
+from biped.gait import GaitEvent, other
 from biped.swing import SwingSolution
 from biped.walk.frames import Pose, heading_vector
 from common.checks import check_in_range
@@ -89,13 +89,12 @@ class FootPlacer:
     @property
     def next_side(self) -> str:
         """The foot that swings at the next step: the right first, as the seed's Stage 1."""
-        return "right" if self.index % 2 == 0 else "left"
+        return "right" if self.index % 2 == 0 else "left"  # the right first
 
     def place(self, step: Step) -> SwingPlan:
         """The next swing, to ``step``'s placement; its OCP is solved or taken from the cache."""
         side = self.next_side
-        other = "left" if side == "right" else "right"
-        stance = self.feet[other]
+        stance = self.feet[other(side)]
         self.heading += step.heading_change_rad
         forward = heading_vector(self.heading)
         left_normal = np.array([-forward[1], forward[0]])

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from biped.gait import GaitEvent, GaitParameters
+from biped.gait import SIDES, GaitEvent, GaitParameters
 from biped.swing import SwingSolution
 from biped.walk.frames import Pose, rot_z, smoothstep, transform
 from biped.walk.placement import SwingPlan
@@ -70,7 +70,7 @@ class PhaseBuilder:
         def targets(time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             s = (time - t0) / duration
             result = []
-            for name in ("left", "right"):
+            for name in SIDES:
                 if name in rolls:
                     pivot, pitch_from, pitch_to = rolls[name]
                     pitch = pitch_from + (pitch_to - pitch_from) * smoothstep(s)
