@@ -24,14 +24,16 @@ import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
-from control import ControlEvent, Controller, Situation, make_controller
-from estimation import PedestrianTracker, TrackerParameters
+from control import Command, ControlEvent, Controller, Situation, make_controller
+from estimation import PedestrianEstimate, PedestrianTracker, TrackerParameters
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
+from robot.laser import Scan
 from robot.survey import laser_pose
 from validation.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
 from validation.scenario import Scenario
@@ -168,6 +170,82 @@ class EncounterRecord:
         return self.duration_s / self.wall_s if self.wall_s > 0 else math.inf
 
 
+class _Recorder:
+    """The closed loop's rows, scan by scan, and the record they make at the end."""
+
+    _COLUMNS = (
+        "time", "robot", "command", "q", "laser", "ranges", "centroid", "est", "hidden", "stage",
+        "separation",
+    )  # fmt: skip
+
+    def __init__(self) -> None:
+        self.rows: dict[str, list[np.ndarray]] = {k: [] for k in self._COLUMNS}
+        self.modes: list[str] = []
+        self.landings: list[tuple[float, str, float]] = []
+
+    def add(
+        self,
+        t: float,
+        base: BaseState,
+        command: Command,
+        q: np.ndarray,
+        pose: tuple[float, float, float],
+        scan: Scan,
+        sections: dict[str, LegSection],
+        estimate: PedestrianEstimate | None,
+        separation: float,
+        mode: str,
+    ) -> None:
+        """One scan's row."""
+        rows = self.rows
+        rows["time"].append(np.array(t))
+        rows["robot"].append(
+            np.array([base.x_m, base.y_m, base.yaw_rad, base.v_mps, base.omega_radps])
+        )
+        rows["command"].append(np.array([command.v_mps, command.omega_radps]))
+        rows["q"].append(q)
+        rows["laser"].append(np.array(pose))
+        rows["ranges"].append(scan.ranges)
+        rows["centroid"].append(np.array([sections["left"].centroid, sections["right"].centroid]))
+        if estimate is None:
+            rows["est"].append(np.full((2, 2), np.nan))
+            rows["hidden"].append(np.array([True, True]))
+            rows["stage"].append(np.array(-1))
+        else:
+            rows["est"].append(
+                np.array([estimate.legs["left"].position, estimate.legs["right"].position])
+            )
+            rows["hidden"].append(
+                np.array([estimate.legs["left"].hidden, estimate.legs["right"].hidden])
+            )
+            rows["stage"].append(np.array(estimate.stage.stage))
+            if estimate.stage.landing is not None:
+                landing = estimate.stage.landing
+                self.landings.append((landing.time_s, landing.side, t))
+        rows["separation"].append(np.array(separation))
+        self.modes.append(mode)
+
+    def record(self, **fields: Any) -> EncounterRecord:
+        """The run's record: the rows as arrays, with the run's other ``fields``."""
+        rows = self.rows
+        return EncounterRecord(
+            time_s=np.array(rows["time"], dtype=float),
+            robot=np.array(rows["robot"]),
+            command=np.array(rows["command"]),
+            q=np.array(rows["q"]),
+            laser_pose=np.array(rows["laser"]),
+            ranges=np.array(rows["ranges"]),
+            section_centroid=np.array(rows["centroid"]),
+            estimate_position=np.array(rows["est"]),
+            estimate_hidden=np.array(rows["hidden"]),
+            estimate_stage=np.array(rows["stage"], dtype=int),
+            estimated_landings=self.landings,
+            separation_m=np.array(rows["separation"], dtype=float),
+            mode=self.modes,
+            **fields,
+        )
+
+
 def run_encounter(
     scenario: Scenario,
     controller: Controller | str = "guidance",
@@ -210,24 +288,7 @@ def run_encounter(
     base = BaseState()
     dt = spec.scan_time_s
     steps = math.floor(scenario.timeout_s / dt) + 1
-    rows: dict[str, list[np.ndarray]] = {
-        k: []
-        for k in (
-            "time",
-            "robot",
-            "command",
-            "q",
-            "laser",
-            "ranges",
-            "centroid",
-            "est",
-            "hidden",
-            "stage",
-            "separation",
-        )
-    }
-    modes: list[str] = []
-    landings: list[tuple[float, str, float]] = []
+    recorder = _Recorder()
     end = "timeout"
     timing = {"pedestrian": 0.0, "laser": 0.0, "tracker": 0.0, "controller": 0.0}
     for k in range(steps):
@@ -252,32 +313,9 @@ def run_encounter(
         command = control.command(Situation(t, base, goal, estimate))
         timing["controller"] += _time.perf_counter() - clock
         separation = footprint_separation(bot.footprint_m, base, sections)
-        rows["time"].append(np.array(t))
-        rows["robot"].append(
-            np.array([base.x_m, base.y_m, base.yaw_rad, base.v_mps, base.omega_radps])
+        recorder.add(
+            t, base, command, q, pose, scan, sections, estimate, separation, str(control.mode)
         )
-        rows["command"].append(np.array([command.v_mps, command.omega_radps]))
-        rows["q"].append(q)
-        rows["laser"].append(np.array(pose))
-        rows["ranges"].append(scan.ranges)
-        rows["centroid"].append(np.array([sections["left"].centroid, sections["right"].centroid]))
-        if estimate is None:
-            rows["est"].append(np.full((2, 2), np.nan))
-            rows["hidden"].append(np.array([True, True]))
-            rows["stage"].append(np.array(-1))
-        else:
-            rows["est"].append(
-                np.array([estimate.legs["left"].position, estimate.legs["right"].position])
-            )
-            rows["hidden"].append(
-                np.array([estimate.legs["left"].hidden, estimate.legs["right"].hidden])
-            )
-            rows["stage"].append(np.array(estimate.stage.stage))
-            if estimate.stage.landing is not None:
-                landing = estimate.stage.landing
-                landings.append((landing.time_s, landing.side, t))
-        rows["separation"].append(np.array(separation))
-        modes.append(str(control.mode))
         if progress is not None and k % 75 == 0:
             progress(t, scenario.timeout_s)
         if separation == 0.0:
@@ -288,32 +326,19 @@ def run_encounter(
             break
         base = drive.step(base, command.v_mps, command.omega_radps, dt).state
     wall = _time.perf_counter() - started
-    n = len(rows["time"])
-    return EncounterRecord(
+    last_s = recorder.rows["time"][-1]
+    return recorder.record(
         scenario=scenario,
         controller=control.name,
         seed=seed,
-        time_s=np.array(rows["time"], dtype=float),
-        robot=np.array(rows["robot"]),
-        command=np.array(rows["command"]),
-        q=np.array(rows["q"]),
-        laser_pose=np.array(rows["laser"]),
-        ranges=np.array(rows["ranges"]),
-        section_centroid=np.array(rows["centroid"]),
-        estimate_position=np.array(rows["est"]),
-        estimate_hidden=np.array(rows["hidden"]),
-        estimate_stage=np.array(rows["stage"], dtype=int),
-        estimated_landings=landings,
-        separation_m=np.array(rows["separation"], dtype=float),
-        mode=modes,
-        events=[e for e in pedestrian.walk.events if e.time_s <= rows["time"][-1]],
+        events=[e for e in pedestrian.walk.events if e.time_s <= last_s],
         decisions=list(pedestrian.decisions),
         control_events=list(control.events),
         footprint_m=np.array(bot.footprint_m),
         goal_xy=goal,
         end=end,
         wall_s=wall,
-        timings={key: value / n for key, value in timing.items()},
+        timings={key: value / len(recorder.rows["time"]) for key, value in timing.items()},
     )
 
 
