@@ -22,6 +22,7 @@ import html
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -50,12 +51,17 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    plots: dict[str, bytes] = {}
-    time = record.time_s
     turns = _turn_starts(record)
-    strikes = [e for e in record.events if e.kind == "heel_strike"]
+    return {
+        "trajectories.png": _top_view(plt, record, turns),
+        "fig9.png": _fig9(plt, record, turns),
+        "separation.png": _separation(plt, record),
+    }
 
-    # --- Top view --------------------------------------------------------------------------
+
+def _top_view(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]]) -> bytes:
+    """The robot's path and footprints, the legs (estimated and true) and the turns, from above."""
+    time = record.time_s
     figure, axis = plt.subplots(figsize=(10, 4.8))
     axis.plot(record.robot[:, 0], record.robot[:, 1], color=_ROBOT, label="robot (turning centre)")
     step = max(1, round(0.5 / float(np.median(np.diff(time))))) if len(time) > 1 else 1
@@ -95,10 +101,15 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     axis.legend(loc="upper left", fontsize=8)
     outcome = encounter_outcome(record).outcome
     axis.set_title(f"{record.controller} in {record.scenario.name}: {outcome} ({record.end})")
-    plots["trajectories.png"] = figure_png(figure)
+    png = figure_png(figure)
     plt.close(figure)
+    return png
 
-    # --- Fig. 9 -----------------------------------------------------------------------------
+
+def _fig9(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]]) -> bytes:
+    """X and y of the filtered legs and the robot over time, with landings and turns."""
+    time = record.time_s
+    strikes = [e for e in record.events if e.kind == "heel_strike"]
     figure, axes = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
     for panel, (axis, column, label) in enumerate(
         zip(axes, (0, 1), ("x [m] (along the robot's path)", "y [m] (across it)"), strict=True)
@@ -146,10 +157,14 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     axes[0].legend(loc="upper right", fontsize=8, ncol=3)
     axes[1].set_xlabel("time [s] (dots: a leg hidden, predicted only)")
     axes[0].set_title("Filtered legs and the robot, landings and the turn (cf. the seed's Fig. 9)")
-    plots["fig9.png"] = figure_png(figure)
+    png = figure_png(figure)
     plt.close(figure)
+    return png
 
-    # --- Separation -------------------------------------------------------------------------
+
+def _separation(plt: Any, record: EncounterRecord) -> bytes:
+    """The footprint-to-legs distance over time, over the proxemic zones."""
+    time = record.time_s
     figure, axis = plt.subplots(figsize=(10, 3))
     separation = np.where(np.isfinite(record.separation_m), record.separation_m, np.nan)
     axis.axhspan(0, INTIMATE_M, color="#e06060", alpha=0.25, label="intimate (< 0.45 m)")
@@ -160,9 +175,9 @@ def encounter_plots(record: EncounterRecord) -> dict[str, bytes]:
     axis.set_ylabel("footprint to legs [m]")
     axis.legend(loc="upper right", fontsize=8)
     axis.grid(alpha=0.3)
-    plots["separation.png"] = figure_png(figure)
+    png = figure_png(figure)
     plt.close(figure)
-    return plots
+    return png
 
 
 def _summary_rows(outcome: EncounterOutcome, real_time_factor: float) -> str:

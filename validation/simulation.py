@@ -246,6 +246,34 @@ class _Recorder:
         )
 
 
+def _pedestrian(
+    scenario: Scenario, bot: PowerBot, cache: SwingCache | None, rng: np.random.Generator
+) -> tuple[ReactivePedestrian, LegSectioner]:
+    """The scenario's pedestrian, and the cutter of its legs at the laser's height."""
+    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+    walker = Walker(
+        human, scenario.gait(), cache=cache, rate_hz=100.0, section_height_m=bot.laser_height_m
+    )
+    start_xy, heading = scenario.pedestrian_start
+    pedestrian = ReactivePedestrian(
+        walker, scenario.pedestrian, rng, origin_xy=tuple(start_xy), heading_rad=heading
+    )
+    return pedestrian, LegSectioner(human)
+
+
+def _sense(
+    scanner: LaserScanner,
+    pose: tuple[float, float, float],
+    sections: dict[str, LegSection],
+    rng: np.random.Generator,
+    time_s: float,
+) -> Scan:
+    """The laser's scan of the legs' sections from ``pose``, with its noise."""
+    segments = np.concatenate([sections["left"].segments, sections["right"].segments])
+    true_ranges, _ = scanner.true_ranges(pose, segments)
+    return scanner.scan_from_true_ranges(pose, true_ranges, rng, stamp_s=time_s)
+
+
 def run_encounter(
     scenario: Scenario,
     controller: Controller | str = "guidance",
@@ -271,15 +299,7 @@ def run_encounter(
     streams = np.random.SeedSequence(seed).spawn(2)
     pedestrian_rng, sensor_rng = (np.random.default_rng(s) for s in streams)
     bot = PowerBot.load()
-    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
-    walker = Walker(
-        human, scenario.gait(), cache=cache, rate_hz=100.0, section_height_m=bot.laser_height_m
-    )
-    start_xy, heading = scenario.pedestrian_start
-    pedestrian = ReactivePedestrian(
-        walker, scenario.pedestrian, pedestrian_rng, origin_xy=tuple(start_xy), heading_rad=heading
-    )
-    sectioner = LegSectioner(human)
+    pedestrian, sectioner = _pedestrian(scenario, bot, cache, pedestrian_rng)
     spec = scenario.laser_spec()
     scanner = LaserScanner(spec)
     tracker = PedestrianTracker(tracker_parameters)
@@ -302,9 +322,7 @@ def run_encounter(
         timing["pedestrian"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         pose = laser_pose(base, bot)
-        segments = np.concatenate([sections["left"].segments, sections["right"].segments])
-        true_ranges, _ = scanner.true_ranges(pose, segments)
-        scan = scanner.scan_from_true_ranges(pose, true_ranges, sensor_rng, stamp_s=t)
+        scan = _sense(scanner, pose, sections, sensor_rng, t)
         timing["laser"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         estimate = tracker.step(scan)
