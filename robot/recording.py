@@ -306,30 +306,7 @@ def read_log(
             is malformed, there are no scans, or an asked-for frame is not in the log's tf.
     """
     path = Path(path)
-    reader = _open(path)
-    try:
-        with reader:
-            name = _choose_topic(path, reader.connections, topic)
-            scan_connections = [c for c in reader.connections if c.topic == name]
-            tf_connections = [
-                c
-                for c in reader.connections
-                if c.msgtype in _TF_TYPES and c.topic.lstrip("/") in ("tf", "tf_static")
-            ]
-            tree = _TfTree()
-            messages = []
-            for connection, _, raw in reader.messages(
-                connections=scan_connections + tf_connections
-            ):
-                msg = reader.deserialize(raw, connection.msgtype)
-                if connection in tf_connections:
-                    tree.add(msg, static=connection.topic.lstrip("/") == "tf_static")
-                else:
-                    messages.append(msg)
-    except LogError:
-        raise
-    except Exception as err:  # rosbags raises many kinds for a damaged or truncated file
-        raise LogError(f"{path}: cannot be read as a ROS 1 bag, ROS 2 bag or MCAP: {err}") from err
+    name, messages, tree = _messages(path, topic)
     if not messages:
         raise LogError(f"{path}: topic {name!r} holds no scans")
     frame_of_scans = (sensor_frame or messages[0].header.frame_id or "laser").lstrip("/")
@@ -365,6 +342,35 @@ def read_log(
             bases.append(None)
     note = f"tracks are in the fixed frame {fixed!r} (sensor frame {frame_of_scans!r}, from tf)"
     return ScanLog(path, name, posed, fixed, frame_of_scans, True, bases, note)
+
+
+def _messages(path: Path, topic: str | None) -> tuple[str, list[Any], _TfTree]:
+    """The chosen topic's name, its messages in log order, and the log's tf tree."""
+    reader = _open(path)
+    try:
+        with reader:
+            name = _choose_topic(path, reader.connections, topic)
+            scan_connections = [c for c in reader.connections if c.topic == name]
+            tf_connections = [
+                c
+                for c in reader.connections
+                if c.msgtype in _TF_TYPES and c.topic.lstrip("/") in ("tf", "tf_static")
+            ]
+            tree = _TfTree()
+            messages = []
+            for connection, _, raw in reader.messages(
+                connections=scan_connections + tf_connections
+            ):
+                msg = reader.deserialize(raw, connection.msgtype)
+                if connection in tf_connections:
+                    tree.add(msg, static=connection.topic.lstrip("/") == "tf_static")
+                else:
+                    messages.append(msg)
+    except LogError:
+        raise
+    except Exception as err:  # rosbags raises many kinds for a damaged or truncated file
+        raise LogError(f"{path}: cannot be read as a ROS 1 bag, ROS 2 bag or MCAP: {err}") from err
+    return name, messages, tree
 
 
 def _with_pose(scan: Scan, pose: tuple[float, float, float]) -> Scan:
