@@ -220,6 +220,13 @@ class Person:
         self._body = self.body_position  # as predicted, for the search radius
         self._trail: deque[tuple[float, np.ndarray]] = deque()  # measured leg centres
 
+    def _note_measured(self, side: str, where: np.ndarray, time_s: float) -> None:
+        """A leg measured at ``where``: its last measurement, the trail, where it stands."""
+        self._measured[side] = (where.copy(), time_s)
+        self._remember(where, time_s)
+        if float(np.hypot(*(where - self._anchors[side][0]))) > self.association.hold_m:
+            self._anchors[side] = (where.copy(), time_s)
+
     def _remember(self, where: np.ndarray, time_s: float) -> None:
         """Add a measured leg centre to the trail (one per leg per 50 ms, the last 30 s)."""
         trail = self._trail
@@ -377,11 +384,8 @@ class Person:
             where = candidates[index].position
             self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)
-            self._measured[side] = (where.copy(), time_s)
-            self._remember(where, time_s)
+            self._note_measured(side, where, time_s)
             nis[side] = legs[side].nis
-            if float(np.hypot(*(where - self._anchors[side][0]))) > self.association.hold_m:
-                self._anchors[side] = (where.copy(), time_s)
         self._rejoin(hidden, time_s)
         idling = previous.idling
         if self._check_sides(hidden, observed):  # rename everything that is kept by side

@@ -24,7 +24,6 @@ import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -225,10 +224,24 @@ class _Recorder:
         rows["separation"].append(np.array(separation))
         self.modes.append(mode)
 
-    def record(self, **fields: Any) -> EncounterRecord:
-        """The run's record: the rows as arrays, with the run's other ``fields``."""
+    def record(
+        self,
+        scenario: Scenario,
+        control: Controller,
+        seed: int,
+        pedestrian: ReactivePedestrian,
+        bot: PowerBot,
+        end: str,
+        wall_s: float,
+        timing: dict[str, float],
+    ) -> EncounterRecord:
+        """The run's record: the rows as arrays, and what the run's parts logged."""
         rows = self.rows
+        last_s = rows["time"][-1]
         return EncounterRecord(
+            scenario=scenario,
+            controller=control.name,
+            seed=seed,
             time_s=np.array(rows["time"], dtype=float),
             robot=np.array(rows["robot"]),
             command=np.array(rows["command"]),
@@ -242,7 +255,14 @@ class _Recorder:
             estimated_landings=self.landings,
             separation_m=np.array(rows["separation"], dtype=float),
             mode=self.modes,
-            **fields,
+            events=[e for e in pedestrian.walk.events if e.time_s <= last_s],
+            decisions=list(pedestrian.decisions),
+            control_events=list(control.events),
+            footprint_m=np.array(bot.footprint_m),
+            goal_xy=scenario.goal_xy,
+            end=end,
+            wall_s=wall_s,
+            timings={key: value / len(rows["time"]) for key, value in timing.items()},
         )
 
 
@@ -344,20 +364,7 @@ def run_encounter(
             break
         base = drive.step(base, command.v_mps, command.omega_radps, dt).state
     wall = _time.perf_counter() - started
-    last_s = recorder.rows["time"][-1]
-    return recorder.record(
-        scenario=scenario,
-        controller=control.name,
-        seed=seed,
-        events=[e for e in pedestrian.walk.events if e.time_s <= last_s],
-        decisions=list(pedestrian.decisions),
-        control_events=list(control.events),
-        footprint_m=np.array(bot.footprint_m),
-        goal_xy=goal,
-        end=end,
-        wall_s=wall,
-        timings={key: value / len(recorder.rows["time"]) for key, value in timing.items()},
-    )
+    return recorder.record(scenario, control, seed, pedestrian, bot, end, wall, timing)
 
 
 RECORD_SCHEMA_VERSION = 2

@@ -13,6 +13,7 @@ import json
 import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow as pa
@@ -81,6 +82,28 @@ def write_tracks(
     return write_atomic(Path(path), buffer.getvalue()), table.num_rows, landings
 
 
+def _draw_returns(
+    top: Any, waterfall: Any, scans: Sequence[Scan], t0: float, max_range_m: float
+) -> None:
+    """Every scan's returns (at most 600 scans) as grey dots, from above and over time."""
+    every = max(1, len(scans) // 600)
+    xs, ys, ts, ds = [], [], [], []
+    for scan in scans[::every]:
+        points = scan.points_in_world()
+        origin = np.array(scan.sensor_pose[:2])
+        distance = np.hypot(*(points - origin).T) if len(points) else np.zeros(0)
+        keep = distance <= max_range_m
+        xs.append(points[keep, 0])
+        ys.append(points[keep, 1])
+        ds.append(distance[keep])
+        ts.append(np.full(int(keep.sum()), scan.stamp_s))
+    if xs:
+        top.scatter(np.concatenate(xs), np.concatenate(ys), s=0.3, c="0.2", alpha=0.05, lw=0)
+        waterfall.scatter(
+            np.concatenate(ts) - t0, np.concatenate(ds), s=0.3, c="0.3", alpha=0.15, lw=0
+        )
+
+
 def tracks_figure(
     scans: Sequence[Scan],
     estimates: Sequence[Sequence[PedestrianEstimate]],
@@ -109,23 +132,8 @@ def tracks_figure(
     from validation.html import figure_png
 
     figure, (top, waterfall) = plt.subplots(1, 2, figsize=(15, 6.5))
-    every = max(1, len(scans) // 600)
-    xs, ys, ts, ds = [], [], [], []
-    for scan in scans[::every]:
-        points = scan.points_in_world()
-        origin = np.array(scan.sensor_pose[:2])
-        distance = np.hypot(*(points - origin).T) if len(points) else np.zeros(0)
-        keep = distance <= max_range_m
-        xs.append(points[keep, 0])
-        ys.append(points[keep, 1])
-        ds.append(distance[keep])
-        ts.append(np.full(int(keep.sum()), scan.stamp_s))
     t0 = scans[0].stamp_s if scans else 0.0
-    if xs:
-        top.scatter(np.concatenate(xs), np.concatenate(ys), s=0.3, c="0.2", alpha=0.05, lw=0)
-        waterfall.scatter(
-            np.concatenate(ts) - t0, np.concatenate(ds), s=0.3, c="0.3", alpha=0.15, lw=0
-        )
+    _draw_returns(top, waterfall, scans, t0, max_range_m)
     by_person: dict[int, list[PedestrianEstimate]] = {}
     for scan_estimates in estimates:
         for e in scan_estimates:
