@@ -1,9 +1,7 @@
 from validation.dataset import (
     DATASET_SCHEMA_VERSION,
-    SampleParameters,
     generate_dataset,
     load,
-    sample_parameters,
     verify_dataset,
 )
 from validation.encounter import write_encounter_report
@@ -42,6 +40,7 @@ from validation.report import (
     summarise,
     write_estimator_report,
 )
+from validation.samples import SampleParameters, sample_parameters
 from validation.scenario import SCENARIOS, Scenario, sample_scenario, scenario
 from validation.simulation import EncounterRecord, load_record, run_encounter
 from validation.viewer import (
