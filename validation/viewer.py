@@ -215,27 +215,10 @@ def _planar(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
     return transform
 
 
-def add_encounter_animation(
-    vis: meshcat.Visualizer, record: EncounterRecord, *, fps: float = 15.0
-) -> manim.Animation:
-    """Add a closed-loop run and its animation; returns the animation.
-
-    The scene: the human's meshes, the PowerBot's URDF visuals, the laser's beams that
-    returned and their hits, the
-    estimated legs (a solid sphere when measured, a small faint one when hidden), a plate over
-    the pedestrian coloured by the estimated stage (grey double support, red and orange the
-    seed's stages 1-2, green and blue 3-4), the goal and the robot's path.
-
-    Args:
-        vis: The visualizer.
-        record: The run.
-        fps: Frames per second of the replay (the scans are resampled to it).
-    """
-    from biped.model import HumanModel
-    from robot.model import PowerBot
-
-    scenario = record.scenario
-    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+def _add_encounter_scene(
+    vis: meshcat.Visualizer, record: EncounterRecord, human: HumanModel
+) -> None:
+    """The replay's objects: the human, the robot and its path, the goal, legs and stages."""
     add_human(vis, human, "human")
     vis["robot"].set_object(_powerbot_mesh(), mg.MeshLambertMaterial(color=0xD9B230))
     robot_path = np.column_stack([record.robot[:, :2], np.full(len(record.robot), 0.01)])
@@ -258,6 +241,56 @@ def add_encounter_animation(
         vis["stage"][str(stage)].set_object(
             mg.Box([0.3, 0.3, 0.02]), mg.MeshLambertMaterial(color=colour)
         )
+
+
+def _add_beams(
+    beams: meshcat.Visualizer,
+    record: EncounterRecord,
+    k: int,
+    angles: np.ndarray,
+    laser_height_m: float,
+) -> None:
+    """Scan ``k``'s hits and the beams that returned, from the laser to their hits."""
+    hits = _hits_in_world(record, k, angles, laser_height_m)
+    beams["hits"].set_object(
+        mg.Points(
+            mg.PointsGeometry(hits.T.astype(np.float32)),
+            mg.PointsMaterial(size=0.03, color=0xE03030),
+        )
+    )
+    origin = np.array([*record.laser_pose[k, :2], hits[0, 2]])
+    rays = np.empty((2 * len(hits), 3))
+    rays[0::2], rays[1::2] = origin, hits
+    beams["rays"].set_object(
+        mg.LineSegments(
+            mg.PointsGeometry(rays.T.astype(np.float32)),
+            mg.LineBasicMaterial(color=0xE08080, opacity=0.35, transparent=True),
+        )
+    )
+
+
+def add_encounter_animation(
+    vis: meshcat.Visualizer, record: EncounterRecord, *, fps: float = 15.0
+) -> manim.Animation:
+    """Add a closed-loop run and its animation; returns the animation.
+
+    The scene: the human's meshes, the PowerBot's URDF visuals, the laser's beams that
+    returned and their hits, the
+    estimated legs (a solid sphere when measured, a small faint one when hidden), a plate over
+    the pedestrian coloured by the estimated stage (grey double support, red and orange the
+    seed's stages 1-2, green and blue 3-4), the goal and the robot's path.
+
+    Args:
+        vis: The visualizer.
+        record: The run.
+        fps: Frames per second of the replay (the scans are resampled to it).
+    """
+    from biped.model import HumanModel
+    from robot.model import PowerBot
+
+    scenario = record.scenario
+    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+    _add_encounter_scene(vis, record, human)
     duration = record.duration_s
     frames = max(1, int(duration * fps) + 1)
     angles = scenario.laser_spec().angles_rad
@@ -271,24 +304,7 @@ def add_encounter_animation(
                 len(record.time_s) - 1,
             )
         )
-        hits = _hits_in_world(record, k, angles, laser_height_m)
-        beams = vis["beams"][f"{frame:04d}"]
-        beams["hits"].set_object(
-            mg.Points(
-                mg.PointsGeometry(hits.T.astype(np.float32)),
-                mg.PointsMaterial(size=0.03, color=0xE03030),
-            )
-        )
-        # The beams that returned, from the laser to their hits (pairs of points).
-        origin = np.array([*record.laser_pose[k, :2], hits[0, 2]])
-        rays = np.empty((2 * len(hits), 3))
-        rays[0::2], rays[1::2] = origin, hits
-        beams["rays"].set_object(
-            mg.LineSegments(
-                mg.PointsGeometry(rays.T.astype(np.float32)),
-                mg.LineBasicMaterial(color=0xE08080, opacity=0.35, transparent=True),
-            )
-        )
+        _add_beams(vis["beams"][f"{frame:04d}"], record, k, angles, laser_height_m)
         with animation.at_frame(vis, frame) as frame_vis:
             set_human_pose(frame_vis, human, record.q[k], "human")
             x, y, yaw = record.robot[k, :3]
