@@ -22,7 +22,8 @@ from biped.gait import (
     seed_stage,
     stage_labels,
 )
-from biped.model import FREE_JOINTS, LEG_LINKS, HumanModel, VisualMesh, source_urdf_path
+from biped.model import LEG_LINKS, HumanModel
+from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.section import LegSection, LegSectioner
 from biped.swing import (
     SegmentParameters,

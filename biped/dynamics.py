@@ -33,6 +33,19 @@ import numpy as np
 import pinocchio as pin
 
 from biped.errors import UnsupportedJoint
+from biped.spatial import (
+    act_force,
+    act_inv,
+    as_casadi,
+    cross_force,
+    cross_motion,
+    cross_motion_matrix,
+    motion_transform_inv,
+    quaternion_rotation,
+    rodrigues,
+    skew,
+    spd_solve,
+)
 
 __all__ = ["SUPPORTED_JOINTS", "CasadiDynamics"]
 
@@ -128,54 +141,6 @@ def _read_joint(model: pin.Model, index: int) -> _Joint:
 # --- Spatial algebra on CasADi 3-vectors (pinocchio's [linear; angular] order) -------------
 
 
-def _skew(a: Sym) -> Sym:
-    return cs.vertcat(
-        cs.horzcat(0, -a[2], a[1]),
-        cs.horzcat(a[2], 0, -a[0]),
-        cs.horzcat(-a[1], a[0], 0),
-    )
-
-
-def _rodrigues(axis: np.ndarray, cos_t: Sym, sin_t: Sym) -> Sym:
-    """Rotation by an angle about a unit axis: I + sin K + (1 - cos) K² with K = [axis]×."""
-    k = _skew(cs.DM(axis))
-    return cs.DM.eye(3) + sin_t * k + (1 - cos_t) * (k @ k)
-
-
-def _quaternion_rotation(quaternion: Sym) -> Sym:
-    """Rotation matrix of a unit quaternion stored (x, y, z, w), as Eigen writes it."""
-    x, y, z, w = quaternion[0], quaternion[1], quaternion[2], quaternion[3]
-    return cs.vertcat(
-        cs.horzcat(1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)),
-        cs.horzcat(2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)),
-        cs.horzcat(2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)),
-    )
-
-
-def _act_inv(rotation: Sym, translation: Sym, linear: Sym, angular: Sym) -> tuple[Sym, Sym]:
-    """Motion in the parent frame to the child frame: M⁻¹ · m."""
-    return (
-        rotation.T @ (linear - cs.cross(translation, angular)),
-        rotation.T @ angular,
-    )
-
-
-def _act_force(rotation: Sym, translation: Sym, force: Sym, torque: Sym) -> tuple[Sym, Sym]:
-    """Force in the child frame to the parent frame: M · f."""
-    f = rotation @ force
-    return f, rotation @ torque + cs.cross(translation, f)
-
-
-def _cross_motion(v: Sym, w: Sym, v2: Sym, w2: Sym) -> tuple[Sym, Sym]:
-    """Spatial motion cross product (v, w) × (v2, w2)."""
-    return cs.cross(w, v2) + cs.cross(v, w2), cs.cross(w, w2)
-
-
-def _cross_force(v: Sym, w: Sym, force: Sym, torque: Sym) -> tuple[Sym, Sym]:
-    """Spatial motion-force cross product (v, w) ×* (f, n)."""
-    return cs.cross(w, force), cs.cross(w, torque) + cs.cross(v, force)
-
-
 def _inertia_times(joint: _Joint, linear: Sym, angular: Sym) -> tuple[Sym, Sym]:
     """Spatial inertia times motion: f = m (v - c × w), n = I_c w + c × f."""
     lever = cs.DM(joint.lever)
@@ -226,15 +191,15 @@ class CasadiDynamics:
         q_j = q[joint.idx_q : joint.idx_q + joint.nq]
         if joint.kind == "revolute":
             rotation, translation = (
-                _rodrigues(joint.axis, cs.cos(q_j[0]), cs.sin(q_j[0])),
+                rodrigues(joint.axis, cs.cos(q_j[0]), cs.sin(q_j[0])),
                 cs.DM.zeros(3),
             )
         elif joint.kind == "revolute_unbounded":
-            rotation, translation = _rodrigues(joint.axis, q_j[0], q_j[1]), cs.DM.zeros(3)
+            rotation, translation = rodrigues(joint.axis, q_j[0], q_j[1]), cs.DM.zeros(3)
         elif joint.kind == "prismatic":
             rotation, translation = cs.DM.eye(3), cs.DM(joint.axis) * q_j[0]
         else:  # free_flyer
-            rotation, translation = _quaternion_rotation(q_j[3:7]), q_j[0:3]
+            rotation, translation = quaternion_rotation(q_j[3:7]), q_j[0:3]
         placement_rotation = cs.DM(joint.placement_rotation)
         return (
             placement_rotation @ rotation,
@@ -263,7 +228,7 @@ class CasadiDynamics:
 
     def joint_placements(self, q: Sym) -> list[tuple[Sym, Sym]]:
         """Each joint's frame in the world, ``oMi`` = (rotation, translation), root first."""
-        q = _as_casadi(q)
+        q = as_casadi(q)
         placements: list[tuple[Sym, Sym]] = []
         for joint in self._joints:
             rotation, translation = self._joint_transform(joint, q)
@@ -311,7 +276,7 @@ class CasadiDynamics:
         Returns:
             Generalised forces τ, size ``nv`` [N m, N].
         """
-        q, v, a = (_as_casadi(x) for x in (q, v, a))
+        q, v, a = (as_casadi(x) for x in (q, v, a))
         zero = cs.DM.zeros(3)
         g = cs.DM(-self.gravity) if gravity else zero
         transforms: list[tuple[Sym, Sym]] = []
@@ -328,15 +293,15 @@ class CasadiDynamics:
                 k = joint.parent - 1
                 (parent_v, parent_w), (parent_a, parent_alpha) = velocities[k], accelerations[k]
             joint_v, joint_w = self._motion_subspace_times(joint, v_j)
-            lin, ang = _act_inv(rotation, translation, parent_v, parent_w)
+            lin, ang = act_inv(rotation, translation, parent_v, parent_w)
             vel = (lin + joint_v, ang + joint_w)
-            lin_a, ang_a = _act_inv(rotation, translation, parent_a, parent_alpha)
+            lin_a, ang_a = act_inv(rotation, translation, parent_a, parent_alpha)
             sa_lin, sa_ang = self._motion_subspace_times(joint, a_j)
-            c_lin, c_ang = _cross_motion(vel[0], vel[1], joint_v, joint_w)
+            c_lin, c_ang = cross_motion(vel[0], vel[1], joint_v, joint_w)
             acc = (lin_a + sa_lin + c_lin, ang_a + sa_ang + c_ang)
             f_lin, f_ang = _inertia_times(joint, acc[0], acc[1])
             h_lin, h_ang = _inertia_times(joint, vel[0], vel[1])
-            b_lin, b_ang = _cross_force(vel[0], vel[1], h_lin, h_ang)
+            b_lin, b_ang = cross_force(vel[0], vel[1], h_lin, h_ang)
             transforms.append((rotation, translation))
             velocities.append(vel)
             accelerations.append(acc)
@@ -348,7 +313,7 @@ class CasadiDynamics:
             tau[k] = self._motion_subspace_transpose(joint, force, torque)
             if joint.parent > 0:
                 rotation, translation = transforms[k]
-                pf, pt = _act_force(rotation, translation, force, torque)
+                pf, pt = act_force(rotation, translation, force, torque)
                 forces[joint.parent - 1][0] = forces[joint.parent - 1][0] + pf
                 forces[joint.parent - 1][1] = forces[joint.parent - 1][1] + pt
         ordered = sorted(zip(self._joints, tau, strict=True), key=lambda pair: pair[0].idx_v)
@@ -360,7 +325,7 @@ class CasadiDynamics:
 
     def mass_matrix(self, q: Sym) -> Sym:
         """Joint-space inertia M(q), ``nv × nv`` (pinocchio's ``crba``, both triangles)."""
-        q = _as_casadi(q)
+        q = as_casadi(q)
         kind = cs.MX if isinstance(q, cs.MX) else cs.SX
         a = kind.sym("a", self.nv)
         tau = self.rnea(q, cs.DM.zeros(self.nv), a, gravity=False)
@@ -390,7 +355,7 @@ class CasadiDynamics:
         Returns:
             q̈, size ``nv`` [rad/s², m/s²].
         """
-        q, v, tau = (_as_casadi(x) for x in (q, v, tau))
+        q, v, tau = (as_casadi(x) for x in (q, v, tau))
         n = len(self._joints)
         xs: list[Sym] = []
         subspaces: list[Sym] = []
@@ -400,7 +365,7 @@ class CasadiDynamics:
         bias_forces: list[Sym] = []
         for joint in self._joints:
             rotation, translation = self._joint_transform(joint, q)
-            x = _motion_transform_inv(rotation, translation)
+            x = motion_transform_inv(rotation, translation)
             s = _motion_subspace(joint)
             v_j = s @ v[joint.idx_v : joint.idx_v + joint.nv]
             parent_v = cs.DM.zeros(6) if joint.parent == 0 else velocities[joint.parent - 1]
@@ -409,17 +374,17 @@ class CasadiDynamics:
             xs.append(x)
             subspaces.append(s)
             velocities.append(vel)
-            biases.append(_cross_motion_matrix(vel) @ v_j)
+            biases.append(cross_motion_matrix(vel) @ v_j)
             inertias.append(inertia)
-            bias_forces.append(-_cross_motion_matrix(vel).T @ (inertia @ vel))
+            bias_forces.append(-cross_motion_matrix(vel).T @ (inertia @ vel))
         gains, d_inverse_u, d_factors = [None] * n, [None] * n, [None] * n
         for k in range(n - 1, -1, -1):
             joint, s = self._joints[k], subspaces[k]
             u_mat = inertias[k] @ s
             d_mat = s.T @ u_mat
             u_vec = tau[joint.idx_v : joint.idx_v + joint.nv] - s.T @ bias_forces[k]
-            d_inv_ut = _spd_solve(d_mat, u_mat.T)
-            d_inv_u = _spd_solve(d_mat, u_vec)
+            d_inv_ut = spd_solve(d_mat, u_mat.T)
+            d_inv_u = spd_solve(d_mat, u_vec)
             gains[k], d_inverse_u[k], d_factors[k] = u_mat, d_inv_u, d_inv_ut
             if joint.parent > 0:
                 articulated = inertias[k] - u_mat @ d_inv_ut
@@ -472,27 +437,9 @@ class CasadiDynamics:
         return self._functions[name]
 
 
-def _motion_transform_inv(rotation: Sym, translation: Sym) -> Sym:
-    """6 × 6 matrix of M⁻¹ acting on motions: [[Rᵀ, -Rᵀ [p]×], [0, Rᵀ]].
-
-    Its transpose maps forces from the child frame to the parent frame.
-    """
-    rt = rotation.T
-    return cs.vertcat(cs.horzcat(rt, -rt @ _skew(translation)), cs.horzcat(cs.DM.zeros(3, 3), rt))
-
-
-def _cross_motion_matrix(motion: Sym) -> Sym:
-    """6 × 6 matrix of ``motion ×`` on motions: [[[w]×, [v]×], [0, [w]×]].
-
-    Minus its transpose is ``motion ×*`` on forces.
-    """
-    wx, vx = _skew(motion[3:6]), _skew(motion[0:3])
-    return cs.vertcat(cs.horzcat(wx, vx), cs.horzcat(cs.DM.zeros(3, 3), wx))
-
-
 def _spatial_inertia(joint: _Joint) -> Sym:
     """6 × 6 spatial inertia in the joint frame: [[m I, -m [c]×], [m [c]×, I_c - m [c]×²]]."""
-    m, cx = joint.mass, _skew(cs.DM(joint.lever))
+    m, cx = joint.mass, skew(cs.DM(joint.lever))
     return cs.vertcat(
         cs.horzcat(m * cs.DM.eye(3), -m * cx),
         cs.horzcat(m * cx, cs.DM(joint.inertia_at_com) - m * (cx @ cx)),
@@ -506,31 +453,3 @@ def _motion_subspace(joint: _Joint) -> Sym:
     if joint.kind == "prismatic":
         return cs.vertcat(cs.DM(joint.axis), cs.DM.zeros(3))
     return cs.DM.eye(6)
-
-
-def _spd_solve(matrix: Sym, rhs: Sym) -> Sym:
-    """Solve ``matrix x = rhs`` for a small symmetric positive definite matrix by Cholesky."""
-    n = matrix.shape[0]
-    if n == 1:
-        return rhs / matrix[0, 0]
-    lower: list[list[Sym]] = [[None] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1):
-            total = matrix[i, j] - sum((lower[i][k] * lower[j][k] for k in range(j)), 0)
-            lower[i][j] = cs.sqrt(total) if i == j else total / lower[j][j]
-    columns = []
-    for c in range(rhs.shape[1]):
-        y: list[Sym] = []
-        for i in range(n):
-            y.append((rhs[i, c] - sum((lower[i][k] * y[k] for k in range(i)), 0)) / lower[i][i])
-        x: list[Sym] = [None] * n
-        for i in range(n - 1, -1, -1):
-            x[i] = (y[i] - sum((lower[k][i] * x[k] for k in range(i + 1, n)), 0)) / lower[i][i]
-        columns.append(cs.vertcat(*x))
-    return cs.horzcat(*columns)
-
-
-def _as_casadi(x: Sym) -> Sym:
-    if isinstance(x, cs.SX | cs.MX | cs.DM):
-        return x
-    return cs.DM(np.asarray(x, dtype=float))

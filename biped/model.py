@@ -24,15 +24,11 @@ taking coordinates in the frame to coordinates in the world frame ``W`` (z up).
 
 from __future__ import annotations
 
-import functools
-import importlib.metadata
-import math
 import os
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +36,24 @@ import pinocchio as pin
 import trimesh
 
 from biped.anthropometry import check_subject
-from biped.errors import BipedError, FrameNotFound
+from biped.errors import FrameNotFound
 from biped.gait import SIDES
+from biped.source import (
+    FREE_JOINTS,
+    PELVIS_TO_TRUNK_RPY,
+    ROOT_LINK,
+    SOLE_IN_FOOT_RPY,
+    SOURCE_ROOT_LINK,
+    VisualMesh,
+    add_fixed_frame,
+    floats,
+    fmt,
+    link_visuals,
+    rotation_rpy,
+    scaled_source_tree,
+    source_geometry,
+    source_urdf_path,
+)
 from common.files import replace_folder, write_atomic
 
 __all__ = [
@@ -52,212 +64,11 @@ __all__ = [
     "source_urdf_path",
 ]
 
-_SOURCE_DISTRIBUTION = "example-robot-data"
-_SOURCE_URDF_SUFFIX = "example-robot-data/robots/human_description/robots/human.urdf"
-
-FREE_JOINTS: tuple[str, ...] = tuple(
-    f"{side}_{joint}"
-    for side in SIDES
-    for joint in ("hip_Z", "hip_X", "hip_Y", "knee_Z", "ankle_Z", "ankle_X")
-)
-"""The 12 actuated leg joints, in pinocchio's order for one side, left side first."""
 
 LEG_LINKS: dict[str, tuple[str, ...]] = {
     side: (f"{side}_upperleg", f"{side}_lowerleg", f"{side}_foot_segment") for side in SIDES
 }
 """The links of each leg that carry meshes, hip to toe."""
-
-_RENAMED_LINKS = {"left_foot": "left_foot_segment", "right_foot": "right_foot_segment"}
-_ROOT_LINK = "trunk"
-_SOURCE_ROOT_LINK = "middle_pelvis"
-
-
-def source_urdf_path() -> Path:
-    """Locate the source human URDF inside the installed ``example-robot-data`` distribution.
-
-    The PyPI wheel has no Python module; its files live under ``cmeel.prefix/share``. The path is
-    found from the distribution's file list, never assumed.
-
-    Returns:
-        Absolute path of ``human_description/robots/human.urdf``.
-
-    Raises:
-        BipedError: If the distribution is missing or does not contain the file.
-    """
-    try:
-        dist = importlib.metadata.distribution(_SOURCE_DISTRIBUTION)
-    except importlib.metadata.PackageNotFoundError as err:
-        raise BipedError(
-            f"the {_SOURCE_DISTRIBUTION!r} distribution is not installed; pedlab depends on it"
-        ) from err
-    for file in dist.files or ():
-        if file.as_posix().endswith(_SOURCE_URDF_SUFFIX):
-            return Path(str(dist.locate_file(file))).resolve()
-    raise BipedError(f"{_SOURCE_DISTRIBUTION!r} is installed but has no {_SOURCE_URDF_SUFFIX}")
-
-
-@dataclass(frozen=True)
-class VisualMesh:
-    """One visual mesh of the model, already scaled and placed in its link's frame.
-
-    Attributes:
-        link: Name of the link (and of its pinocchio body frame) the mesh is attached to.
-        mesh: Triangle mesh with vertices in the link frame [m].
-        rgba: Display colour, 4 values in [0, 1].
-        source_file: File name of the source STL, e.g. ``"foot_mesh.STL"``.
-    """
-
-    link: str
-    mesh: trimesh.Trimesh
-    rgba: tuple[float, float, float, float]
-    source_file: str
-
-
-def _floats(text: str | None, default: str = "0 0 0") -> np.ndarray:
-    return np.array([float(x) for x in (text or default).split()])
-
-
-def _fmt(values: Iterable[float]) -> str:
-    return " ".join(repr(float(v)) for v in values)
-
-
-def _rotation_rpy(rpy: np.ndarray) -> np.ndarray:
-    return np.asarray(pin.rpy.rpyToMatrix(*rpy))
-
-
-@functools.lru_cache(maxsize=32)
-def _load_stl(path: str) -> tuple[np.ndarray, np.ndarray]:
-    """Read an STL once; returns read-only vertex and face arrays (callers copy)."""
-    mesh = trimesh.load_mesh(path, file_type="stl", process=True)
-    vertices = np.asarray(mesh.vertices, dtype=float)
-    faces = np.asarray(mesh.faces, dtype=np.int64)
-    vertices.setflags(write=False)
-    faces.setflags(write=False)
-    return vertices, faces
-
-
-def _scaled_source_tree(
-    length_scale: float, mass_scale: float, mesh_uri: Callable[[str], str]
-) -> ET.Element:
-    """The transformed URDF tree (see the module docstring) for a size.
-
-    Args:
-        length_scale: Factor on every length ``H / H0`` [-].
-        mass_scale: Factor on every mass ``M / M0`` [-].
-        mesh_uri: Maps a source mesh file name (``"foot_mesh.STL"``) to the URI written into the
-            URDF.
-    """
-    robot = ET.fromstring(source_urdf_path().read_text(encoding="utf-8"))
-    robot.set("name", "pedlab_human")
-    inertia_scale = mass_scale * length_scale**2
-
-    for link in robot.findall("link"):
-        link.set("name", _RENAMED_LINKS.get(link.get("name", ""), link.get("name", "")))
-        inertial = link.find("inertial")
-        if inertial is not None:
-            mass = inertial.find("mass")
-            if mass is not None:
-                mass.set("value", repr(float(mass.get("value", "0")) * float(mass_scale)))
-            origin = inertial.find("origin")
-            if origin is not None:
-                origin.set("xyz", _fmt(_floats(origin.get("xyz")) * length_scale))
-            inertia = inertial.find("inertia")
-            if inertia is not None:
-                for key, value in list(inertia.attrib.items()):
-                    inertia.set(key, repr(float(value) * float(inertia_scale)))
-        for visual in link.findall("visual"):
-            origin = visual.find("origin")
-            if origin is not None:
-                origin.set("xyz", _fmt(_floats(origin.get("xyz")) * length_scale))
-            mesh = visual.find("geometry/mesh")
-            if mesh is not None:
-                mesh.set("scale", _fmt(_floats(mesh.get("scale"), "1 1 1") * length_scale))
-                mesh.set("filename", mesh_uri(Path(mesh.get("filename", "")).name))
-
-    for joint in robot.findall("joint"):
-        for tag in ("parent", "child"):
-            element = joint.find(tag)
-            if element is not None:
-                name = element.get("link", "")
-                element.set("link", _RENAMED_LINKS.get(name, name))
-        origin = joint.find("origin")
-        if origin is not None:
-            origin.set("xyz", _fmt(_floats(origin.get("xyz")) * length_scale))
-        if joint.get("name") not in FREE_JOINTS:
-            # Lock the upper body at its neutral angle (0 for every source joint).
-            joint.set("type", "fixed")
-            for tag in ("axis", "limit"):
-                for element in joint.findall(tag):
-                    joint.remove(element)
-    return robot
-
-
-def _add_fixed_frame(
-    robot: ET.Element, name: str, parent: str, xyz: np.ndarray, rpy: np.ndarray
-) -> None:
-    ET.SubElement(robot, "link", name=name)
-    joint = ET.SubElement(robot, "joint", name=f"{name}_fixed", type="fixed")
-    ET.SubElement(joint, "origin", xyz=_fmt(xyz), rpy=_fmt(rpy))
-    ET.SubElement(joint, "parent", link=parent)
-    ET.SubElement(joint, "child", link=name)
-
-
-def _link_visuals(robot: ET.Element, mesh_dir: Path) -> list[VisualMesh]:
-    """Visual meshes of every link in its link frame, from a URDF tree whose URIs are names."""
-    visuals = []
-    for link in robot.findall("link"):
-        for visual in link.findall("visual"):
-            mesh = visual.find("geometry/mesh")
-            if mesh is None:
-                continue
-            file_name = mesh.get("filename", "")
-            vertices, faces = _load_stl(str(mesh_dir / file_name))
-            origin = visual.find("origin")
-            xyz = _floats(origin.get("xyz") if origin is not None else None)
-            rpy = _floats(origin.get("rpy") if origin is not None else None)
-            scaled = vertices * _floats(mesh.get("scale"), "1 1 1")
-            in_link = scaled @ _rotation_rpy(rpy).T + xyz
-            material = visual.find("material")
-            material_name = material.get("name", "") if material is not None else ""
-            colour = _MATERIAL_RGBA.get(material_name, (0.6, 0.6, 0.6, 1.0))
-            visuals.append(
-                VisualMesh(
-                    link=link.get("name", ""),
-                    mesh=trimesh.Trimesh(in_link, faces.copy(), process=False),
-                    rgba=colour,
-                    source_file=file_name,
-                )
-            )
-    return visuals
-
-
-_MATERIAL_RGBA: dict[str, tuple[float, float, float, float]] = {
-    "body_color": (0.35, 0.45, 0.75, 1.0),
-    "body_color_L": (0.25, 0.7, 0.35, 1.0),
-    "body_color_R": (0.8, 0.3, 0.25, 1.0),
-}
-
-
-@dataclass(frozen=True)
-class _Geometry:
-    """Dimensions of the source model that the scaled models derive from."""
-
-    standing_height_m: float
-    ankle_height_m: float
-    mass_kg: float
-
-
-def _transform(xyz: np.ndarray, rpy: np.ndarray) -> np.ndarray:
-    transform = np.eye(4)
-    transform[:3, :3] = _rotation_rpy(rpy)
-    transform[:3, 3] = xyz
-    return transform
-
-
-_PELVIS_TO_TRUNK_RPY = np.array([math.pi / 2, 0.0, 0.0])
-"""ISB y-up pelvis in the z-up trunk: +90 deg about x takes y (up) to z and z (right) to -y."""
-_SOLE_IN_FOOT_RPY = -_PELVIS_TO_TRUNK_RPY
-"""A z-up sole frame in the ISB foot frame (the inverse rotation)."""
 
 
 class HumanModel:
@@ -280,7 +91,7 @@ class HumanModel:
     def __init__(self, height_m: float, mass_kg: float) -> None:
         """Build the model; prefer :meth:`for_subject`, which documents the arguments."""
         check_subject(height_m, mass_kg)
-        source = _source_geometry()
+        source = source_geometry()
         self.height_m = float(height_m)
         self.mass_kg = float(mass_kg)
         self.length_scale = self.height_m / source.standing_height_m
@@ -288,9 +99,7 @@ class HumanModel:
         self._ankle_height_m = source.ankle_height_m * self.length_scale
         self._mesh_dir = source_urdf_path().parent.parent / "meshes"
         self._tree = self._build_tree(lambda name: name)
-        self.visual_meshes: tuple[VisualMesh, ...] = tuple(
-            _link_visuals(self._tree, self._mesh_dir)
-        )
+        self.visual_meshes: tuple[VisualMesh, ...] = tuple(link_visuals(self._tree, self._mesh_dir))
         self.model = pin.buildModelFromXML(self.urdf_string(), pin.JointModelFreeFlyer())
         self.data = self.model.createData()
         self._frame_names = [frame.name for frame in self.model.frames]
@@ -311,7 +120,7 @@ class HumanModel:
     @classmethod
     def reference(cls) -> HumanModel:
         """The source model at its own size (about 1.79 m and 74.7 kg)."""
-        source = _source_geometry()
+        source = source_geometry()
         return cls(source.standing_height_m, source.mass_kg)
 
     def __repr__(self) -> str:
@@ -320,30 +129,30 @@ class HumanModel:
     # --- URDF ---------------------------------------------------------------------------
 
     def _build_tree(self, mesh_uri: Callable[[str], str]) -> ET.Element:
-        robot = _scaled_source_tree(self.length_scale, self.mass_scale, mesh_uri)
-        ET.SubElement(robot, "link", name=_ROOT_LINK)
-        joint = ET.SubElement(robot, "joint", name=f"{_ROOT_LINK}_to_pelvis", type="fixed")
-        ET.SubElement(joint, "origin", xyz="0 0 0", rpy=_fmt(_PELVIS_TO_TRUNK_RPY))
-        ET.SubElement(joint, "parent", link=_ROOT_LINK)
-        ET.SubElement(joint, "child", link=_SOURCE_ROOT_LINK)
+        robot = scaled_source_tree(self.length_scale, self.mass_scale, mesh_uri)
+        ET.SubElement(robot, "link", name=ROOT_LINK)
+        joint = ET.SubElement(robot, "joint", name=f"{ROOT_LINK}_to_pelvis", type="fixed")
+        ET.SubElement(joint, "origin", xyz="0 0 0", rpy=fmt(PELVIS_TO_TRUNK_RPY))
+        ET.SubElement(joint, "parent", link=ROOT_LINK)
+        ET.SubElement(joint, "child", link=SOURCE_ROOT_LINK)
         # The root must come first for parsers that take the first link as the root.
         root_link = robot.findall("link")[-1]
         robot.remove(root_link)
         robot.insert(0, root_link)
         for side in SIDES:
-            _add_fixed_frame(
+            add_fixed_frame(
                 robot,
                 f"{side}_sole",
                 f"{side}_foot_segment",
                 np.array([0.0, -self._ankle_height_m, 0.0]),
-                _SOLE_IN_FOOT_RPY,
+                SOLE_IN_FOOT_RPY,
             )
-            _add_fixed_frame(robot, f"{side}_foot", f"{side}_sole", np.zeros(3), np.zeros(3))
+            add_fixed_frame(robot, f"{side}_foot", f"{side}_sole", np.zeros(3), np.zeros(3))
             # placo's HumanoidRobot measures the leg spacing between "trunk" and "*_hip_yaw".
             hip = robot.find(f"joint[@name='{side}_hip_Z']/origin")
-            hip_in_pelvis = _floats(hip.get("xyz") if hip is not None else None)
-            hip_in_trunk = _rotation_rpy(_PELVIS_TO_TRUNK_RPY) @ hip_in_pelvis
-            _add_fixed_frame(robot, f"{side}_hip_yaw", _ROOT_LINK, hip_in_trunk, np.zeros(3))
+            hip_in_pelvis = floats(hip.get("xyz") if hip is not None else None)
+            hip_in_trunk = rotation_rpy(PELVIS_TO_TRUNK_RPY) @ hip_in_pelvis
+            add_fixed_frame(robot, f"{side}_hip_yaw", ROOT_LINK, hip_in_trunk, np.zeros(3))
         ET.indent(robot, space="  ")
         return robot
 
@@ -477,7 +286,7 @@ class HumanModel:
             "thigh": self.body_mass_kg("left_upperleg"),
             "shank": self.body_mass_kg("left_lowerleg"),
             "foot": self.body_mass_kg("left_foot_segment"),
-            "trunk": self.body_mass_kg(_ROOT_LINK),
+            "trunk": self.body_mass_kg(ROOT_LINK),
         }
 
     def total_mass_kg(self) -> float:
@@ -523,34 +332,3 @@ class HumanModel:
         """Sole plane to the top of the head at :meth:`neutral_configuration` [m], from meshes."""
         bounds = self.mesh_bounds_in_world(self.neutral_configuration())
         return float(bounds[1, 2])
-
-
-@functools.lru_cache(maxsize=1)
-def _source_geometry() -> _Geometry:
-    """Standing height, ankle height and mass of the unscaled source, measured on its meshes."""
-    tree = _scaled_source_tree(1.0, 1.0, lambda name: name)
-    mesh_dir = source_urdf_path().parent.parent / "meshes"
-    visuals = _link_visuals(tree, mesh_dir)
-    foot = np.concatenate([v.mesh.vertices for v in visuals if v.link == "left_foot_segment"])
-    ankle_height = float(-foot[:, 1].min())
-    model = pin.buildModelFromXML(ET.tostring(tree, encoding="unicode"))
-    data = model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
-    top = -math.inf
-    for visual in visuals:
-        placement = data.oMf[model.getFrameId(visual.link)]
-        # In the source's ISB frames "up" is y.
-        top = max(
-            top,
-            float(
-                (visual.mesh.vertices @ placement.rotation.T)[:, 1].max() + placement.translation[1]
-            ),
-        )
-    ankle_y = data.oMf[model.getFrameId("left_foot_segment")].translation[1]
-    sole_y = ankle_y - ankle_height
-    if not top > sole_y:
-        raise BipedError("the source human's meshes give a non-positive standing height")
-    mass = float(sum(inertia.mass for inertia in model.inertias))
-    return _Geometry(
-        standing_height_m=float(top - sole_y), ankle_height_m=ankle_height, mass_kg=mass
-    )
