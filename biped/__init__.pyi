@@ -23,8 +23,8 @@ from biped.gait import (
     stage_labels,
 )
 from biped.model import LEG_LINKS, HumanModel
-from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.section import LegSection, LegSectioner
+from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.swing import (
     SegmentParameters,
     SwingCache,
