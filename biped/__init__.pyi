@@ -23,6 +23,12 @@ from biped.gait import (
     stage_labels,
 )
 from biped.model import LEG_LINKS, HumanModel
+from biped.pedestrian import (
+    PedestrianDecision,
+    PedestrianParameters,
+    ReactivePedestrian,
+    RobotSighting,
+)
 from biped.section import LegSection, LegSectioner
 from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.swing import (
@@ -61,6 +67,10 @@ __all__ = [
     "LegSection",
     "LegSectioner",
     "LiveWalk",
+    "PedestrianDecision",
+    "PedestrianParameters",
+    "ReactivePedestrian",
+    "RobotSighting",
     "SegmentNorm",
     "SegmentParameters",
     "Side",

@@ -9,6 +9,7 @@ import pytest
 PACKAGES = [
     "common",
     "biped",
+    "biped.pedestrian",
     "biped.swing",
     "biped.walk",
     "robot",

@@ -3,7 +3,7 @@
 :mod:`validation.metrics` (estimator metrics), :mod:`validation.report` (the estimator
 accuracy report), :mod:`validation.tracks` (tracker output as Parquet),
 :mod:`validation.dataset` (gait datasets), :mod:`validation.viewer` (meshcat),
-:mod:`validation.pedestrian` (the reactive pedestrian), :mod:`validation.scenario`,
+:mod:`validation.scenario`,
 :mod:`validation.simulation` (the closed loop), :mod:`validation.outcome` (encounter metrics),
 :mod:`validation.encounter` (one encounter's report), :mod:`validation.evaluation` (the Monte
 Carlo comparison), :mod:`validation.bench` and :mod:`validation.cli` (``pedlab``).

@@ -27,12 +27,6 @@ from validation.metrics import (
     swaps_per_100_scans,
 )
 from validation.outcome import OUTCOMES, EncounterOutcome, clopper_pearson, encounter_outcome
-from validation.pedestrian import (
-    PedestrianDecision,
-    PedestrianParameters,
-    ReactivePedestrian,
-    RobotSighting,
-)
 from validation.report import (
     EstimatorTrial,
     run_estimator_trial,
@@ -64,10 +58,6 @@ __all__ = [
     "EstimatorRun",
     "EstimatorTrial",
     "LandingScore",
-    "PedestrianDecision",
-    "PedestrianParameters",
-    "ReactivePedestrian",
-    "RobotSighting",
     "SampleParameters",
     "Scenario",
     "UnknownScenario",

@@ -4,7 +4,7 @@ The default, :func:`scenario` ``("head-on")``, is the seed's §4: the robot at t
 facing +x with its goal 5 m ahead; the pedestrian starting at the goal, face to face, walking
 towards the robot. Variations move the pedestrian sideways, cross the paths at an angle, and
 change the walker (height, speed, stride), the sensor (preset, noise) and the pedestrian's
-reaction (:class:`~validation.pedestrian.PedestrianParameters`).
+reaction (:class:`~biped.pedestrian.PedestrianParameters`).
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ from typing import Any
 import numpy as np
 
 from biped import GaitParameters
+from biped.pedestrian import PedestrianParameters
 from common.checks import check_in_range
 from robot import PRESETS, LaserSpec
 from validation.errors import UnknownScenario
-from validation.pedestrian import PedestrianParameters
 
 __all__ = ["SCENARIOS", "Scenario", "UnknownScenario", "sample_scenario", "scenario"]
 

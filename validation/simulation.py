@@ -3,7 +3,7 @@
 Each step of :func:`run_encounter`, at the scan times t_k = k / rate:
 
 1. the pedestrian sees the robot (its true pose) and, if a foot has just landed, decides its
-   next step (:class:`~validation.pedestrian.ReactivePedestrian`); its whole body is solved
+   next step (:class:`~biped.pedestrian.ReactivePedestrian`); its whole body is solved
    by placo at t_k;
 2. its legs are cut at the laser's height and the scan is cast from the laser's pose;
 3. the tracker gets the scan — and only the scan — and gives its estimate;
@@ -28,13 +28,13 @@ from pathlib import Path
 import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
+from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
 from control import Command, ControlEvent, Controller, Situation, make_controller
 from estimation import PedestrianEstimate, PedestrianTracker, TrackerParameters
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.survey import laser_pose
-from validation.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
 from validation.scenario import Scenario
 
 __all__ = [

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 from scipy.stats import binomtest
 
+from biped.pedestrian import PedestrianDecision
 from validation.outcome import (
     INTIMATE_M,
     OUTCOMES,
@@ -17,7 +18,6 @@ from validation.outcome import (
     passing_side,
     same_way_dodge,
 )
-from validation.pedestrian import PedestrianDecision
 from validation.simulation import EncounterRecord
 
 

@@ -10,9 +10,7 @@ import pytest
 
 from biped.gait import GaitParameters
 from biped.model import HumanModel
-from biped.swing import SwingCache
-from biped.walk import Walker
-from validation.pedestrian import (
+from biped.pedestrian.reactive import (
     LEFT,
     RIGHT,
     PedestrianParameters,
@@ -20,6 +18,8 @@ from validation.pedestrian import (
     RobotSighting,
     closest_approach,
 )
+from biped.swing import SwingCache
+from biped.walk import Walker
 
 DT = 1 / 75
 FOLLOW_S = 1.6

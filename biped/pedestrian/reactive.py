@@ -48,7 +48,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from biped import GaitParameters, LiveWalk, Step, Walker
+from biped.gait import GaitParameters
+from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
 
 __all__ = [
