@@ -31,7 +31,14 @@ from itertools import pairwise
 
 import numpy as np
 
-from biped.gait import SIDES, AccelerationForm, GaitParameters, other, seed_acceleration_magnitude
+from biped.gait import (
+    SIDES,
+    AccelerationForm,
+    GaitParameters,
+    Stage,
+    other,
+    seed_acceleration_magnitude,
+)
 from common.checks import check_in_range, check_integer, check_interval
 from estimation.kalman import LegPhase
 from estimation.landing import (
@@ -161,7 +168,7 @@ class StageState:
 
     Attributes:
         idling: The idling leg (``"left"``, ``"right"``) or ``None`` in double support.
-        stage: 0 (double support), 1-4 as the seed numbers them.
+        stage: The :class:`~biped.gait.Stage` (0 double support, 1-4 as the seed numbers them).
         seed_stage: The seed's Stage 1-4 (in double support, the one that follows).
         landing: The landing detected at this scan, if any.
         last_landing: The latest landing so far.
@@ -177,8 +184,8 @@ class StageState:
     """
 
     idling: str | None
-    stage: int
-    seed_stage: int
+    stage: Stage
+    seed_stage: Stage
     landing: Landing | None
     last_landing: Landing | None
     next_landing_s: float
@@ -221,8 +228,8 @@ class StageEstimator:
         self._liftoff_s: float | None = None
         self._landings: deque[Landing] = deque(maxlen=self.parameters.history)
         self._idle_times: deque[float] = deque(maxlen=self.parameters.history)
-        self._upcoming = 1
-        self._stage_now = 0
+        self._upcoming = Stage.RIGHT_SWING_ACCELERATING
+        self._stage_now = Stage.DOUBLE_SUPPORT
         self._learned: tuple[float, float, float] | None = None
         self._body_speed = self.parameters.prior.speed_mps
         self._settling_now = False
@@ -278,7 +285,11 @@ class StageEstimator:
             self._learned = None
             if decision.idle_time_s is not None:
                 self._idle_times.append(decision.idle_time_s)
-            self._upcoming = 3 if landing.side == "right" else 1
+            self._upcoming = (
+                Stage.LEFT_SWING_ACCELERATING
+                if landing.side == "right"
+                else Stage.RIGHT_SWING_ACCELERATING
+            )
         self._idling, self._liftoff_s = None, None
         self.detector.restart()
         return landing
@@ -339,17 +350,20 @@ class StageEstimator:
                 self._liftoff_s = time_s
                 self.detector.restart()
         if self._idling is None:
-            stage = 0
+            stage = Stage.DOUBLE_SUPPORT
         else:
             supporting = positions[other(self._idling)]
             ahead = float(np.dot(positions[self._idling] - supporting, walking_direction))
-            first = 1 if self._idling == "right" else 3
-            stage = first if ahead < 0.0 else first + 1
+            right = self._idling == "right"
+            if ahead < 0.0:  # accelerating until it passes the supporting foot
+                stage = Stage.RIGHT_SWING_ACCELERATING if right else Stage.LEFT_SWING_ACCELERATING
+            else:
+                stage = Stage.RIGHT_SWING_DECELERATING if right else Stage.LEFT_SWING_DECELERATING
         self._stage_now = stage
         self._settling_now = self.detector.settling(self._swing(), time_s)
         return self._state(time_s, stage, landing)
 
-    def _state(self, time_s: float, stage: int, landing: Landing | None) -> StageState:
+    def _state(self, time_s: float, stage: Stage, landing: Landing | None) -> StageState:
         idle, stride, cycle = self.learned()
         a_ave = seed_acceleration_magnitude(stride, idle, self.parameters.form)
         last = self._landings[-1] if self._landings else None
