@@ -150,6 +150,10 @@ class CruiseParameters:
             "speed_mps", self.speed_mps, 0.0, self.limits.max_speed_mps, "m/s", open_low=True
         )
 
+    def goal_reached(self, situation: Situation) -> bool:
+        """Whether the robot is within :attr:`goal_tolerance_m` of the situation's goal."""
+        return situation.goal_distance_m <= self.goal_tolerance_m
+
 
 def goal_heading_error(robot: BaseState, goal_xy: np.ndarray | tuple[float, float]) -> float:
     """θ_g: the goal's direction from the robot's heading, wrapped to (-π, π] [rad].
@@ -229,7 +233,7 @@ class Controller(abc.ABC):
             float(np.hypot(*(situation.goal_xy - self._reached_goal))) > tolerance
         ):
             self._reached_goal = None
-        if self._reached_goal is None and situation.goal_distance_m <= tolerance:
+        if self._reached_goal is None and self.cruise.goal_reached(situation):
             self._reached_goal = situation.goal_xy.copy()
             self._log(t, "goal_reached", 0, f"{situation.goal_distance_m:.3f} m from the goal")
         if self._reached_goal is not None:

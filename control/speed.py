@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.checks import check_in_range
+from common.motion import closest_approach
 from control.controller import Command, Controller, CruiseParameters, Situation
 
 __all__ = ["SpeedControl", "SpeedParameters", "choose_speed", "minimum_distance"]
@@ -77,9 +78,8 @@ def minimum_distance(
     """
     r = np.asarray(relative_position, dtype=float)
     v = np.asarray(relative_velocity, dtype=float)
-    speed2 = float(v @ v)
-    t_star = 0.0 if speed2 == 0.0 else min(max(-float(r @ v) / speed2, 0.0), horizon_s)
-    return float(np.hypot(*(r + v * t_star)))
+    _, closest = closest_approach(r, v, horizon_s)
+    return float(np.hypot(*closest))
 
 
 def choose_speed(

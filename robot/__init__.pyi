@@ -16,6 +16,7 @@ from robot.survey import (
     out_of_plane_fraction,
     rear_leg_hidden_fraction,
     scan_walk,
+    sense_legs,
 )
 
 __all__ = [
@@ -43,5 +44,6 @@ __all__ = [
     "read_scans",
     "rear_leg_hidden_fraction",
     "scan_walk",
+    "sense_legs",
     "write_scans",
 ]

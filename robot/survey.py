@@ -15,7 +15,7 @@ import numpy as np
 
 from biped.gait import SIDES
 from biped.model import HumanModel
-from biped.section import LegSectioner
+from biped.section import LegSection, LegSectioner
 from biped.trajectory import GaitTrajectory
 from robot.base import BaseState, DifferentialDrive
 from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
@@ -28,6 +28,7 @@ __all__ = [
     "out_of_plane_fraction",
     "rear_leg_hidden_fraction",
     "scan_walk",
+    "sense_legs",
 ]
 
 
@@ -65,6 +66,31 @@ def laser_pose(base: BaseState, robot: PowerBot) -> tuple[float, float, float]:
     )
 
 
+def sense_legs(
+    scanner: LaserScanner,
+    pose: tuple[float, float, float],
+    sections: dict[str, LegSection],
+    rng: np.random.Generator,
+    stamp_s: float,
+    clutter: Clutter | None = None,
+) -> tuple[Scan, dict[str, int]]:
+    """The sensing step: the laser's scan of the legs' sections (and clutter) from ``pose``.
+
+    Returns:
+        The scan, with the sensor's noise, and per leg the number of beams that fell on it.
+    """
+    parts = [sections["left"].segments, sections["right"].segments]
+    segments = np.concatenate(parts)
+    true_ranges, hit = scanner.true_ranges(pose, segments, clutter)
+    scan = scanner.scan_from_true_ranges(pose, true_ranges, rng, stamp_s=stamp_s)
+    n_left = len(parts[0])
+    beams_on = {
+        "left": int(np.count_nonzero((hit >= 0) & (hit < n_left))),
+        "right": int(np.count_nonzero((hit >= n_left) & (hit < len(segments)))),
+    }
+    return scan, beams_on
+
+
 def scan_walk(
     walk: GaitTrajectory,
     spec: LaserSpec,
@@ -98,16 +124,8 @@ def scan_walk(
         if k:
             base = drive.step(base, start.v_mps, start.omega_radps, spec.scan_time_s).state
         sections = sectioner.sections(walk.configuration_at(t), robot.laser_height_m)
-        parts = [sections["left"].segments, sections["right"].segments]
-        segments = np.concatenate(parts)
         pose = laser_pose(base, robot)
-        true_ranges, hit = scanner.true_ranges(pose, segments, clutter)
-        scan = scanner.scan_from_true_ranges(pose, true_ranges, rng, stamp_s=t)
-        n_left = len(parts[0])
-        beams_on = {
-            "left": int(np.count_nonzero((hit >= 0) & (hit < n_left))),
-            "right": int(np.count_nonzero((hit >= n_left) & (hit < len(segments)))),
-        }
+        scan, beams_on = sense_legs(scanner, pose, sections, rng, t, clutter)
         # The latest ground-truth sample at or before the scan.
         sample = int(
             np.clip(np.searchsorted(walk.time_s, t, side="right") - 1, 0, len(walk.stage) - 1)

@@ -34,7 +34,7 @@ from estimation import PedestrianEstimate, PedestrianTracker, TrackerParameters
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
 from robot.laser import Scan
-from robot.survey import laser_pose
+from robot.survey import laser_pose, sense_legs
 from validation.scenario import Scenario
 
 __all__ = [
@@ -281,19 +281,6 @@ def _pedestrian(
     return pedestrian, LegSectioner(human)
 
 
-def _sense(
-    scanner: LaserScanner,
-    pose: tuple[float, float, float],
-    sections: dict[str, LegSection],
-    rng: np.random.Generator,
-    time_s: float,
-) -> Scan:
-    """The laser's scan of the legs' sections from ``pose``, with its noise."""
-    segments = np.concatenate([sections["left"].segments, sections["right"].segments])
-    true_ranges, _ = scanner.true_ranges(pose, segments)
-    return scanner.scan_from_true_ranges(pose, true_ranges, rng, stamp_s=time_s)
-
-
 def run_encounter(
     scenario: Scenario,
     controller: Controller | str = "guidance",
@@ -342,13 +329,14 @@ def run_encounter(
         timing["pedestrian"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         pose = laser_pose(base, bot)
-        scan = _sense(scanner, pose, sections, sensor_rng, t)
+        scan, _ = sense_legs(scanner, pose, sections, sensor_rng, t)
         timing["laser"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         estimate = tracker.step(scan)
         timing["tracker"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
-        command = control.command(Situation(t, base, goal, estimate))
+        situation = Situation(t, base, goal, estimate)
+        command = control.command(situation)
         timing["controller"] += _time.perf_counter() - clock
         separation = footprint_separation(bot.footprint_m, base, sections)
         recorder.add(
@@ -359,7 +347,7 @@ def run_encounter(
         if separation == 0.0:
             end = "collision"
             break
-        if math.hypot(base.x_m - goal[0], base.y_m - goal[1]) <= control.cruise.goal_tolerance_m:
+        if control.cruise.goal_reached(situation):
             end = "goal"
             break
         base = drive.step(base, command.v_mps, command.omega_radps, dt).state
