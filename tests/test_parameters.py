@@ -44,6 +44,7 @@ BAD: list[tuple[Callable[[], object], str]] = [
     (lambda: dataclasses.replace(_TRIAL, height_m=3.0), r"height_m must be in \[1.2, 2.2\]"),
     (lambda: dataclasses.replace(_SAMPLE, robot="flying"), "robot must be one of static"),
     (lambda: dataclasses.replace(_SAMPLE, seed=-1), "seed must be an integer"),
+    (lambda: sample_trials(0, np.random.default_rng(0)), r"trials must be an integer in \[1, "),
 ]
 
 

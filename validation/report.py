@@ -26,6 +26,7 @@ from biped.model import HumanModel
 from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
+from common.checks import check_integer
 from common.files import write_atomic
 from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters
@@ -125,7 +126,13 @@ def sample_trials(
 
     Heights are uniform in [1.55, 1.95] m, speeds in [0.9, 1.5] m/s (normative stride and
     period for them, :meth:`GaitParameters.normal`), masses from a BMI uniform in [19, 27].
+
+    Raises:
+        ValueError: If ``count`` is not in [1, 10000], or the spec or the noise is not valid
+            (before any walk is made).
     """
+    check_integer("trials", count, 1, 10_000)
+    LaserSpec.preset(spec, noise_sigma_m=noise_sigma_m)
     trials = [
         EstimatorTrial(
             "seed Fig. 4a: stride 0.7 m", 1.75, 70.0, 0.7, 1.2, noise_sigma_m, spec, 10, 0

@@ -221,6 +221,19 @@ def test_scan_refuses_impossible_robot_motion(
     assert not (tmp_path / "s.mcap").exists()
 
 
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [(["--trials", "0"], "trials must be an integer in [1, 10000]"), (["--spec", "lms"], "lms")],
+)
+def test_report_refuses_bad_trials_and_specs_before_any_walk(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], argv: list[str], named: str
+) -> None:
+    assert main(["report", "estimator", *argv, "-o", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "r").exists()
+
+
 def test_gait_step_length_error_names_the_step_length(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -89,13 +89,9 @@ def _run_report(args: argparse.Namespace) -> int:
     import numpy as np
 
     from biped.swing import SwingCache
-    from robot.laser import LaserSpec
     from validation.progress import ProgressBar
     from validation.report import run_estimator_trial, sample_trials, write_estimator_report
 
-    if not (1 <= args.trials <= 10_000):
-        raise ValueError(f"trials must be in [1, 10000], got {args.trials}")
-    LaserSpec.preset(args.spec, noise_sigma_m=args.noise)  # refuse a bad spec before the work
     trials = sample_trials(
         args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
     )
