@@ -6,6 +6,8 @@ A person is deleted when
   the estimate says nothing), or
 - no leg has had a measurement for :attr:`DeletionParameters.max_unseen_s` (walked out of view,
   or a ghost), or
+- none of its legs moved in the first :attr:`DeletionParameters.still_legs_s` after its birth
+  (a walker moves a foot within a stance; furniture does not), or
 - it did not keep walking through its probation: :attr:`DeletionParameters.probation_s` after
   its birth its body must be
   :attr:`DeletionParameters.probation_travel_m` from where it was born (walking evidence can be
@@ -48,6 +50,11 @@ class DeletionParameters:
             [0, 60].
         probation_travel_m: How far from its birth position its body must be by then [m], in
             [0, 10].
+        still_legs_s: A person none of whose legs (nor its body) has moved
+            :attr:`still_legs_m` from where they were at its birth this long after it is
+            deleted [s], in [0, 60] (0: not asked). A walker moves a foot within a stance;
+            chair legs that flickered into walking evidence before the map knew them do not.
+        still_legs_m: How far a leg must have moved by then [m], in [0, 1].
     """
 
     death_sigma_m: float = 0.9
@@ -56,6 +63,8 @@ class DeletionParameters:
     one_leg_s: float = 1.0
     probation_s: float = 2.0
     probation_travel_m: float = 0.3
+    still_legs_s: float = 0.8
+    still_legs_m: float = 0.05
 
     def __post_init__(self) -> None:
         check_in_range("death_sigma_m", self.death_sigma_m, 0.0, 10.0, "m", open_low=True)
@@ -64,6 +73,8 @@ class DeletionParameters:
         check_in_range("one_leg_s", self.one_leg_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("probation_s", self.probation_s, 0.0, 60.0, "s")
         check_in_range("probation_travel_m", self.probation_travel_m, 0.0, 10.0, "m")
+        check_in_range("still_legs_s", self.still_legs_s, 0.0, 60.0, "s")
+        check_in_range("still_legs_m", self.still_legs_m, 0.0, 1.0, "m")
 
 
 class PersonDeleter:
@@ -85,6 +96,7 @@ class PersonDeleter:
             if not all(leg.position_sigma_m > p.death_sigma_m for leg in person.legs.values())
             and time_s - person.last_measured_s <= p.max_unseen_s
             and not self._failed_probation(person, time_s)
+            and not self._legs_never_moved(person, time_s)
             and not self._on_one_leg(person, time_s)
         ]
         kept: list[Person] = []
@@ -93,6 +105,19 @@ class PersonDeleter:
                 kept.append(person)
         ids = {q.person_id for q in kept}
         return [q for q in persons if q.person_id in ids]
+
+    def _legs_never_moved(self, person: Person, time_s: float) -> bool:
+        p = self.parameters
+        if p.still_legs_s == 0.0 or person.established or time_s - person.born_s < p.still_legs_s:
+            return False
+        m = p.still_legs_m
+        return (
+            all(
+                min(float(np.hypot(*(leg.position - b))) for b in person.birth_legs) <= m
+                for leg in person.legs.values()
+            )
+            and float(np.hypot(*(person.body_position - person.birth_position))) <= m
+        )
 
     def _on_one_leg(self, person: Person, time_s: float) -> bool:
         legs = person.legs

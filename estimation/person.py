@@ -187,6 +187,7 @@ class Person:
         self.started_s = float(time_s)  # its filters' first time
         self.born_s = float(time_s)  # when it was confirmed (the tracker may replay before)
         self.birth_position = 0.5 * (np.asarray(legs[0]) + np.asarray(legs[1]))
+        self.birth_legs = tuple(np.asarray(leg, dtype=float).copy() for leg in legs)
         self.established = False  # kept walking through its probation (estimation.deletion)
         self._stage = StageEstimator(self.parameters.stage)
         self.direction = (

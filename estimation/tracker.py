@@ -222,6 +222,7 @@ class MultiPersonTracker:
             self.retrodicted.append(dataclasses.replace(past, retrodicted=True))
         # Its probation (estimation.deletion) runs from now: the window already showed travel.
         person.born_s, person.birth_position = time_s, person.body_position
+        person.birth_legs = tuple(leg.position.copy() for leg in person.legs.values())
         return person
 
     def _near_a_person(self, candidate: LegCandidate) -> bool:
