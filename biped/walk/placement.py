@@ -89,7 +89,7 @@ class FootPlacer:
     @property
     def next_side(self) -> str:
         """The foot that swings at the next step: the right first, as the seed's Stage 1."""
-        return "right" if self.index % 2 == 0 else "left"  # the right first
+        return "right" if self.index % 2 == 0 else "left"
 
     def place(self, step: Step) -> SwingPlan:
         """The next swing, to ``step``'s placement; its OCP is solved or taken from the cache."""
