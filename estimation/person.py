@@ -231,7 +231,8 @@ class Person:
     def _remember(self, where: np.ndarray, time_s: float) -> None:
         """Add a measured leg centre to the trail (one per leg per 50 ms, the last 30 s)."""
         trail = self._trail
-        recent = [w for t, w in list(trail)[-2:] if time_s - t < _TRAIL_STEP_S]
+        last = [trail[k] for k in range(-min(2, len(trail)), 0)]  # O(1): no copy of the trail
+        recent = [w for t, w in last if time_s - t < _TRAIL_STEP_S]
         if not any(float(np.hypot(*(w - where))) <= _OWN_BACKGROUND_M / 2 for w in recent):
             trail.append((time_s, where.copy()))
         while trail and trail[0][0] < time_s - _TRAIL_S:
