@@ -29,6 +29,7 @@ from biped.pedestrian import (
     ReactivePedestrian,
     RobotSighting,
 )
+from biped.population import POPULATIONS, Population
 from biped.section import LegSection, LegSectioner
 from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.swing import (
@@ -50,6 +51,7 @@ __all__ = [
     "HEIGHT_RANGE_M",
     "LEG_LINKS",
     "MASS_RANGE_KG",
+    "POPULATIONS",
     "SEGMENT_LENGTH_FRACTIONS",
     "SEGMENT_MASS_FRACTIONS",
     "SIDES",
@@ -69,6 +71,7 @@ __all__ = [
     "LiveWalk",
     "PedestrianDecision",
     "PedestrianParameters",
+    "Population",
     "ReactivePedestrian",
     "RobotSighting",
     "SegmentNorm",

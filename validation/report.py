@@ -23,6 +23,7 @@ import numpy as np
 
 from biped.gait import SIDES, AccelerationForm, GaitParameters
 from biped.model import HumanModel
+from biped.population import Population
 from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
@@ -124,8 +125,9 @@ def sample_trials(
 ) -> list[EstimatorTrial]:
     """The seed's two Fig. 4 walks (strides 0.7 m and 0.4 m), then sampled normal walkers.
 
-    Heights are uniform in [1.55, 1.95] m, speeds in [0.9, 1.5] m/s (normative stride and
-    period for them, :meth:`GaitParameters.normal`), masses from a BMI uniform in [19, 27].
+    The walkers are the ``report`` population (:data:`biped.population.POPULATIONS`: heights
+    uniform in [1.55, 1.95] m, speeds in [0.9, 1.5] m/s, masses from a BMI uniform in [19, 27]),
+    with the normative stride and period for them (:meth:`GaitParameters.normal`).
 
     Raises:
         ValueError: If ``count`` is not in [1, 10000], or the spec or the noise is not valid
@@ -133,6 +135,7 @@ def sample_trials(
     """
     check_integer("trials", count, 1, 10_000)
     LaserSpec.preset(spec, noise_sigma_m=noise_sigma_m)
+    walkers = Population.preset("report")
     trials = [
         EstimatorTrial(
             "seed Fig. 4a: stride 0.7 m", 1.75, 70.0, 0.7, 1.2, noise_sigma_m, spec, 10, 0
@@ -142,9 +145,7 @@ def sample_trials(
         ),
     ][:count]
     for k in range(len(trials), count):
-        height = float(rng.uniform(1.55, 1.95))
-        speed = float(rng.uniform(0.9, 1.5))
-        mass = float(np.clip(rng.uniform(19.0, 27.0) * height**2, 30.0, 150.0))
+        height, mass, speed = walkers.draw(rng)
         gait = GaitParameters.normal(height_m=height, speed_mps=speed)
         steps = max(4, int((ROBOT_AHEAD_M - 1.2) / gait.step_length_m))
         trials.append(

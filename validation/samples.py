@@ -94,18 +94,18 @@ def _round(x: float, digits: int = 4) -> float:
 def sample_parameters(index: int, rng: np.random.Generator, spec: str) -> SampleParameters:
     """Draw one sample's parameters.
 
-    Heights N(1.72, 0.09) m clipped to [1.5, 2.0], BMI uniform in [19, 28], speeds N(1.25, 0.15)
-    m/s clipped to [0.8, 1.7] with the normative stride and period (±5 % spread), step width
+    The ``dataset`` population (:data:`biped.population.POPULATIONS`: heights N(1.72, 0.09) m
+    clipped to [1.5, 2.0], BMI uniform in [19, 28], speeds N(1.25, 0.15) m/s clipped to
+    [0.8, 1.7]) with the normative stride and period (±5 % spread), step width
     0.055 H ± 20 %; straight, curved (up to ±0.3 rad) or dodging (lateral shift up to ±0.4 m)
     paths; the robot static ahead, approaching at up to 0.6 m/s, or crossing; noise σ 5-20 mm,
     dropout up to 5 %, up to 3 clutter poles. Values are rounded (to 0.1 mm, 0.1 ms, 1e-4) so
     that similar walkers share cached swing solutions.
     """
     from biped.gait import GaitParameters
+    from biped.population import Population
 
-    height = float(np.clip(rng.normal(1.72, 0.09), 1.5, 2.0))
-    mass = float(np.clip(rng.uniform(19.0, 28.0) * height**2, 35.0, 140.0))
-    speed = float(np.clip(rng.normal(1.25, 0.15), 0.8, 1.7))
+    height, mass, speed = Population.preset("dataset").draw(rng)
     gait = GaitParameters.normal(height_m=height, speed_mps=speed)
     stride = gait.stride_m * float(rng.uniform(0.95, 1.05))
     period = gait.period_s * float(rng.uniform(0.95, 1.05))

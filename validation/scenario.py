@@ -18,6 +18,7 @@ import numpy as np
 
 from biped import GaitParameters
 from biped.pedestrian import PedestrianParameters
+from biped.population import Population
 from common.checks import check_in_range
 from robot import PRESETS, LaserSpec
 from validation.errors import UnknownScenario
@@ -161,25 +162,28 @@ def sample_scenario(
 
     The geometry is varied around the base's; a base with a stride keeps it.
 
-    Sampled: the pedestrian's height (1.55-1.90 m), speed (1.0-1.5 m/s, with a one in five
-    chance of the seed's short 0.4 m stride instead), lateral offset (±0.3 m), crossing angle
-    (±10°), start distance (±0.5 m), preferred side (p_right 0.3-0.7), p_comply (0.5-1),
-    the range noise (0-2 cm), and the rest of the pedestrian's reaction: reaction distance
-    (3.5-6 m), clearance (0.8-1 m), shift per step (0.2-0.3 m), cue threshold (0.05-0.12
-    m/s), anticipation (0.5-1.5 s), ambiguity (0.1-0.3 m), re-deciding (four in five).
+    Sampled: the pedestrian from the ``encounter`` population (:data:`biped.population.
+    POPULATIONS`: height 1.55-1.90 m, speed 1.0-1.5 m/s, BMI 22 × (0.85-1.2)) with a one in
+    five chance of the seed's short 0.4 m stride instead of the normative one, lateral offset
+    (±0.3 m), crossing angle (±10°), start distance (±0.5 m), preferred side (p_right
+    0.3-0.7), p_comply (0.5-1), the range noise (0-2 cm), and the rest of the pedestrian's
+    reaction: reaction distance (3.5-6 m), clearance (0.8-1 m), shift per step (0.2-0.3 m),
+    cue threshold (0.05-0.12 m/s), anticipation (0.5-1.5 s), ambiguity (0.1-0.3 m),
+    re-deciding (four in five).
 
     Every value is drawn, in the same order, whatever is given, so that fixing ``p_comply``
     or the noise leaves the rest of the trial as it was (common random numbers); a base with
     its own noise (``noisy``) keeps it unless ``noise_sigma_m`` is given.
     """
     base = base if base is not None else SCENARIOS["head-on"]
-    height = float(rng.uniform(1.55, 1.90))
-    speed = float(rng.uniform(1.0, 1.5))
+    walkers = Population.preset("encounter")
+    height = walkers.height(rng)
+    speed = walkers.speed(rng)
     stride = 0.4 if rng.random() < 0.2 else 0.0
     comply = float(rng.uniform(0.5, 1.0))
     noise = float(rng.uniform(0.0, 0.02))
     p_right = float(rng.uniform(0.3, 0.7))
-    mass = float(np.clip(22.0 * height**2 * rng.uniform(0.85, 1.2), 30.0, 150.0))
+    mass = walkers.mass(rng, height)
     offset = float(rng.uniform(-0.3, 0.3))
     angle = float(np.radians(rng.uniform(-10.0, 10.0)))
     distance = float(rng.uniform(4.5, 5.5))
