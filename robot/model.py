@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from common.planar import to_world
 from robot.errors import RobotError
 
 if TYPE_CHECKING:
@@ -81,9 +82,7 @@ class PowerBot:
 
     def footprint_in_world(self, x_m: float, y_m: float, yaw_rad: float) -> np.ndarray:
         """The footprint polygon placed at a pose in the world frame, shape (4, 2) [m]."""
-        c, s = np.cos(yaw_rad), np.sin(yaw_rad)
-        rotation = np.array([[c, -s], [s, c]])
-        return self.footprint_m @ rotation.T + np.array([x_m, y_m])
+        return to_world((x_m, y_m, yaw_rad), self.footprint_m)
 
     @staticmethod
     def urdf_path() -> Path:

@@ -27,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
+from common.planar import compose, invert
 from robot.base import BaseState
 from robot.errors import LogError
 from robot.laser import Scan
 
-__all__ = ["ScanLog", "compose", "invert", "laser_scan_topics", "read_log"]
+__all__ = ["ScanLog", "laser_scan_topics", "read_log"]
 
 _LASER_SCAN_TYPES = ("sensor_msgs/msg/LaserScan", "sensor_msgs/LaserScan")
 _TF_TYPES = ("tf2_msgs/msg/TFMessage", "tf/msg/tfMessage", "tf2_msgs/TFMessage")
@@ -96,22 +97,6 @@ class _Edge:
         (x0, y0, a0), (x1, y1, a1) = self.poses[k - 1], self.poses[k]
         turn = math.remainder(a1 - a0, 2 * math.pi)
         return (x0 + w * (x1 - x0), y0 + w * (y1 - y0), a0 + w * turn)
-
-
-def compose(
-    first: tuple[float, float, float], second: tuple[float, float, float]
-) -> tuple[float, float, float]:
-    """The planar transform ``first ∘ second`` (second expressed in first's child frame)."""
-    x, y, yaw = first
-    c, s = math.cos(yaw), math.sin(yaw)
-    return (x + c * second[0] - s * second[1], y + s * second[0] + c * second[1], yaw + second[2])
-
-
-def invert(pose: tuple[float, float, float]) -> tuple[float, float, float]:
-    """The inverse planar transform."""
-    x, y, yaw = pose
-    c, s = math.cos(yaw), math.sin(yaw)
-    return (-(c * x + s * y), s * x - c * y, -yaw)
 
 
 class _TfTree:

@@ -17,6 +17,7 @@ from biped.gait import SIDES
 from biped.model import HumanModel
 from biped.section import LegSection, LegSectioner
 from biped.trajectory import GaitTrajectory
+from common.planar import compose
 from robot.base import BaseState, DifferentialDrive
 from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 from robot.log import LoggedScan
@@ -58,12 +59,8 @@ class WalkScan:
 def laser_pose(base: BaseState, robot: PowerBot) -> tuple[float, float, float]:
     """The laser's (x, y, yaw) in the world for a base state."""
     offset = robot.transform_laser_to_base
-    c, s = math.cos(base.yaw_rad), math.sin(base.yaw_rad)
-    return (
-        base.x_m + c * offset[0, 3] - s * offset[1, 3],
-        base.y_m + s * offset[0, 3] + c * offset[1, 3],
-        base.yaw_rad + math.atan2(offset[1, 0], offset[0, 0]),
-    )
+    mounting = (float(offset[0, 3]), float(offset[1, 3]), math.atan2(offset[1, 0], offset[0, 0]))
+    return compose((base.x_m, base.y_m, base.yaw_rad), mounting)
 
 
 def sense_legs(

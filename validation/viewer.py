@@ -23,9 +23,10 @@ from biped.gait import SIDES
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 from common.files import write_atomic
+from common.planar import rotation
 
 if TYPE_CHECKING:
-    from validation.simulation import EncounterRecord
+    from validation.run.simulation import EncounterRecord
 
 __all__ = [
     "add_encounter_animation",
@@ -209,8 +210,7 @@ def _powerbot_mesh() -> mg.TriangularMeshGeometry:
 
 def _planar(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
     transform = np.eye(4)
-    c, s = np.cos(yaw), np.sin(yaw)
-    transform[:2, :2] = [[c, -s], [s, c]]
+    transform[:2, :2] = rotation(yaw)
     transform[:3, 3] = (x, y, z)
     return transform
 

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from common.planar import point_to_world
+
 __all__ = [
     "Pose",
     "configuration_to_world",
@@ -70,9 +72,7 @@ def configuration_to_world(q: np.ndarray, xy: np.ndarray, yaw_rad: float) -> np.
         yaw_rad: The walker's x axis direction in the world [rad].
     """
     out = np.array(q, dtype=float)
-    c, s = math.cos(yaw_rad), math.sin(yaw_rad)
-    out[0] = c * q[0] - s * q[1] + xy[0]
-    out[1] = s * q[0] + c * q[1] + xy[1]
+    out[0], out[1] = point_to_world((float(xy[0]), float(xy[1]), yaw_rad), q[0], q[1])
     hz, hw = math.sin(yaw_rad / 2), math.cos(yaw_rad / 2)
     x, y, z, w = q[3], q[4], q[5], q[6]
     out[3] = hw * x - hz * y

@@ -13,6 +13,7 @@ from biped.walk.frames import configuration_to_world, heading_vector
 from biped.walk.placement import Step, SwingPlan
 from biped.walk.timeline import Phase
 from biped.walk.walker import Walker
+from common.planar import point_to_world
 
 __all__ = ["LiveWalk"]
 
@@ -95,8 +96,8 @@ class LiveWalk:
 
     def to_world(self, xy: np.ndarray) -> np.ndarray:
         """A point of the walker's frame in the world [m]."""
-        c, s = math.cos(self.heading_rad), math.sin(self.heading_rad)
-        return self.origin_xy + np.array([c * xy[0] - s * xy[1], s * xy[0] + c * xy[1]])
+        pose = (float(self.origin_xy[0]), float(self.origin_xy[1]), self.heading_rad)
+        return np.array(point_to_world(pose, float(xy[0]), float(xy[1])))
 
     @property
     def walking_heading_rad(self) -> float:

@@ -10,8 +10,9 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_typestore
 
+from common.planar import compose, invert
 from robot.errors import LogError
-from robot.recording import compose, invert, laser_scan_topics, read_log
+from robot.recording import laser_scan_topics, read_log
 
 REAL_LOG = Path(__file__).parents[1] / "data" / "real-logs" / "positive_4.bag"
 TYPES = get_typestore(Stores.ROS2_HUMBLE)
