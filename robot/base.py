@@ -51,6 +51,27 @@ class DriveLimits:
             if not (value > 0.0 and math.isfinite(value)):
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
 
+    def check(self, state: BaseState) -> None:
+        """Refuse a state the base cannot be in: a pose not finite, a speed beyond the limits.
+
+        Raises:
+            ValueError: Naming the field (``x_m``, ``y_m``, ``yaw_rad``, ``v_mps`` or
+                ``omega_radps``), its valid range and the value.
+        """
+        for name in ("x_m", "y_m", "yaw_rad"):
+            value = getattr(state, name)
+            if not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value}")
+        v = self.max_speed_mps
+        if not abs(state.v_mps) <= v:
+            raise ValueError(f"v_mps must be in [-{v:g}, {v:g}] m/s, got {state.v_mps:g}")
+        w = self.max_turn_rate_radps
+        if not abs(state.omega_radps) <= w:
+            raise ValueError(
+                f"omega_radps must be in [-{math.degrees(w):g}, {math.degrees(w):g}] deg/s, "
+                f"got {math.degrees(state.omega_radps):g} deg/s"
+            )
+
 
 @dataclass(frozen=True)
 class BaseState:

@@ -31,7 +31,10 @@ def test_the_tracker_and_the_controllers_load_none_of_the_body_simulator(package
 
 
 def test_reading_and_tracking_a_log_loads_none_of_the_body_simulator() -> None:
-    assert _loaded_after("import robot.recording, validation.cli.track, validation.tracks") == []
+    assert (
+        _loaded_after("import robot.recording, validation.cli.track, validation.reports.tracks")
+        == []
+    )
 
 
 def test_the_body_simulator_is_still_one_import_away() -> None:

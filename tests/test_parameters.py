@@ -15,9 +15,9 @@ from estimation.initiation import InitiationParameters
 from estimation.legs import DetectorParameters
 from estimation.stage import StageParameters
 from robot.laser import Clutter, LaserSpec
-from validation.dataset import sample_parameters
-from validation.report import sample_trials
-from validation.scenario import Scenario
+from validation.compare.estimator import sample_trials
+from validation.datasets.dataset import sample_parameters
+from validation.run.scenario import Scenario
 
 _SICK = LaserSpec.preset("sick-lms200-1deg")
 _SWING = SwingSpec(step_from_m=1.0, step_to_m=2.0, swing_time_s=0.4, hip_travel_m=1.2)

@@ -1,12 +1,19 @@
-"""validation: comparing estimates with the ground truth, reports, views and the CLI.
+"""validation: run encounters, compare what came of them with the truth, report it.
 
-:mod:`validation.metrics` (estimator metrics), :mod:`validation.report` (the estimator
-accuracy report), :mod:`validation.tracks` (tracker output as Parquet),
-:mod:`validation.dataset` (gait datasets), :mod:`validation.viewer` (meshcat),
-:mod:`validation.scenario`,
-:mod:`validation.simulation` (the closed loop), :mod:`validation.outcome` (encounter metrics),
-:mod:`validation.encounter` (one encounter's report), :mod:`validation.evaluation` (the Monte
-Carlo comparison), :mod:`validation.bench` and :mod:`validation.cli` (``pedlab``).
+- :mod:`validation.run`: one encounter — :mod:`~validation.run.scenario` (its set-up),
+  :mod:`~validation.run.simulation` (the closed loop) and :mod:`~validation.run.outcome` (what
+  came of it: the seed's taxonomy, proxemics).
+- :mod:`validation.compare`: many runs against the truth or each other —
+  :mod:`~validation.compare.metrics` (estimator metrics), :mod:`~validation.compare.estimator`
+  (the accuracy report's trials and trackers) and :mod:`~validation.compare.evaluation` (the
+  controllers on shared seeds).
+- :mod:`validation.reports`: the files people read — ``<name>_plots`` and
+  ``write_<name>_report`` for the estimator, an encounter and an evaluation, and the tracks of
+  ``pedlab track`` (:mod:`~validation.reports.tracks`).
+- :mod:`validation.datasets`: gait datasets (:mod:`~validation.datasets.samples`: what a
+  sample is and how it is drawn; :mod:`~validation.datasets.dataset`: on disk).
+- :mod:`validation.viewer` (meshcat), :mod:`validation.bench` and :mod:`validation.cli`
+  (``pedlab``, one module per command group).
 """
 
 from common.lazy import attach_stub

@@ -1,24 +1,15 @@
-from validation.dataset import (
-    DATASET_SCHEMA_VERSION,
-    generate_dataset,
-    load,
-    verify_dataset,
+from validation.compare.estimator import (
+    EstimatorTrial,
+    run_estimator_trial,
+    sample_trials,
+    summarise,
 )
-from validation.encounter import write_encounter_report
-from validation.errors import (
-    DatasetError,
-    DatasetExists,
-    UnknownScenario,
-    UnknownSchema,
-    ValidationError,
-)
-from validation.evaluation import (
+from validation.compare.evaluation import (
     evaluate,
     sample_encounters,
     summarise_outcomes,
-    write_evaluation_report,
 )
-from validation.metrics import (
+from validation.compare.metrics import (
     EstimatorRun,
     LandingScore,
     landing_score,
@@ -26,17 +17,26 @@ from validation.metrics import (
     stage_confusion,
     swaps_per_100_scans,
 )
-from validation.outcome import OUTCOMES, EncounterOutcome, clopper_pearson, encounter_outcome
-from validation.report import (
-    EstimatorTrial,
-    run_estimator_trial,
-    sample_trials,
-    summarise,
-    write_estimator_report,
+from validation.datasets.dataset import (
+    DATASET_SCHEMA_VERSION,
+    generate_dataset,
+    load,
+    verify_dataset,
 )
-from validation.samples import SampleParameters, sample_parameters
-from validation.scenario import SCENARIOS, Scenario, sample_scenario, scenario
-from validation.simulation import EncounterRecord, load_record, run_encounter
+from validation.datasets.samples import SampleParameters, sample_parameters
+from validation.errors import (
+    DatasetError,
+    DatasetExists,
+    UnknownScenario,
+    UnknownSchema,
+    ValidationError,
+)
+from validation.reports.encounter import write_encounter_report
+from validation.reports.estimator import write_estimator_report
+from validation.reports.evaluation import format_table, write_evaluation_report
+from validation.run.outcome import OUTCOMES, EncounterOutcome, clopper_pearson, encounter_outcome
+from validation.run.scenario import SCENARIOS, Scenario, sample_scenario, scenario
+from validation.run.simulation import EncounterRecord, load_record, run_encounter
 from validation.viewer import (
     add_encounter_animation,
     add_human,
@@ -68,6 +68,7 @@ __all__ = [
     "clopper_pearson",
     "encounter_outcome",
     "evaluate",
+    "format_table",
     "generate_dataset",
     "human_page",
     "landing_score",

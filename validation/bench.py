@@ -33,7 +33,7 @@ from robot.model import PowerBot
 
 if TYPE_CHECKING:
     from estimation.tracker import PedestrianEstimate
-    from validation.simulation import EncounterRecord
+    from validation.run.simulation import EncounterRecord
 
 __all__ = ["BenchResult", "format_results", "run_benchmarks"]
 
@@ -139,8 +139,8 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
     """A guidance controller step, and the seed's encounter in closed loop (warm swing cache)."""
     from control import Situation, VoluntaryGuidance
     from robot.base import BaseState
-    from validation.scenario import scenario
-    from validation.simulation import run_encounter
+    from validation.run.scenario import scenario
+    from validation.run.simulation import run_encounter
 
     cache = SwingCache()
     run_encounter(scenario(), "guidance", seed=0, cache=cache)  # solves the swings once

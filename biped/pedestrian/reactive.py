@@ -74,7 +74,7 @@ class PedestrianParameters:
     """How the pedestrian reacts.
 
     ``pedlab evaluate`` samples every one of them per trial
-    (:func:`~validation.scenario.sample_scenario`), with the walker and the sensor.
+    (:func:`~validation.run.scenario.sample_scenario`), with the walker and the sensor.
 
     Attributes:
         p_comply: Probability of taking the side opposite to the robot's visible lateral

@@ -16,11 +16,11 @@ def _bodies(name: str, count: int = 4000) -> np.ndarray:
 def test_report_population_is_uniform_in_its_ranges() -> None:
     bodies = _bodies("report")
     height, mass, speed = bodies.T
-    assert 1.55 <= height.min() and height.max() <= 1.95
+    assert height.min() >= 1.55 and height.max() <= 1.95
     assert height.mean() == pytest.approx(1.75, abs=0.01)
     assert speed.mean() == pytest.approx(1.2, abs=0.01)
     bmi = mass / height**2
-    assert 19.0 <= bmi.min() and bmi.max() <= 27.0
+    assert bmi.min() >= 19.0 and bmi.max() <= 27.0
     assert bmi.mean() == pytest.approx(23.0, abs=0.15)
 
 
@@ -29,18 +29,18 @@ def test_dataset_population_is_the_clipped_normal_adults() -> None:
     assert height.mean() == pytest.approx(1.72, abs=0.005)
     assert height.std() == pytest.approx(0.09, abs=0.005)
     assert speed.std() == pytest.approx(0.15, abs=0.008)
-    assert 0.8 <= speed.min() and speed.max() <= 1.7
-    assert 35.0 <= mass.min() and mass.max() <= 140.0
+    assert speed.min() >= 0.8 and speed.max() <= 1.7
+    assert mass.min() >= 35.0 and mass.max() <= 140.0
 
 
 def test_encounter_population_scales_its_bmi() -> None:
     height, mass, _ = _bodies("encounter").T
     bmi = mass / height**2
-    assert 22.0 * 0.85 - 1e-9 <= bmi.min() and bmi.max() <= 22.0 * 1.2 + 1e-9
+    assert bmi.min() >= 22.0 * 0.85 - 1e-9 and bmi.max() <= 22.0 * 1.2 + 1e-9
 
 
 def test_draw_order_is_the_presets() -> None:
-    """dataset draws the mass before the speed, report after: the same values, another order."""
+    """Dataset draws the mass before the speed, report after: the same values, another order."""
     for name, order in (("dataset", "hms"), ("report", "hsm")):
         population = POPULATIONS[name]
         body = population.draw(np.random.default_rng(3))

@@ -21,7 +21,7 @@ from estimation.tracker import PedestrianTracker, TimestampError, TrackerParamet
 from robot.base import BaseState
 from robot.laser import Clutter, LaserSpec, Scan
 from robot.survey import scan_walk
-from validation.metrics import landing_score
+from validation.compare.metrics import landing_score
 
 POLES = Clutter(circles=np.array([[2.0, 1.2, 0.03], [2.1, 1.4, 0.03], [3.0, -1.0, 0.02]]))
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -65,3 +66,18 @@ def test_bad_step_inputs_are_refused() -> None:
         drive.step(BaseState(), 0.0, 0.0, 0.0)
     with pytest.raises(ValueError, match="finite"):
         drive.step(BaseState(), math.nan, 0.0, 0.1)
+
+
+@pytest.mark.parametrize(
+    ("state", "named"),
+    [
+        (BaseState(x_m=math.nan), "x_m must be a finite number"),
+        (BaseState(yaw_rad=math.inf), "yaw_rad must be a finite number"),
+        (BaseState(v_mps=-2.5), "v_mps must be in [-2, 2] m/s, got -2.5"),
+        (BaseState(omega_radps=math.radians(400)), "omega_radps must be in [-360, 360] deg/s"),
+    ],
+)
+def test_states_the_base_cannot_be_in_are_refused(state: BaseState, named: str) -> None:
+    with pytest.raises(ValueError, match=re.escape(named)):
+        DriveLimits().check(state)
+    DriveLimits().check(BaseState(1.0, -2.0, 3.0, 2.0, -math.radians(360)))  # the limits hold

@@ -15,8 +15,8 @@ import pytest
 from PIL import Image
 
 from biped.swing import SwingCache
-from validation.scenario import scenario
-from validation.simulation import EncounterRecord, run_encounter
+from validation.run.scenario import scenario
+from validation.run.simulation import EncounterRecord, run_encounter
 
 CHROMIUM_FLAGS = [
     "--headless",

@@ -14,7 +14,7 @@ import yourdfpy
 
 from biped.trajectory import GaitTrajectory
 from validation.cli import main
-from validation.outcome import OUTCOMES
+from validation.run.outcome import OUTCOMES
 
 HEIGHT_TOLERANCE_M = 0.03  # the issue's ±0.03 m
 MASS_TOLERANCE_KG = 0.01
@@ -247,7 +247,7 @@ def test_track_on_a_scan_log_finds_the_walks_landings(
 ) -> None:
     import pyarrow.parquet as pq
 
-    from validation.metrics import landing_score
+    from validation.compare.metrics import landing_score
 
     source = walk.save(tmp_path / "w.parquet")
     assert main(["scan", "--gait", str(source), "-o", str(tmp_path / "s.mcap")]) == 0

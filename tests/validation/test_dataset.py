@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from validation.dataset import (
+from validation.datasets.dataset import (
     DatasetExists,
     UnknownSchema,
     generate_dataset,
@@ -149,7 +149,7 @@ def test_a_dask_cluster_gives_the_same_files(dataset: Path, tmp_path: Path) -> N
 def test_resume_refuses_a_different_request(dataset: Path, tmp_path: Path) -> None:
     import shutil
 
-    from validation.dataset import DatasetError
+    from validation.datasets.dataset import DatasetError
 
     copy = tmp_path / "again"
     shutil.copytree(dataset, copy)

@@ -8,13 +8,8 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from validation.evaluation import (
-    evaluate,
-    format_table,
-    sample_encounters,
-    summarise_outcomes,
-    write_evaluation_report,
-)
+from validation.compare.evaluation import evaluate, sample_encounters, summarise_outcomes
+from validation.reports.evaluation import format_table, write_evaluation_report
 
 CONTROLLERS = ("guidance", "none")
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from validation.metrics import (
+from validation.compare.metrics import (
     EstimatorRun,
     landing_score,
     rmse,

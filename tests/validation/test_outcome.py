@@ -10,7 +10,7 @@ import pytest
 from scipy.stats import binomtest
 
 from biped.pedestrian import PedestrianDecision
-from validation.outcome import (
+from validation.run.outcome import (
     INTIMATE_M,
     OUTCOMES,
     clopper_pearson,
@@ -18,7 +18,7 @@ from validation.outcome import (
     passing_side,
     same_way_dodge,
 )
-from validation.simulation import EncounterRecord
+from validation.run.simulation import EncounterRecord
 
 
 @pytest.mark.parametrize(("k", "n"), [(0, 300), (1, 300), (7, 50), (50, 50), (3, 10)])

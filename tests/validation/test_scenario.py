@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from validation.scenario import SCENARIOS, Scenario, UnknownScenario, sample_scenario, scenario
+from validation.run.scenario import SCENARIOS, Scenario, UnknownScenario, sample_scenario, scenario
 
 
 def test_the_default_is_the_seeds_experiment() -> None:

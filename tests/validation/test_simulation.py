@@ -17,8 +17,8 @@ from estimation import PedestrianEstimate, PedestrianTracker
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.model import PowerBot
-from validation.scenario import scenario
-from validation.simulation import (
+from validation.run.scenario import scenario
+from validation.run.simulation import (
     RECORD_SCHEMA_VERSION,
     EncounterRecord,
     footprint_separation,
@@ -66,7 +66,7 @@ def test_the_controller_sees_the_tracker_and_the_robot_only(
             returned.append(super().step(scan))
             return returned[-1]
 
-    monkeypatch.setattr("validation.simulation.PedestrianTracker", Recording)
+    monkeypatch.setattr("validation.run.simulation.PedestrianTracker", Recording)
     spy = _Spy()
     record = run_encounter(SHORT, spy, seed=0, cache=swing_cache)
     assert len(spy.seen) == len(record.time_s) == len(returned)

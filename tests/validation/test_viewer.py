@@ -11,7 +11,7 @@ import pytest
 
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
-from validation.simulation import EncounterRecord
+from validation.run.simulation import EncounterRecord
 from validation.viewer import write_encounter_page, write_gait_page, write_human_page
 
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
+from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
@@ -14,6 +15,7 @@ __all__ = [
     "DEFAULT_MASS_KG",
     "Runner",
     "add_subject_arguments",
+    "named_options",
     "subject_model",
 ]
 
@@ -45,3 +47,21 @@ def subject_model(args: argparse.Namespace) -> HumanModel:
     from biped.model import HumanModel  # imported late: `pedlab --help` stays instant
 
     return HumanModel.for_subject(args.height, args.mass)
+
+
+@contextmanager
+def named_options(options: Mapping[str, str]) -> Iterator[None]:
+    """Domain checks' errors, speaking of the command's options.
+
+    A message that begins with a field's name (``v_mps must be …``) begins with its option
+    instead (``--robot-speed must be …``). The checks stay in the domain's classes; the CLI
+    only names what the user typed.
+    """
+    try:
+        yield
+    except ValueError as err:
+        message = str(err)
+        for field, option in options.items():
+            if message.startswith(f"{field} "):
+                raise ValueError(option + message[len(field) :]) from err
+        raise

@@ -160,9 +160,9 @@ def _run_demo(args: argparse.Namespace) -> int:
 def _run_encounter(args: argparse.Namespace) -> int:
     from biped.swing import SwingCache
     from control import make_controller
-    from validation.encounter import write_encounter_report
-    from validation.scenario import scenario
-    from validation.simulation import run_encounter
+    from validation.reports.encounter import write_encounter_report
+    from validation.run.scenario import scenario
+    from validation.run.simulation import run_encounter
 
     chosen = scenario(args.scenario)
     changes: dict[str, Any] = {}
@@ -201,8 +201,9 @@ def _run_encounter(args: argparse.Namespace) -> int:
 
 def _run_evaluate(args: argparse.Namespace) -> int:
     from control import CONTROLLERS
-    from validation.evaluation import evaluate, format_table, write_evaluation_report
+    from validation.compare.evaluation import evaluate
     from validation.progress import ProgressBar
+    from validation.reports.evaluation import format_table, write_evaluation_report
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
     cache = args.output / "swing-cache"

@@ -126,7 +126,7 @@ def _run_view(args: argparse.Namespace) -> int:
             return _serve(vis, "the human")
     path = Path(args.target)
     if path.is_dir():
-        from validation.simulation import load_record
+        from validation.run.simulation import load_record
 
         if not (path / "run.json").is_file():
             raise ValueError(f"{path} holds no encounter (run.json): run `pedlab encounter -o DIR`")

@@ -89,8 +89,9 @@ def _run_report(args: argparse.Namespace) -> int:
     import numpy as np
 
     from biped.swing import SwingCache
+    from validation.compare.estimator import run_estimator_trial, sample_trials
     from validation.progress import ProgressBar
-    from validation.report import run_estimator_trial, sample_trials, write_estimator_report
+    from validation.reports.estimator import write_estimator_report
 
     trials = sample_trials(
         args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
@@ -119,7 +120,7 @@ def _run_report(args: argparse.Namespace) -> int:
 
 
 def _run_dataset(args: argparse.Namespace) -> int:
-    from validation.dataset import DatasetError, generate_dataset, verify_dataset
+    from validation.datasets.dataset import DatasetError, generate_dataset, verify_dataset
     from validation.progress import ProgressBar
 
     try:

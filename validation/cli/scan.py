@@ -6,9 +6,19 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner
+from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner, named_options
 
 __all__ = ["register"]
+
+_START_OPTIONS = {
+    "x_m": "--robot-x",
+    "y_m": "--robot-y",
+    "yaw_rad": "--robot-yaw",
+    "v_mps": "--robot-speed",
+    "omega_radps": "--robot-turn-rate",
+    "noise_sigma_m": "--noise",
+    "dropout_probability": "--dropout",
+}
 
 
 def register(commands: Any) -> dict[str, Runner]:
@@ -78,7 +88,8 @@ def _run_scan(args: argparse.Namespace) -> int:
         changes["noise_sigma_m"] = args.noise
     if args.dropout is not None:
         changes["dropout_probability"] = args.dropout
-    spec = LaserSpec.preset(args.spec, **changes)
+    with named_options(_START_OPTIONS):
+        spec = LaserSpec.preset(args.spec, **changes)
     if args.gait is None:
         from biped.gait import GaitParameters
         from biped.model import HumanModel
@@ -94,25 +105,6 @@ def _run_scan(args: argparse.Namespace) -> int:
         raise ValueError(f"--gait must be an existing gait file, got {args.gait}")
     else:
         walk = GaitTrajectory.load(args.gait)
-    for option, value in (
-        ("--robot-x", args.robot_x),
-        ("--robot-y", args.robot_y),
-        ("--robot-yaw", args.robot_yaw),
-    ):
-        if not math.isfinite(value):
-            raise ValueError(f"{option} must be a finite number, got {value}")
-    limits = DriveLimits()
-    if abs(args.robot_speed) > limits.max_speed_mps:
-        raise ValueError(
-            f"--robot-speed must be in [-{limits.max_speed_mps:g}, {limits.max_speed_mps:g}] "
-            f"m/s, got {args.robot_speed:g}"
-        )
-    max_turn = math.degrees(limits.max_turn_rate_radps)
-    if abs(args.robot_turn_rate) > max_turn:
-        raise ValueError(
-            f"--robot-turn-rate must be in [-{max_turn:g}, {max_turn:g}] deg/s, "
-            f"got {args.robot_turn_rate:g}"
-        )
     start = BaseState(
         args.robot_x,
         args.robot_y,
@@ -120,6 +112,8 @@ def _run_scan(args: argparse.Namespace) -> int:
         args.robot_speed,
         math.radians(args.robot_turn_rate),
     )
+    with named_options(_START_OPTIONS):
+        DriveLimits().check(start)
     scans = scan_walk(walk, spec, start, np.random.default_rng(args.seed))
     offset = PowerBot.load().transform_laser_to_base[:3, 3]
     path = write_scans(args.output, [s.logged for s in scans], laser_in_base=tuple(offset))

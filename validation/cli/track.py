@@ -131,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     from estimation.tracker import MultiPersonTracker
     from robot.recording import read_log
     from validation.progress import ProgressBar
-    from validation.tracks import tracks_figure, write_tracks
+    from validation.reports.tracks import tracks_figure, write_tracks
 
     params_path = args.output.with_name(args.output.stem + ".params.toml")
     outputs = [args.output, params_path] + ([args.plot] if args.plot else [])

@@ -5,19 +5,15 @@ PowerBot; its legs are scanned at the laser's rate with the chosen sensor noise;
 through four trackers — the seed's filter with A_ave as eq. 13 writes it, the same with the
 kinematically consistent A_ave, the constant-velocity baseline (u = 0), and the seed's filter
 with pedlab's footprint landing rule instead of the seed's — and each is scored against
-the ground truth with :mod:`validation.metrics`. The report is ``report.html`` (plots
+the ground truth with :mod:`validation.compare.metrics`. The report is ``report.html`` (plots
 embedded), the plots as PNG, and ``metrics.json``.
 """
 
 from __future__ import annotations
 
-import base64
-import json
 import math
-import os
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -28,7 +24,6 @@ from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
 from common.checks import check_integer
-from common.files import write_atomic
 from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters
 from robot.base import BaseState
@@ -36,8 +31,7 @@ from robot.laser import LaserSpec
 from robot.model import PowerBot
 from robot.survey import WalkScan, scan_walk
 from validation.checks import check_walker_and_laser
-from validation.html import STYLE
-from validation.metrics import (
+from validation.compare.metrics import (
     EstimatorRun,
     landing_score,
     rmse,
@@ -52,7 +46,6 @@ __all__ = [
     "run_estimator_trial",
     "sample_trials",
     "summarise",
-    "write_estimator_report",
 ]
 
 VARIANTS: dict[str, TrackerParameters] = {
@@ -259,7 +252,7 @@ def _track(
 
 
 def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
-    """Aggregate metrics of one variant over trials (see :mod:`validation.metrics`)."""
+    """Aggregate metrics of one variant over trials (see :mod:`validation.compare.metrics`)."""
 
     def gather(function: Callable[[EstimatorRun, str], np.ndarray]) -> np.ndarray:
         parts = [function(run, side) for run in runs for side in SIDES]
@@ -315,96 +308,3 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         "nees_mean": float(np.mean(nees)) if len(nees) else float("nan"),
         "tracked_fraction": tracked / scans if scans else float("nan"),
     }
-
-
-def _verdict(name: str, value: float) -> str:
-    goal = GOALS[name]
-    if not math.isfinite(value):
-        return "n/a"
-    ok = (
-        value <= goal
-        if name in ("hidden_position_rmse_m", "landing_latency_median_s")
-        else value >= goal
-    )
-    return "meets" if ok else "misses"
-
-
-def _gain(summaries: dict[str, dict[str, object]]) -> float:
-    """1 - (the seed filter's hidden-leg RMSE) / (the constant-velocity one's); goal ≥ 0.3."""
-    seed = float(summaries["seed eq. 13"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
-    cv = float(summaries["constant velocity"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
-    return 1.0 - seed / cv if cv > 0 else float("nan")
-
-
-def write_estimator_report(
-    folder: str | os.PathLike[str],
-    trials: list[EstimatorTrial],
-    walks: list[GaitTrajectory],
-    runs: list[dict[str, EstimatorRun]],
-) -> dict[str, object]:
-    """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics."""
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    summaries = {name: summarise([r[name] for r in runs]) for name in VARIANTS}
-    from validation.report_plots import report_plots  # it imports this module
-
-    plots = report_plots(trials, walks, runs, summaries)
-    for name, data in plots.items():
-        write_atomic(folder / name, data)
-    gain = _gain(summaries)
-    metrics: dict[str, object] = {
-        "trials": [asdict(t) for t in trials],
-        "variants": summaries,
-        "goals": GOALS,
-        "hidden_gain_over_constant_velocity": gain,
-    }
-    write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
-    rows = []
-    shown = [
-        ("position_rmse_m", "position RMSE [m]"),
-        ("hidden_position_rmse_m", "position RMSE while hidden [m]"),
-        ("velocity_rmse_mps", "velocity RMSE [m/s]"),
-        ("hidden_velocity_rmse_mps", "velocity RMSE while hidden [m/s]"),
-        ("hidden_fraction", "fraction of leg-scans hidden"),
-        ("stage_accuracy", "stage accuracy (single support)"),
-        ("landing_latency_median_s", "landing |latency|, median [s]"),
-        ("landing_bias_median_s", "landing latency, signed median (bias) [s]"),
-        ("landing_latency_p90_s", "landing |latency|, 90th percentile [s]"),
-        ("landing_report_delay_median_s", "landing reported after the heel strike, median [s]"),
-        ("landing_precision", "landing precision (±100 ms)"),
-        ("landing_recall", "landing recall (±100 ms)"),
-        ("swaps_per_100_scans", "left/right swaps per 100 scans"),
-        ("nis_mean", "mean NIS (χ² 2 dof: 2)"),
-        ("nees_mean", "mean NEES (χ² 4 dof: 4)"),
-        ("tracked_fraction", "fraction of scans with a track"),
-    ]
-    for key, label in shown:
-        cells = []
-        for name in VARIANTS:
-            value = float(summaries[name][key])  # type: ignore[arg-type]
-            verdict = f" ({_verdict(key, value)})" if key in GOALS else ""
-            cells.append(f"<td>{value:.3f}{verdict}</td>")
-        rows.append(f"<tr><th>{label}</th>{''.join(cells)}</tr>")
-    images = "".join(
-        f'<h2>{name}</h2><img src="data:image/png;base64,{base64.b64encode(data).decode()}"/>'
-        for name, data in plots.items()
-    )
-    trial_rows = "".join(
-        f"<tr><td>{t.label}</td><td>{t.stride_m:.2f}</td><td>{t.period_s:.2f}</td>"
-        f"<td>{t.noise_sigma_m * 1000:.0f}</td><td>{t.spec}</td></tr>"
-        for t in trials
-    )
-    html = f"""<!doctype html><html><head><meta charset="utf-8">
-<title>pedlab estimator report</title><style>{STYLE}</style></head><body>
-<h1>Estimator accuracy</h1>
-<p>{len(trials)} trials; the robot stands {ROBOT_AHEAD_M} m ahead of each walker's start,
-facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
-≤ 40 ms, precision and recall ≥ 98 %, the seed filter ≥ 30 % better than constant velocity
-while hidden (here: {100 * gain:.0f} %). A
-landing's latency is the time it is dated to minus the heel strike's; the row "reported after
-the heel strike" is when the tracker says so.</p>
-<table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
-<h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
-<th>laser</th></tr>{trial_rows}</table>{images}</body></html>"""
-    write_atomic(folder / "report.html", html)
-    return metrics

@@ -36,9 +36,9 @@ import pyarrow.parquet as pq
 
 from common.checks import check_in_range
 from common.files import write_atomic
+from validation.datasets.samples import SampleParameters, sample_parameters
 from validation.errors import DatasetError, DatasetExists, UnknownSchema
 from validation.parallel import map_jobs
-from validation.samples import SampleParameters, sample_parameters
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory

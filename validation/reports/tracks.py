@@ -129,7 +129,7 @@ def tracks_figure(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from validation.html import figure_png
+    from validation.reports.html import figure_png
 
     figure, (top, waterfall) = plt.subplots(1, 2, figsize=(15, 6.5))
     t0 = scans[0].stamp_s if scans else 0.0

@@ -29,13 +29,14 @@ import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
 from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
+from common.planar import to_frame, to_world
 from control import Command, ControlEvent, Controller, Situation, make_controller
 from estimation import PedestrianEstimate, PedestrianTracker, TrackerParameters
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.survey import laser_pose, sense_legs
-from validation.scenario import Scenario
+from validation.run.scenario import Scenario
 
 __all__ = [
     "FAR_M",
@@ -75,14 +76,14 @@ def footprint_separation(
         # distance to the footprint's circumcircle is within a leg's radius of the true one.
         return nearest - reach
     points_world = np.concatenate(segments)[:, 0, :]
-    c, s = math.cos(base.yaw_rad), math.sin(base.yaw_rad)
-    local = (points_world - np.array([base.x_m, base.y_m])) @ np.array([[c, -s], [s, c]])
+    pose = (base.x_m, base.y_m, base.yaw_rad)
+    local = to_frame(pose, points_world)
     low, high = footprint_in_robot.min(axis=0), footprint_in_robot.max(axis=0)
     outside = np.maximum(np.maximum(low - local, local - high), 0.0)
     distance = float(np.sqrt((outside**2).sum(axis=1)).min())
     if distance == 0.0:
         return 0.0
-    corners = footprint_in_robot @ np.array([[c, s], [-s, c]]) + np.array([base.x_m, base.y_m])
+    corners = to_world(pose, footprint_in_robot)
     all_segments = np.concatenate(segments)
     a, b = all_segments[:, 0, :], all_segments[:, 1, :]
     for corner in corners:

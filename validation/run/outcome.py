@@ -28,7 +28,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.stats import beta
 
-from validation.simulation import EncounterRecord
+from validation.run.simulation import EncounterRecord
 
 __all__ = [
     "INTIMATE_M",

@@ -4,7 +4,7 @@
 
 - ``run.parquet`` and ``run.json``: the whole record (:meth:`EncounterRecord.save`), which
   ``pedlab view DIR`` replays;
-- ``outcome.json``: the run's :class:`~validation.outcome.EncounterOutcome`;
+- ``outcome.json``: the run's :class:`~validation.run.outcome.EncounterOutcome`;
 - ``trajectories.png``: the top view — the robot's path with its footprint every half
   second, both legs' true sections and the tracker's estimates, foot placements, the turn
   start and the pedestrian's decisions;
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import html
 import json
-import math
 from pathlib import Path
 from typing import Any
 
@@ -28,9 +27,10 @@ import numpy as np
 
 from biped.gait import SIDES
 from common.files import write_atomic
-from validation.html import figure_png, image_tag, page
-from validation.outcome import INTIMATE_M, PERSONAL_M, EncounterOutcome, encounter_outcome
-from validation.simulation import EncounterRecord
+from common.planar import to_world
+from validation.reports.html import figure_png, image_tag, page
+from validation.run.outcome import INTIMATE_M, PERSONAL_M, EncounterOutcome, encounter_outcome
+from validation.run.simulation import EncounterRecord
 
 __all__ = ["encounter_plots", "write_encounter_report"]
 
@@ -67,8 +67,7 @@ def _top_view(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]])
     step = max(1, round(0.5 / float(np.median(np.diff(time))))) if len(time) > 1 else 1
     for k in range(0, len(time), step):
         x, y, yaw = record.robot[k, :3]
-        c, s = math.cos(yaw), math.sin(yaw)
-        corners = record.footprint_m @ np.array([[c, s], [-s, c]]) + np.array([x, y])
+        corners = to_world((x, y, yaw), record.footprint_m)
         closed = np.vstack([corners, corners[:1]])
         axis.plot(closed[:, 0], closed[:, 1], color=_ROBOT, alpha=0.25, linewidth=0.8)
     for index, side in enumerate(SIDES):

@@ -1,0 +1,5 @@
+"""validation.compare: runs against the truth, and controllers against each other.
+
+Estimator metrics, the accuracy report's trials and trackers, and the controllers on shared
+seeds.
+"""

@@ -1,0 +1,171 @@
+"""Monte Carlo comparison of the controllers on shared seeds.
+
+:func:`evaluate` samples ``trials`` encounters (:func:`~validation.run.scenario.sample_scenario`:
+walker, offset, angle, p_comply, p_right and sensor noise drawn per trial) from one seed and
+runs every controller on every trial with the same scenario and the same run seed, so the
+controllers meet the same pedestrians with the same sensor noise. Each run's
+:class:`~validation.run.outcome.EncounterOutcome` is a row of ``results.parquet``; the table
+gives per controller the success, collision, blocking and timeout rates with Clopper-Pearson
+95 % intervals, and the medians of the minimum separation and the time to goal. Because
+p_comply and the noise are sampled per trial, the sensitivity plots bin the same runs by
+them (no extra runs). Runs go to local processes, or to a Dask cluster; the table does not
+depend on which.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import cast
+
+import numpy as np
+
+from biped import SwingCache
+from common.checks import check_in_range
+from control import CONTROLLERS
+from validation.parallel import map_jobs
+from validation.run.outcome import clopper_pearson, encounter_outcome
+from validation.run.scenario import Scenario, sample_scenario, scenario
+
+__all__ = [
+    "RATES",
+    "evaluate",
+    "sample_encounters",
+    "summarise_outcomes",
+]
+
+RATES = ("success", "collision", "blocking", "timeout", "same_way")
+"""The outcomes counted as rates, in the table's order."""
+
+
+def sample_encounters(
+    trials: int, seed: int = 0, base: str = "head-on"
+) -> list[tuple[Scenario, int]]:
+    """The trials' scenarios and run seeds, the same for every controller.
+
+    Args:
+        trials: Number of trials, in [1, 100000].
+        seed: The evaluation's seed.
+        base: The scenario the trials vary.
+    """
+    check_in_range("trials", trials, 1, 100_000)
+    base_scenario = scenario(base)
+    children = np.random.SeedSequence(seed).spawn(trials)
+    out = []
+    for child in children:
+        rng = np.random.default_rng(child)
+        sampled = sample_scenario(rng, base=base_scenario)
+        out.append((sampled, int(rng.integers(0, 2**31 - 1))))
+    return out
+
+
+def _run(
+    job: tuple[int, str, dict[str, object], int, str | None],
+) -> tuple[dict[str, object], dict[str, object]]:
+    """One run: its outcome row and its timing (module level, so Dask can pickle it)."""
+    from validation.run.simulation import run_encounter
+
+    trial, controller, scenario_values, seed, cache_dir = job
+    cache = _CACHES.setdefault(cache_dir or "", SwingCache(cache_dir))
+    record = run_encounter(Scenario.from_dict(scenario_values), controller, seed=seed, cache=cache)
+    row = encounter_outcome(record).to_dict()
+    row["trial"] = trial
+    timing = {
+        "trial": trial,
+        "controller": record.controller,
+        "wall_s": record.wall_s,
+        "real_time_factor": record.real_time_factor if record.wall_s > 0 else None,
+    }
+    return row, timing
+
+
+_CACHES: dict[str, SwingCache] = {}
+
+
+def evaluate(
+    trials: int = 300,
+    controllers: Sequence[str] = tuple(CONTROLLERS),
+    *,
+    seed: int = 0,
+    workers: int = 1,
+    scheduler: str | None = None,
+    cache_dir: str | None = None,
+    base: str = "head-on",
+    progress: Callable[[str, int, int], None] | None = None,
+) -> tuple[list[dict[str, object]], list[dict[str, object]]]:
+    """Run every controller on every trial.
+
+    Returns:
+        The outcome rows, sorted by (trial, controller) — the same for the same seed on any
+        machine — and each run's wall time and real-time factor, in the same order.
+
+    Raises:
+        ValueError: For an unknown controller (the message lists them).
+    """
+    unknown = sorted(set(controllers) - set(CONTROLLERS))
+    if unknown or not controllers:
+        raise ValueError(
+            f"controllers must be some of {', '.join(CONTROLLERS)}, got {', '.join(controllers)}"
+        )
+    jobs = [
+        (trial, name, sampled.to_dict(), run_seed, cache_dir)
+        for trial, (sampled, run_seed) in enumerate(sample_encounters(trials, seed, base))
+        for name in controllers
+    ]
+    results: dict[int, tuple[dict[str, object], dict[str, object]]] = {}
+    if progress is not None:
+        progress("run", 0, len(jobs))
+    for done, (index, result) in enumerate(
+        map_jobs(_run, jobs, workers=workers, scheduler=scheduler), start=1
+    ):
+        results[index] = result
+        if progress is not None:
+            progress("run", done, len(jobs))
+    ordered = [results[i] for i in range(len(jobs))]  # jobs are by (trial, controller)
+    return [row for row, _ in ordered], [timing for _, timing in ordered]
+
+
+def summarise_outcomes(rows: list[dict[str, object]]) -> dict[str, dict[str, object]]:
+    """Per controller: counts, rates with 95 % intervals, medians (JSON-ready)."""
+    names = list(dict.fromkeys(str(r["controller"]) for r in rows))
+    summary: dict[str, dict[str, object]] = {}
+    for name in names:
+        mine = [r for r in rows if r["controller"] == name]
+        n = len(mine)
+        entry: dict[str, object] = {"runs": n}
+        for rate in RATES:
+            k = sum(1 for r in mine if r[rate])
+            low, high = clopper_pearson(k, n)
+            entry[rate] = {"count": k, "rate": k / n, "ci95": [low, high]}
+        outcomes: dict[str, int] = {}
+        for r in mine:
+            outcomes[str(r["outcome"])] = outcomes.get(str(r["outcome"]), 0) + 1
+        entry["outcomes"] = dict(sorted(outcomes.items()))
+
+        def values(key: str, rows_: list[dict[str, object]] = mine) -> np.ndarray:
+            data = np.array([float(cast(float, r[key])) for r in rows_], dtype=float)
+            return data[np.isfinite(data)]
+
+        for key in (
+            "min_separation_m",
+            "time_to_goal_s",
+            "intimate_s",
+            "personal_s",
+            "path_length_ratio",
+            "dances",
+            "turn_after_true_landing_s",
+            "turn_after_estimated_landing_scans",
+            "turn_after_dated_landing_s",
+        ):
+            data = values(key)
+            entry[key] = {
+                "median": float(np.median(data)) if len(data) else math.nan,
+                "mean": float(np.mean(data)) if len(data) else math.nan,
+                "count": len(data),
+            }
+        scans = values("turn_after_estimated_landing_scans")
+        entry["turn_within_one_scan"] = (
+            float(np.mean(np.abs(scans) <= 1)) if len(scans) else math.nan
+        )
+        summary[name] = entry
+    return summary

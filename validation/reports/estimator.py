@@ -1,0 +1,241 @@
+"""The estimator accuracy report: ``report.html``, its figures and ``metrics.json``.
+
+The trials, the trackers compared and their scores are :mod:`validation.compare.estimator`'s;
+this module draws and writes them.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import os
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped.gait import SIDES
+from biped.trajectory import GaitTrajectory
+from common.files import write_atomic
+from validation.compare.estimator import (
+    GOALS,
+    ROBOT_AHEAD_M,
+    VARIANTS,
+    EstimatorTrial,
+    summarise,
+)
+from validation.compare.metrics import EstimatorRun
+from validation.reports.html import STYLE, figure_png
+
+__all__ = ["estimator_plots", "write_estimator_report"]
+
+_COLOURS = {"left": "tab:green", "right": "tab:red"}
+
+
+def estimator_plots(
+    trials: list[EstimatorTrial],
+    walks: list[GaitTrajectory],
+    runs: list[dict[str, EstimatorRun]],
+    summaries: dict[str, dict[str, object]],
+) -> dict[str, bytes]:
+    """The report's figures as PNG bytes, by file name."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return {
+        "fig4_leg_paths.png": _fig4(plt, trials, walks, runs),
+        "timeline.png": _timeline(plt, trials, runs),
+        "accuracy.png": _accuracy(plt, summaries),
+    }
+
+
+def _fig4(
+    plt: Any,
+    trials: list[EstimatorTrial],
+    walks: list[GaitTrajectory],
+    runs: list[dict[str, EstimatorRun]],
+) -> bytes:
+    """The seed's Fig. 4 walkers: true and estimated leg paths in the robot's frame."""
+    colours = _COLOURS
+    fig4 = [k for k, t in enumerate(trials) if t.label.startswith("seed Fig. 4")] or [0]
+    figure, axes = plt.subplots(
+        len(fig4), 1, figsize=(9, 3.4 * len(fig4)), squeeze=False, constrained_layout=True
+    )
+    for axis, k in zip(axes[:, 0], fig4, strict=True):
+        run = runs[k]["seed eq. 13"]
+        for side in SIDES:
+            # In the robot's frame, as the seed plots it: the laser at the origin.
+            truth = walks[k].section_centroid_m[side]
+            axis.plot(
+                ROBOT_AHEAD_M - truth[:, 0],
+                -truth[:, 1],
+                color=colours[side],
+                lw=0.8,
+                alpha=0.5,
+                label=f"{side} true",
+            )
+            axis.plot(
+                ROBOT_AHEAD_M - run.position[side][:, 0],
+                -run.position[side][:, 1],
+                ".",
+                ms=2.5,
+                color=colours[side],
+                label=f"{side} estimated",
+            )
+        axis.set_title(trials[k].label)
+        axis.set_xlabel("distance ahead of the robot [m]")
+        axis.set_ylabel("lateral [m]")
+        axis.set_ylim(-0.4, 0.4)
+        axis.invert_xaxis()
+        axis.legend(loc="upper left", fontsize=7, ncol=4)
+    png = figure_png(figure)
+    plt.close(figure)
+    return png
+
+
+def _timeline(plt: Any, trials: list[EstimatorTrial], runs: list[dict[str, EstimatorRun]]) -> bytes:
+    """The first trial's true and estimated stages, heel strikes and landings over time."""
+    colours = _COLOURS
+    run = runs[0]["seed eq. 13"]
+    figure, axis = plt.subplots(figsize=(10, 3), constrained_layout=True)
+    axis.step(run.time_s, run.true_stage, where="post", color="black", lw=1.2, label="true stage")
+    axis.step(
+        run.time_s,
+        run.stage + 0.08,
+        where="post",
+        color="tab:blue",
+        lw=1.0,
+        label="estimated stage",
+    )
+    for time, side in run.heel_strikes:
+        axis.axvline(time, color=colours[side], lw=0.8, ls="--")
+    for time, side in run.landings:
+        axis.plot(time, 4.6, "v", color=colours[side])
+    axis.set_yticks(range(5), ["DS", "1", "2", "3", "4"])
+    axis.set_xlabel("time [s]  (dashed: true heel strikes; triangles: estimated landings)")
+    axis.set_title(f"{trials[0].label}: stages and landings, seed filter")
+    axis.legend(loc="lower right", fontsize=7)
+    png = figure_png(figure)
+    plt.close(figure)
+    return png
+
+
+def _accuracy(plt: Any, summaries: dict[str, dict[str, object]]) -> bytes:
+    """Position RMSE (all scans, hidden) and the landing latencies, per variant."""
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.2), constrained_layout=True)
+    names = list(summaries)
+    hidden = [float(summaries[n]["hidden_position_rmse_m"]) for n in names]  # type: ignore[arg-type]
+    overall = [float(summaries[n]["position_rmse_m"]) for n in names]  # type: ignore[arg-type]
+    x = np.arange(len(names))
+    axes[0].bar(x - 0.2, overall, 0.4, label="all scans")
+    axes[0].bar(x + 0.2, hidden, 0.4, label="while hidden")
+    axes[0].axhline(
+        GOALS["hidden_position_rmse_m"], color="black", ls=":", lw=1, label="goal (hidden)"
+    )
+    axes[0].set_xticks(x, names, fontsize=8)
+    axes[0].set_ylabel("position RMSE [m]")
+    axes[0].legend(fontsize=7)
+    for name in names:
+        latencies = np.asarray(summaries[name]["landing_latencies_s"])
+        if len(latencies):
+            axes[1].hist(latencies * 1e3, bins=20, range=(-100, 100), histtype="step", label=name)
+    axes[1].set_xlabel("landing latency [ms]")
+    axes[1].legend(fontsize=7)
+    png = figure_png(figure)
+    plt.close(figure)
+    return png
+
+
+def _verdict(name: str, value: float) -> str:
+    goal = GOALS[name]
+    if not math.isfinite(value):
+        return "n/a"
+    ok = (
+        value <= goal
+        if name in ("hidden_position_rmse_m", "landing_latency_median_s")
+        else value >= goal
+    )
+    return "meets" if ok else "misses"
+
+
+def _gain(summaries: dict[str, dict[str, object]]) -> float:
+    """1 - (the seed filter's hidden-leg RMSE) / (the constant-velocity one's); goal ≥ 0.3."""
+    seed = float(summaries["seed eq. 13"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
+    cv = float(summaries["constant velocity"]["hidden_position_rmse_m"])  # type: ignore[arg-type]
+    return 1.0 - seed / cv if cv > 0 else float("nan")
+
+
+def write_estimator_report(
+    folder: str | os.PathLike[str],
+    trials: list[EstimatorTrial],
+    walks: list[GaitTrajectory],
+    runs: list[dict[str, EstimatorRun]],
+) -> dict[str, object]:
+    """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    summaries = {name: summarise([r[name] for r in runs]) for name in VARIANTS}
+    plots = estimator_plots(trials, walks, runs, summaries)
+    for name, data in plots.items():
+        write_atomic(folder / name, data)
+    gain = _gain(summaries)
+    metrics: dict[str, object] = {
+        "trials": [asdict(t) for t in trials],
+        "variants": summaries,
+        "goals": GOALS,
+        "hidden_gain_over_constant_velocity": gain,
+    }
+    write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
+    rows = []
+    shown = [
+        ("position_rmse_m", "position RMSE [m]"),
+        ("hidden_position_rmse_m", "position RMSE while hidden [m]"),
+        ("velocity_rmse_mps", "velocity RMSE [m/s]"),
+        ("hidden_velocity_rmse_mps", "velocity RMSE while hidden [m/s]"),
+        ("hidden_fraction", "fraction of leg-scans hidden"),
+        ("stage_accuracy", "stage accuracy (single support)"),
+        ("landing_latency_median_s", "landing |latency|, median [s]"),
+        ("landing_bias_median_s", "landing latency, signed median (bias) [s]"),
+        ("landing_latency_p90_s", "landing |latency|, 90th percentile [s]"),
+        ("landing_report_delay_median_s", "landing reported after the heel strike, median [s]"),
+        ("landing_precision", "landing precision (±100 ms)"),
+        ("landing_recall", "landing recall (±100 ms)"),
+        ("swaps_per_100_scans", "left/right swaps per 100 scans"),
+        ("nis_mean", "mean NIS (χ² 2 dof: 2)"),
+        ("nees_mean", "mean NEES (χ² 4 dof: 4)"),
+        ("tracked_fraction", "fraction of scans with a track"),
+    ]
+    for key, label in shown:
+        cells = []
+        for name in VARIANTS:
+            value = float(summaries[name][key])  # type: ignore[arg-type]
+            verdict = f" ({_verdict(key, value)})" if key in GOALS else ""
+            cells.append(f"<td>{value:.3f}{verdict}</td>")
+        rows.append(f"<tr><th>{label}</th>{''.join(cells)}</tr>")
+    images = "".join(
+        f'<h2>{name}</h2><img src="data:image/png;base64,{base64.b64encode(data).decode()}"/>'
+        for name, data in plots.items()
+    )
+    trial_rows = "".join(
+        f"<tr><td>{t.label}</td><td>{t.stride_m:.2f}</td><td>{t.period_s:.2f}</td>"
+        f"<td>{t.noise_sigma_m * 1000:.0f}</td><td>{t.spec}</td></tr>"
+        for t in trials
+    )
+    html = f"""<!doctype html><html><head><meta charset="utf-8">
+<title>pedlab estimator report</title><style>{STYLE}</style></head><body>
+<h1>Estimator accuracy</h1>
+<p>{len(trials)} trials; the robot stands {ROBOT_AHEAD_M} m ahead of each walker's start,
+facing it. Goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 %, landing latency median
+≤ 40 ms, precision and recall ≥ 98 %, the seed filter ≥ 30 % better than constant velocity
+while hidden (here: {100 * gain:.0f} %). A
+landing's latency is the time it is dated to minus the heel strike's; the row "reported after
+the heel strike" is when the tracker says so.</p>
+<table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
+<h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
+<th>laser</th></tr>{trial_rows}</table>{images}</body></html>"""
+    write_atomic(folder / "report.html", html)
+    return metrics

@@ -1,0 +1,1 @@
+"""validation.run: one encounter — its scenario, the closed loop, what came of it."""
