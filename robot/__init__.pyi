@@ -1,6 +1,15 @@
 from robot.base import BaseState, DifferentialDrive, DriveLimits, DriveStep
 from robot.errors import RobotError, UnknownPreset
-from robot.laser import PRESETS, Clutter, LaserScanner, LaserSpec, Scan, cast_rays
+from robot.laser import (
+    LOGS_LIKE,
+    PRESETS,
+    Clutter,
+    LaserScanner,
+    LaserSpec,
+    Obstacles,
+    Scan,
+    cast_rays,
+)
 from robot.log import (
     LASER_SCAN_MSGDEF,
     TF_MESSAGE_MSGDEF,
@@ -21,6 +30,7 @@ from robot.survey import (
 
 __all__ = [
     "LASER_SCAN_MSGDEF",
+    "LOGS_LIKE",
     "POWERBOT_URDF",
     "PRESETS",
     "TF_MESSAGE_MSGDEF",
@@ -32,6 +42,7 @@ __all__ = [
     "LaserScanner",
     "LaserSpec",
     "LoggedScan",
+    "Obstacles",
     "PowerBot",
     "RobotError",
     "Scan",

@@ -20,19 +20,23 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from robot.errors import UnknownPreset
 
 __all__ = [
+    "LOGS_LIKE",
     "PRESETS",
     "Clutter",
     "LaserScanner",
     "LaserSpec",
+    "Obstacles",
     "Scan",
     "UnknownPreset",
     "cast_rays",
+    "incidence_cosine",
 ]
 
 
@@ -52,6 +56,9 @@ class LaserSpec:
         bias_m: Systematic range error [m].
         quantisation_m: Range resolution [m] (0: none), ≥ 0.
         dropout_probability: Chance a beam returns nothing [-], in [0, 1).
+        grazing_limit_rad: A beam that meets a surface more obliquely than this (the angle
+            between the beam and the surface's normal) returns nothing, as a wall seen along
+            its length returns too little light [rad], in (0, π/2]; π/2: every hit returns.
     """
 
     name: str
@@ -65,6 +72,7 @@ class LaserSpec:
     bias_m: float = 0.0
     quantisation_m: float = 0.001
     dropout_probability: float = 0.0
+    grazing_limit_rad: float = math.pi / 2
 
     def __post_init__(self) -> None:
         checks = (
@@ -81,6 +89,11 @@ class LaserSpec:
             ("quantisation_m", 0.0 <= self.quantisation_m <= 1.0, "in [0, 1] m"),
             ("bias_m", abs(self.bias_m) <= 1.0, "in [-1, 1] m"),
             ("dropout_probability", 0.0 <= self.dropout_probability < 1.0, "in [0, 1)"),
+            (
+                "grazing_limit_rad",
+                0.0 < self.grazing_limit_rad <= math.pi / 2,
+                "in (0, π/2] rad",
+            ),
             (
                 "angle_max_rad",
                 0.0
@@ -134,6 +147,10 @@ class LaserSpec:
 
 
 _DEG = math.pi / 180.0
+_LOG_STEP = 2 * math.pi / 1024
+_GRAZING = 75 * _DEG
+"""Beyond this incidence the logs' walls return nothing: walls seen along their length show
+as lines that fade out, never as the fragments a perfect reflector would give."""
 PRESETS: dict[str, LaserSpec] = {
     # SICK LMS200 in mm mode: 180°, 8 m, systematic ±15 mm, statistical σ ≈ 5 mm.
     "sick-lms200-1deg": LaserSpec(
@@ -149,8 +166,52 @@ PRESETS: dict[str, LaserSpec] = {
     "hokuyo-utm-30lx": LaserSpec(
         "hokuyo-utm-30lx", -135 * _DEG, 135 * _DEG, 0.25 * _DEG, 40.0, 0.1, 30.0, noise_sigma_m=0.01
     ),
+    # The shared real logs' scanners: beams of 360°/1024 (0.352°), ranges in 1 mm steps; σ is
+    # the median spread of the logs' still beams; no return beyond 75° of incidence. Hokuyo
+    # URG-04LX as in the 10 Hz log: 512 beams over 180°, 0.02-5.6 m, σ 7 mm.
+    "hokuyo-urg-04lx": LaserSpec(
+        "hokuyo-urg-04lx",
+        -90 * _DEG,
+        -90 * _DEG + 511 * _LOG_STEP,
+        _LOG_STEP,
+        10.0,
+        0.02,
+        5.6,
+        noise_sigma_m=0.007,
+        grazing_limit_rad=_GRAZING,
+    ),
+    # The 7.5 Hz logs' scanner (its model is not recorded): 768 beams over 270°, 0.03-11 m,
+    # σ 4 mm.
+    "hokuyo-270deg-7.5hz": LaserSpec(
+        "hokuyo-270deg-7.5hz",
+        -135 * _DEG,
+        -135 * _DEG + 767 * _LOG_STEP,
+        _LOG_STEP,
+        7.5,
+        0.03,
+        11.0,
+        noise_sigma_m=0.004,
+        grazing_limit_rad=_GRAZING,
+    ),
 }
 """Scanner presets. The LMS200 at 0.25° covers 100° (its own limit at that resolution)."""
+
+LOGS_LIKE = ("hokuyo-urg-04lx", "hokuyo-270deg-7.5hz")
+"""The presets of the scanners the shared real logs were recorded with."""
+
+
+class Obstacles(Protocol):
+    """Anything static the laser casts: a :class:`Clutter`, or a :class:`world.Scene`."""
+
+    @property
+    def circles(self) -> np.ndarray:
+        """Shape (n, 3): x, y, r [m]."""
+        ...
+
+    @property
+    def segments(self) -> np.ndarray:
+        """Shape (m, 2, 2): (start, end) × (x, y) [m]."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -282,6 +343,35 @@ def cast_rays(
     return best, hit
 
 
+def incidence_cosine(
+    origin: np.ndarray,
+    directions: np.ndarray,
+    ranges: np.ndarray,
+    hit: np.ndarray,
+    segments: np.ndarray,
+    circles: np.ndarray,
+) -> np.ndarray:
+    """|cos| of the angle between each beam and the normal of the surface it hit (1: square on).
+
+    ``hit`` indexes the segments first, then the circles (as :func:`cast_rays`); beams that hit
+    nothing give 1.
+    """
+    cosine = np.ones(len(directions))
+    on_segment = (hit >= 0) & (hit < len(segments))
+    if on_segment.any():
+        e = segments[hit[on_segment], 1, :] - segments[hit[on_segment], 0, :]
+        d = directions[on_segment]
+        cross = np.abs(d[:, 0] * e[:, 1] - d[:, 1] * e[:, 0])
+        cosine[on_segment] = cross / np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    on_circle = hit >= len(segments)
+    if on_circle.any():
+        circle = circles[hit[on_circle] - len(segments)]
+        point = origin + directions[on_circle] * ranges[on_circle, None]
+        normal = (point - circle[:, :2]) / circle[:, 2:3]
+        cosine[on_circle] = np.abs(np.sum(normal * directions[on_circle], axis=1))
+    return cosine
+
+
 class LaserScanner:
     """Casts a :class:`LaserSpec`'s beams and adds its imperfections.
 
@@ -304,7 +394,7 @@ class LaserScanner:
         self,
         sensor_pose: tuple[float, float, float],
         segments: np.ndarray,
-        clutter: Clutter | None = None,
+        clutter: Obstacles | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Noise-free ranges and hit indices (see :func:`cast_rays`).
 
@@ -319,13 +409,17 @@ class LaserScanner:
         if clutter is not None and len(clutter.segments):
             everything = np.concatenate([segments, clutter.segments])
         ranges, hit = self._cast_by_bearing(origin, yaw, directions, everything)
+        circles = np.zeros((0, 3))
         if clutter is not None and len(clutter.circles):
-            circle_ranges, circle_hit = cast_rays(
-                origin, directions, np.zeros((0, 2, 2)), clutter.circles
-            )
+            circles = np.asarray(clutter.circles, dtype=float)
+            circle_ranges, circle_hit = cast_rays(origin, directions, np.zeros((0, 2, 2)), circles)
             closer = circle_ranges < ranges
             ranges[closer] = circle_ranges[closer]
             hit[closer] = circle_hit[closer] + len(everything)
+        if self.spec.grazing_limit_rad < math.pi / 2:
+            cosine = incidence_cosine(origin, directions, ranges, hit, everything, circles)
+            grazing = cosine < math.cos(self.spec.grazing_limit_rad)
+            ranges[grazing], hit[grazing] = np.inf, -1
         return ranges, hit
 
     def _cast_by_bearing(
@@ -389,7 +483,7 @@ class LaserScanner:
         rng: np.random.Generator,
         *,
         stamp_s: float = 0.0,
-        clutter: Clutter | None = None,
+        clutter: Obstacles | None = None,
     ) -> Scan:
         """One scan of the segments (legs) and clutter from a sensor pose.
 

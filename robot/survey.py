@@ -19,7 +19,7 @@ from biped.section import LegSection, LegSectioner
 from biped.trajectory import GaitTrajectory
 from common.planar import compose
 from robot.base import BaseState, DifferentialDrive
-from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
+from robot.laser import LaserScanner, LaserSpec, Obstacles, Scan
 from robot.log import LoggedScan
 from robot.model import PowerBot
 
@@ -69,7 +69,7 @@ def sense_legs(
     sections: dict[str, LegSection],
     rng: np.random.Generator,
     stamp_s: float,
-    clutter: Clutter | None = None,
+    clutter: Obstacles | None = None,
 ) -> tuple[Scan, dict[str, int]]:
     """The sensing step: the laser's scan of the legs' sections (and clutter) from ``pose``.
 
@@ -94,7 +94,7 @@ def scan_walk(
     start: BaseState,
     rng: np.random.Generator,
     *,
-    clutter: Clutter | None = None,
+    clutter: Obstacles | None = None,
     robot: PowerBot | None = None,
 ) -> list[WalkScan]:
     """Scan a walk from a robot that starts at ``start`` and keeps its (v, ω).

@@ -12,7 +12,7 @@ import pytest
 
 from common.lazy import attach_stub
 
-PACKAGES = ["common", "biped", "robot", "estimation", "control", "validation"]
+PACKAGES = ["common", "world", "biped", "robot", "estimation", "control", "validation"]
 BODY_SIMULATOR = ["placo", "casadi", "pinocchio", "trimesh"]
 
 
@@ -23,7 +23,7 @@ def _loaded_after(code: str) -> list[str]:
     return done.stdout.split()
 
 
-@pytest.mark.parametrize("package", ["estimation", "control"])
+@pytest.mark.parametrize("package", ["world", "estimation", "control"])
 def test_the_tracker_and_the_controllers_load_none_of_the_body_simulator(package: str) -> None:
     # Every public name, as a user of the package would import them.
     code = f"import {package}\nfor name in {package}.__all__: getattr({package}, name)"
@@ -62,3 +62,31 @@ def test_a_stub_that_lists_a_name_it_does_not_import_is_refused(tmp_path: Path) 
     )
     with pytest.raises(ImportError, match=r"__all__ names \['tau'\] that it does not import"):
         attach_stub("anything", str(init))
+
+
+LAYERS = ["common", "world", "biped", "robot", "estimation", "control", "validation"]
+"""Lowest first: a package imports only the packages below it (and itself)."""
+
+
+def _imported_packages(path: Path) -> set[str]:
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            found |= {alias.name.split(".")[0] for alias in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            found.add(node.module.split(".")[0])
+    return found & set(LAYERS)
+
+
+@pytest.mark.parametrize("package", LAYERS)
+def test_no_import_runs_upward(package: str) -> None:
+    root = Path(__file__).resolve().parents[1] / package
+    above = set(LAYERS[LAYERS.index(package) + 1 :])
+    upward = {
+        f"{path.relative_to(root.parent)} imports {', '.join(sorted(bad))}"
+        for path in sorted(root.rglob("*.py*"))
+        if path.suffix in (".py", ".pyi") and (bad := _imported_packages(path) & above)
+    }
+    assert upward == set()

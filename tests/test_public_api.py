@@ -8,6 +8,7 @@ import pytest
 
 PACKAGES = [
     "common",
+    "world",
     "biped",
     "biped.pedestrian",
     "biped.swing",
@@ -17,7 +18,7 @@ PACKAGES = [
     "control",
     "validation",
 ]
-WITH_ERRORS = ["biped", "robot", "estimation", "control", "validation"]
+WITH_ERRORS = ["world", "biped", "robot", "estimation", "control", "validation"]
 
 
 @pytest.mark.parametrize("package", PACKAGES)

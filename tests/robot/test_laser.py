@@ -2,12 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
-from robot.laser import PRESETS, Clutter, LaserScanner, LaserSpec, UnknownPreset, cast_rays
+from robot.laser import (
+    LOGS_LIKE,
+    PRESETS,
+    Clutter,
+    LaserScanner,
+    LaserSpec,
+    UnknownPreset,
+    cast_rays,
+    incidence_cosine,
+)
 
 RANGE_AGREEMENT_M = 1e-9
 
@@ -158,7 +168,8 @@ def test_scan_carries_the_laserscan_fields(rng: np.random.Generator) -> None:
 def test_bearing_culled_casting_equals_casting_every_beam(
     preset: str, rng: np.random.Generator
 ) -> None:
-    scanner = LaserScanner(PRESETS[preset])
+    # Every hit returns here: the grazing limit is tested on its own below.
+    scanner = LaserScanner(dataclasses.replace(PRESETS[preset], grazing_limit_rad=math.pi / 2))
     for trial in range(60):
         if trial % 2:
             segments = rng.uniform(-3, 3, (40, 2, 2))  # long segments, some behind the sensor
@@ -199,3 +210,50 @@ def test_a_recorded_scan_replays_to_the_same_scan() -> None:
     )
     with pytest.raises(ValueError, match=r"\(181,\)"):
         scanner.scan_from_ranges(pose, scan.ranges[:-1])
+
+
+def test_grazing_beams_return_nothing_beyond_the_limit() -> None:
+    """A wall x = 3 meets the beam at θ with incidence θ: beyond the limit, no return."""
+    wall = Clutter(segments=np.array([[[3.0, -20.0], [3.0, 20.0]]]))
+    spec = LaserSpec.preset("sick-lms200-1deg", noise_sigma_m=0.0, range_max_m=30.0)
+    limited = dataclasses.replace(spec, grazing_limit_rad=math.radians(60.0))
+    angles = spec.angles_rad
+    for scanner_spec, limit in ((spec, 90.0), (limited, 60.0)):
+        ranges, hit = LaserScanner(scanner_spec).true_ranges(
+            (0.0, 0.0, 0.0), np.zeros((0, 2, 2)), wall
+        )
+        seen = np.abs(angles) <= math.radians(limit) - 1e-9
+        seen &= np.abs(angles) < math.atan2(20.0, 3.0)
+        np.testing.assert_allclose(ranges[seen], 3.0 / np.cos(angles[seen]))
+        assert np.isinf(ranges[~seen & (np.abs(angles) > math.radians(limit) + 1e-9)]).all()
+        assert (hit[np.isinf(ranges)] == -1).all()
+
+
+def test_incidence_on_a_circle_is_the_analytic_one() -> None:
+    """A beam passing b from a circle's centre meets it at cos(incidence) = sqrt(1 - (b/r)²)."""
+    offsets = np.array([0.0, 0.05, 0.1, 0.15])
+    origin = np.zeros(2)
+    directions = np.tile([1.0, 0.0], (len(offsets), 1))
+    circles = np.array([[2.0, -b, 0.2] for b in offsets])
+    for k, b in enumerate(offsets):
+        ranges, hit = cast_rays(
+            origin, directions[k : k + 1], np.zeros((0, 2, 2)), circles[k : k + 1]
+        )
+        cosine = incidence_cosine(origin, directions[k : k + 1], ranges, hit, np.zeros((0, 2, 2)),
+                                  circles[k : k + 1])  # fmt: skip
+        assert cosine[0] == pytest.approx(math.sqrt(1 - (b / 0.2) ** 2), abs=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("name", "beams", "fov_deg", "rate_hz", "range_max_m"),
+    [("hokuyo-urg-04lx", 512, 180.0, 10.0, 5.6), ("hokuyo-270deg-7.5hz", 768, 270.0, 7.5, 11.0)],
+)
+def test_logs_like_presets_are_the_shared_logs_scanners(
+    name: str, beams: int, fov_deg: float, rate_hz: float, range_max_m: float
+) -> None:
+    spec = LaserSpec.preset(name)
+    assert name in LOGS_LIKE
+    assert spec.beams == beams
+    assert spec.angle_increment_rad == pytest.approx(2 * math.pi / 1024, rel=1e-12)
+    assert math.degrees(spec.angle_min_rad) == pytest.approx(-fov_deg / 2)
+    assert (spec.rate_hz, spec.range_max_m) == (rate_hz, range_max_m)
