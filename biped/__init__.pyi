@@ -43,7 +43,7 @@ from biped.swing import (
     planar_swing_model,
     solve_swing,
 )
-from biped.trajectory import GaitTrajectory
+from biped.trajectory import GaitTrajectory, PlacedWalk
 from biped.walk import LiveWalk, Step, Walker, configuration_to_world
 
 __all__ = [
@@ -71,6 +71,7 @@ __all__ = [
     "LiveWalk",
     "PedestrianDecision",
     "PedestrianParameters",
+    "PlacedWalk",
     "Population",
     "ReactivePedestrian",
     "RobotSighting",

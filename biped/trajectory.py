@@ -23,9 +23,11 @@ import pyarrow.parquet as pq
 from biped.gait import SIDES, GaitEvent, GaitParameters, stage_labels
 from biped.model import FREE_JOINTS, HumanModel
 from biped.section import LegSectioner
+from common.checks import check_in_range
 from common.files import write_atomic
+from common.planar import to_world
 
-__all__ = ["SCHEMA_VERSION", "GaitTrajectory"]
+__all__ = ["SCHEMA_VERSION", "GaitTrajectory", "PlacedWalk"]
 
 SCHEMA_VERSION = 1
 """Version of the Parquet layout written by :meth:`GaitTrajectory.save`."""
@@ -225,3 +227,66 @@ def ground_truth(
         height_m=human.height_m,
         mass_kg=human.mass_kg,
     )
+
+
+@dataclass(frozen=True)
+class PlacedWalk:
+    """A walk put somewhere in the world, at some time: one walker of a crowd.
+
+    Attributes:
+        walk: The walk, in its own frame (it starts standing at the origin, facing +x).
+        pose: Where the walk's frame is in the world, (x [m], y [m], yaw [rad]).
+        start_s: World time of the walk's first sample [s]; before it the walker stands at
+            its start, after its end at its end.
+    """
+
+    walk: GaitTrajectory
+    pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    start_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name, value in zip(("x", "y", "yaw"), self.pose, strict=True):
+            check_in_range(f"pose {name}", value, -1e3, 1e3)
+        check_in_range("start_s", self.start_s, -1e6, 1e6, "s")
+
+    @property
+    def end_s(self) -> float:
+        """World time of the walk's last sample [s]."""
+        return self.start_s + float(self.walk.time_s[-1] - self.walk.time_s[0])
+
+    @property
+    def walking_s(self) -> tuple[float, float]:
+        """World times of its first toe-off and its last heel strike: while it walks [s]."""
+        offs = [e.time_s for e in self.walk.events_of("toe_off")]
+        strikes = [e.time_s for e in self.walk.events_of("heel_strike")]
+        t0 = float(self.walk.time_s[0])
+        if not offs or not strikes:
+            return (self.start_s, self.end_s)
+        return (self.start_s + min(offs) - t0, self.start_s + max(strikes) - t0)
+
+    def local_time(self, t_s: float) -> float:
+        """The walk's own time at world time ``t_s`` [s]."""
+        return float(self.walk.time_s[0]) + (t_s - self.start_s)
+
+    def configuration_at(self, t_s: float) -> np.ndarray:
+        """The walker's configuration in the world at world time ``t_s``."""
+        from biped.walk.frames import configuration_to_world
+
+        q = self.walk.configuration_at(self.local_time(t_s))
+        return configuration_to_world(q, np.array(self.pose[:2]), self.pose[2])
+
+    def ankles_at(self, t_s: float) -> dict[str, np.ndarray]:
+        """Each ankle's (x, y) in the world at world time ``t_s`` [m] (interpolated)."""
+        t = float(np.clip(self.local_time(t_s), self.walk.time_s[0], self.walk.time_s[-1]))
+        out = {}
+        for side in SIDES:
+            local = np.array(
+                [np.interp(t, self.walk.time_s, self.walk.ankle_m[side][:, k]) for k in (0, 1)]
+            )
+            out[side] = to_world(self.pose, local[None])[0]
+        return out
+
+    def centre_at(self, t_s: float) -> np.ndarray:
+        """The person's centre in the world: the midpoint of the ankles [m]."""
+        ankles = self.ankles_at(t_s)
+        return 0.5 * (ankles["left"] + ankles["right"])

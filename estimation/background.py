@@ -77,6 +77,12 @@ class BackgroundParameters:
         no_return_is_free: Whether a beam that returned nothing saw the space free (``True``
             suits a sensor that always returns within range, ``False`` one that misses dark
             surfaces).
+        no_return_free_within_m: Nearer than this a beam that returned nothing did see the
+            space free [m], in [0, 100]: a dark surface drops out far away (the shared logs'
+            wall, 6.2 m away), a leg a few metres away never does; so a room open beyond the
+            scanner's reach still shows the floor in front of it free.
+        free_lateral_m: A beam shows a point free only if it passed within this of it [m],
+            in (0, 1]: a beam that passed a leg's width away says nothing of the leg.
     """
 
     enabled: bool = True
@@ -89,6 +95,8 @@ class BackgroundParameters:
     background_fraction: float = 0.5
     free_memory_s: float = 3.0
     no_return_is_free: bool = False
+    no_return_free_within_m: float = 4.0
+    free_lateral_m: float = 0.01
 
     def __post_init__(self) -> None:
         check_in_range("cell_m", self.cell_m, 0.01, 0.5, "m")
@@ -99,6 +107,8 @@ class BackgroundParameters:
         check_in_range("forget_s", self.forget_s, 0.0, 3600.0, "s", open_low=True)
         check_in_range("background_fraction", self.background_fraction, 0.0, 1.0, open_low=True)
         check_in_range("free_memory_s", self.free_memory_s, 0.0, 60.0, "s")
+        check_in_range("no_return_free_within_m", self.no_return_free_within_m, 0.0, 100.0, "m")
+        check_in_range("free_lateral_m", self.free_lateral_m, 0.0, 1.0, "m", open_low=True)
 
 
 class StaticWorldModel:
@@ -187,12 +197,17 @@ class StaticWorldModel:
             distance = np.hypot(dx, dy)
             bearing = np.remainder(np.arctan2(dy, dx) - yaw - angle_min, 2 * math.pi)
             beam = np.rint(bearing / increment).astype(np.int64)
-            inside = (beam >= 0) & (beam < ranges.size)
+            # The beam must pass near enough to have hit a leg there: 1° beams 7 m away are
+            # 12 cm apart and miss a 6 cm table leg between them.
+            near = distance * np.abs(bearing - beam * increment) <= p.free_lateral_m
+            inside = (beam >= 0) & (beam < ranges.size) & near
             measured = ranges[np.where(inside, beam, 0)]
             with np.errstate(invalid="ignore"):
                 passed = np.isfinite(measured) & (measured > distance + p.range_tolerance_m)
                 if p.no_return_is_free:
                     passed |= np.isposinf(measured)
+                else:
+                    passed |= np.isposinf(measured) & (distance <= p.no_return_free_within_m)
             free |= inside & passed
         return free
 

@@ -82,6 +82,16 @@ class InitiationParameters:
         single_travel_factor: A single cluster must travel this many times ``min_travel_m``.
         min_free_fraction: Share of a single cluster's matched scans in which it stood where
             empty space was seen [-], in [0, 1] (0: not asked).
+        min_pair_free_fraction: The same for a pair's legs [-], in [0, 1] (0: not asked),
+            once the stream has run ``pair_free_after_s``: a moving robot's view opens on
+            furniture legs that were hidden, not yet background, which hop from one to the
+            next as its parallax changes and pass for two walking legs, where no beam ever
+            passed. A walker's old places are free once it has left them, and the places it
+            walks into were free before.
+        pair_free_after_s: Until this long after the first scan a pair's evidence needs only
+            one place seen free [s], in [0, 60]: at a log's start a walker present from the
+            first scan has left few places it stood in (on the shared positive_4 log 6 % of
+            its first second's), furniture none.
         pair_distance_m: (closest, farthest) two legs of one person [m].
         jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
         exclusion_m: Candidates this near a tracked person's leg start nothing [m].
@@ -100,6 +110,8 @@ class InitiationParameters:
     min_leg_swing_m: float = 0.1
     single_travel_factor: float = 1.5
     min_free_fraction: float = 0.5
+    min_pair_free_fraction: float = 0.25
+    pair_free_after_s: float = 1.0
     pair_distance_m: tuple[float, float] = (0.05, 0.8)
     jump_slack_m: float = 0.1
     exclusion_m: float = 0.5
@@ -115,6 +127,8 @@ class InitiationParameters:
         check_in_range("min_leg_swing_m", self.min_leg_swing_m, 0.0, 1.0, "m")
         check_in_range("single_travel_factor", self.single_travel_factor, 1.0, 10.0)
         check_in_range("min_free_fraction", self.min_free_fraction, 0.0, 1.0)
+        check_in_range("min_pair_free_fraction", self.min_pair_free_fraction, 0.0, 1.0)
+        check_in_range("pair_free_after_s", self.pair_free_after_s, 0.0, 60.0, "s")
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
         check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
         check_in_range("warmup_s", self.warmup_s, 0.0, 60.0, "s")
@@ -131,12 +145,16 @@ class Birth:
         direction: Unit vector of the hypothesis' travel over the window.
         sides_known: Whether two clusters were seen (``False``: one cluster, the names are a
             guess until both legs are seen apart).
-        history: The evidence of a birth from two clusters, oldest first: per matched scan of
-            the window, its time and the hypothesis' candidates; the last entry is this
-            scan's (empty for one cluster, which may have hopped from leg to leg). ``left``
-            and ``right`` are the first entry's legs, named as the last entry shows them, so
-            a person can be started at the window's start and replayed up to now
+        history: The evidence of the birth, oldest first: per matched scan of the window, its
+            time and the hypothesis' candidates; the last entry is this scan's. ``left`` and
+            ``right`` are the first entry's legs, named as the last entry shows them (for one
+            cluster, a guess: side by side across the travel), so a person can be started at
+            the window's start and replayed up to now
             (:class:`~estimation.tracker.MultiPersonTracker`).
+        current: For one cluster, the legs (left, right) to start the person from at this
+            scan: its replay only dates the window's rows, for a cluster that hopped from leg
+            to leg leaves the legs' filters worse than a fresh start (on the accuracy
+            report's walkers, 1.8 times the hidden-leg error).
     """
 
     left: np.ndarray
@@ -144,6 +162,7 @@ class Birth:
     direction: np.ndarray
     sides_known: bool
     history: tuple[tuple[float, tuple[LegCandidate, ...]], ...] = ()
+    current: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass
@@ -272,13 +291,22 @@ class PersonInitiator:
         if time_s - self._first_s < p.warmup_s:
             return births
         taken: set[int] = set()
-        # Two clusters walking together start a person before one cluster does.
+        born_legs: list[np.ndarray] = []
+        # Two clusters walking together start a person before one cluster does; a person born
+        # in this scan excludes the hypotheses at its legs (a leg split into two clusters).
         for hypothesis in sorted(kept, key=lambda h: (h.single, h.times[0])):
             if hypothesis.times[-1] != time_s or taken & set(hypothesis.members):
+                continue
+            if born_legs and any(
+                float(np.hypot(*(point - leg))) < p.exclusion_m
+                for point in hypothesis.pairs[-1]
+                for leg in born_legs
+            ):
                 continue
             if self._walking(hypothesis, seen_free):
                 taken |= set(hypothesis.members)
                 births.append(self._named_legs(hypothesis))
+                born_legs += list(hypothesis.pairs[-1])
         if births:
             self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & taken)]
         return births
@@ -315,23 +343,43 @@ class PersonInitiator:
         if hypothesis.single:
             if seen_free is None or p.min_free_fraction == 0.0:
                 return True
-            where = np.array([a for a, _ in hypothesis.pairs])
-            return float(np.mean(seen_free(where))) >= p.min_free_fraction
+            return float(np.mean(seen_free(_returns(hypothesis)))) >= p.min_free_fraction
         along = np.array([float(np.dot(a - b, direction)) for a, b in hypothesis.pairs])
-        return float(along.max() - along.min()) >= p.min_leg_swing_m
+        if float(along.max() - along.min()) < p.min_leg_swing_m:
+            return False
+        if seen_free is None or p.min_pair_free_fraction == 0.0:
+            return True
+        free = seen_free(_returns(hypothesis))
+        settled = self._first_s is not None and times[0] - self._first_s >= p.pair_free_after_s
+        # Before the map has watched long enough, one place the walker left is evidence.
+        return float(np.mean(free)) >= p.min_pair_free_fraction if settled else bool(free.any())
 
     def _named_legs(self, hypothesis: _Hypothesis) -> Birth:
         mids = np.array(hypothesis.midpoints)
         travel = mids[-1] - mids[0]
         direction = travel / max(float(np.hypot(*travel)), 1e-12)
-        if hypothesis.single:  # its one cluster may have hopped from leg to leg: no history
+        history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
+        if hypothesis.single:  # one cluster, which may hop from leg to leg: legs side by side
             a = hypothesis.pairs[-1][0]
             across = _SINGLE_HALF_GAP_M * np.array([-direction[1], direction[0]])  # to the left
-            return Birth(a + across, a - across, direction, False)
-        history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
+            first = hypothesis.pairs[0][0]
+            legs_now = (a + across, a - across)
+            return Birth(first + across, first - across, direction, False, history, legs_now)
         first_a, first_b = hypothesis.pairs[0]
         a, b = hypothesis.pairs[-1]
         middle = (a + b) / 2
         a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0
         left, right = (first_a, first_b) if a_is_left else (first_b, first_a)
         return Birth(left.copy(), right.copy(), direction, True, history)
+
+
+def _returns(hypothesis: _Hypothesis) -> np.ndarray:
+    """The middle return of each of a hypothesis' clusters, shape (n, 2) [m].
+
+    The free-space test asks about the returns, which lie on the surface the beams hit, not
+    about the leg centres moved back behind them: behind a 3 cm chair leg the centre of a
+    5 cm leg is empty floor.
+    """
+    return np.array(
+        [c.points[len(c.points) // 2] for found in hypothesis.found for c in found]
+    ).reshape(-1, 2)

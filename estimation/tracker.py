@@ -203,16 +203,8 @@ class MultiPersonTracker:
         """
         history = birth.history
         start_s = history[0][0] if history else time_s
-        person = Person(
-            self._next_id,
-            (birth.left, birth.right),
-            start_s,
-            self._person_parameters,
-            self.parameters.association,
-            direction=birth.direction,
-            sides_known=birth.sides_known,
-        )
-        self._next_id += 1
+        person_id, self._next_id = self._next_id, self._next_id + 1
+        person = self._person(birth, (birth.left, birth.right), start_s, person_id)
         for past_s, found in history[1:-1]:
             person.predict(past_s)
             free = [float("inf")] * len(found)  # the initiator is fed free foreground only
@@ -220,10 +212,26 @@ class MultiPersonTracker:
                 [person], past_s, list(found), free, [False] * len(found), set()
             )
             self.retrodicted.append(dataclasses.replace(past, retrodicted=True))
+        if birth.current is not None:  # the replay only dated the rows: start afresh
+            person = self._person(birth, birth.current, time_s, person_id)
         # Its probation (estimation.deletion) runs from now: the window already showed travel.
         person.born_s, person.birth_position = time_s, person.body_position
         person.birth_legs = tuple(leg.position.copy() for leg in person.legs.values())
         return person
+
+    def _person(
+        self, birth: Birth, legs: tuple[np.ndarray, np.ndarray], start_s: float, person_id: int
+    ) -> Person:
+        """A person of a birth, started from ``legs`` at ``start_s``."""
+        return Person(
+            person_id,
+            legs,
+            start_s,
+            self._person_parameters,
+            self.parameters.association,
+            direction=birth.direction,
+            sides_known=birth.sides_known,
+        )
 
     def _near_a_person(self, candidate: LegCandidate) -> bool:
         limit = self.parameters.initiation.exclusion_m

@@ -20,10 +20,13 @@ from robot.log import (
 )
 from robot.model import POWERBOT_URDF, PowerBot
 from robot.survey import (
+    CrowdScan,
+    OdometryNoise,
     WalkScan,
     laser_pose,
     out_of_plane_fraction,
     rear_leg_hidden_fraction,
+    scan_crowd,
     scan_walk,
     sense_legs,
 )
@@ -36,6 +39,7 @@ __all__ = [
     "TF_MESSAGE_MSGDEF",
     "BaseState",
     "Clutter",
+    "CrowdScan",
     "DifferentialDrive",
     "DriveLimits",
     "DriveStep",
@@ -43,6 +47,7 @@ __all__ = [
     "LaserSpec",
     "LoggedScan",
     "Obstacles",
+    "OdometryNoise",
     "PowerBot",
     "RobotError",
     "Scan",
@@ -54,6 +59,7 @@ __all__ = [
     "out_of_plane_fraction",
     "read_scans",
     "rear_leg_hidden_fraction",
+    "scan_crowd",
     "scan_walk",
     "sense_legs",
     "write_scans",

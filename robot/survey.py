@@ -9,6 +9,7 @@ also says how many beams fell on each leg: zero means the leg was hidden (or out
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,18 +17,23 @@ import numpy as np
 from biped.gait import SIDES
 from biped.model import HumanModel
 from biped.section import LegSection, LegSectioner
-from biped.trajectory import GaitTrajectory
+from biped.trajectory import GaitTrajectory, PlacedWalk
+from common.checks import check_in_range
 from common.planar import compose
 from robot.base import BaseState, DifferentialDrive
 from robot.laser import LaserScanner, LaserSpec, Obstacles, Scan
 from robot.log import LoggedScan
 from robot.model import PowerBot
+from world.scene import Scene
 
 __all__ = [
+    "CrowdScan",
+    "OdometryNoise",
     "WalkScan",
     "laser_pose",
     "out_of_plane_fraction",
     "rear_leg_hidden_fraction",
+    "scan_crowd",
     "scan_walk",
     "sense_legs",
 ]
@@ -160,3 +166,173 @@ def out_of_plane_fraction(scans: list[WalkScan]) -> dict[int, float]:
         chosen = [s for s in scans if s.stage == stage]
         fractions[stage] = sum(1 for s in chosen if s.rear is None) / len(chosen)
     return fractions
+
+
+@dataclass(frozen=True)
+class OdometryNoise:
+    """How a robot's odometry errs: random walks in the distance and the heading it reads.
+
+    Over a path of length D the errors' σ grow as √D (each stretch of floor adds its own slip),
+    so they do not depend on the rate the odometry is read at: per step of length Δd the
+    distance read errs by ``distance_m_per_sqrt_m`` √Δd and the heading by
+    ``heading_rad_per_sqrt_m`` √Δd, plus ``turn_rad_per_sqrt_rad`` √|Δθ| when turning. The
+    defaults (1 cm and 0.6° after a metre) are a differential drive with good encoders.
+
+    Attributes:
+        distance_m_per_sqrt_m: [m/√m], in [0, 0.5].
+        heading_rad_per_sqrt_m: [rad/√m], in [0, 0.5].
+        turn_rad_per_sqrt_rad: [rad/√rad], in [0, 0.5].
+    """
+
+    distance_m_per_sqrt_m: float = 0.01
+    heading_rad_per_sqrt_m: float = 0.01
+    turn_rad_per_sqrt_rad: float = 0.02
+
+    def __post_init__(self) -> None:
+        check_in_range("distance_m_per_sqrt_m", self.distance_m_per_sqrt_m, 0.0, 0.5)
+        check_in_range("heading_rad_per_sqrt_m", self.heading_rad_per_sqrt_m, 0.0, 0.5)
+        check_in_range("turn_rad_per_sqrt_rad", self.turn_rad_per_sqrt_rad, 0.0, 0.5)
+
+    def read(
+        self, v_mps: float, omega_radps: float, dt_s: float, rng: np.random.Generator
+    ) -> tuple[float, float]:
+        """The (v, ω) the odometry reports over a step of ``dt_s`` (two normal draws)."""
+        step = abs(v_mps) * dt_s
+        turn = abs(omega_radps) * dt_s
+        distance = step + self.distance_m_per_sqrt_m * math.sqrt(step) * rng.normal()
+        heading_sigma = self.heading_rad_per_sqrt_m * math.sqrt(step)
+        heading_sigma += self.turn_rad_per_sqrt_rad * math.sqrt(turn)
+        heading = omega_radps * dt_s + heading_sigma * rng.normal()
+        return math.copysign(distance, v_mps) / dt_s, heading / dt_s
+
+
+@dataclass(frozen=True)
+class CrowdScan:
+    """One scan of several walkers in a scene, with the ground truth of every beam.
+
+    Attributes:
+        logged: The scan and the base as the robot knows them: with odometry noise, its
+            ``sensor_pose`` and ``base`` drift from the truth (the tf a real robot logs).
+        true_base: Where the base really was.
+        centres: Each walker's centre (midpoint of the ankles) in the world, shape (P, 2) [m],
+            also while it is not in the scene (see :func:`scan_crowd`).
+        present: Whether each walker is in the scene at this scan, shape (P,).
+        beams_on: Beams whose nearest hit was each walker's left and right leg, shape (P, 2).
+        beam_person: Per beam, the walker it hit (-1: none).
+        beam_side: Per beam, the leg it hit (0 left, 1 right, -1: none).
+        beam_item: Per beam, the scene item it hit (-1: none; see :attr:`world.Scene.kinds`).
+    """
+
+    logged: LoggedScan
+    true_base: BaseState
+    centres: np.ndarray
+    present: np.ndarray
+    beams_on: np.ndarray
+    beam_person: np.ndarray
+    beam_side: np.ndarray
+    beam_item: np.ndarray
+
+    @property
+    def scan(self) -> Scan:
+        """The scan."""
+        return self.logged.scan
+
+
+def scan_crowd(
+    walks: Sequence[PlacedWalk],
+    spec: LaserSpec,
+    start: BaseState,
+    rng: np.random.Generator,
+    *,
+    scene: Scene | None = None,
+    odometry: OdometryNoise | None = None,
+    robot: PowerBot | None = None,
+    depart_s: float = 0.0,
+) -> list[CrowdScan]:
+    """Scan several walkers in a scene from a robot that keeps its (v, ω) from ``start``.
+
+    Scans run from time 0 (or the first walker's start, if earlier) to the last walker's end; a
+    walker is in the scene from its start to its end only (it steps in, walks, and is gone), so
+    the scans before the first start show the scene alone. The generator is drawn from in the
+    same order whatever is seen: per scan, the odometry's two errors (when it is noisy),
+    then the laser's noise and dropouts.
+
+    Args:
+        walks: The walkers, each placed in the world and in time.
+        spec: The scanner.
+        start: The base's initial pose and its constant (v, ω).
+        rng: Source of the sensor and odometry noise.
+        scene: Walls and furniture (none: an empty floor).
+        odometry: The odometry's errors (none: the robot knows where it is).
+        robot: The robot (default: the PowerBot).
+        depart_s: The robot stands still until this time, then keeps ``start``'s (v, ω) [s].
+    """
+    if not walks:
+        raise ValueError("scan_crowd needs at least one walk")
+    robot = robot if robot is not None else PowerBot.load()
+    sectioners: dict[tuple[float, float], LegSectioner] = {}
+    for placed in walks:
+        key = (placed.walk.height_m, placed.walk.mass_kg)
+        if key not in sectioners:
+            sectioners[key] = LegSectioner(HumanModel.for_subject(*key))
+    scanner = LaserScanner(spec)
+    drive = DifferentialDrive(wheel_separation_m=robot.wheel_separation_m)
+    first = min(0.0, min(p.start_s for p in walks))
+    count = math.floor((max(p.end_s for p in walks) - first) * spec.rate_hz + 1e-9)
+    standing = BaseState(start.x_m, start.y_m, start.yaw_rad)  # until it departs
+    base = believed = standing if depart_s > first else start
+    scene_segments = 0 if scene is None else len(scene.segments)
+    results = []
+    for k in range(count):
+        t = first + k * spec.scan_time_s
+        if k:
+            moving = t > depart_s + 1e-9
+            v, omega = (start.v_mps, start.omega_radps) if moving else (0.0, 0.0)
+            base = drive.step(base, v, omega, spec.scan_time_s).state
+            if odometry is not None:
+                v, omega = odometry.read(v, omega, spec.scan_time_s, rng)
+            believed = drive.step(believed, v, omega, spec.scan_time_s).state
+        parts, owners = [], []
+        for index, placed in enumerate(walks):
+            if not placed.start_s <= t <= placed.end_s:
+                continue  # not there yet, or gone
+            sectioner = sectioners[(placed.walk.height_m, placed.walk.mass_kg)]
+            sections = sectioner.sections(placed.configuration_at(t), robot.laser_height_m)
+            for side_index, side in enumerate(SIDES):
+                parts.append(sections[side].segments)
+                owners.append(np.full((len(sections[side].segments), 2), (index, side_index)))
+        legs = np.concatenate([np.zeros((0, 2, 2)), *parts])
+        owner = np.concatenate([np.zeros((0, 2), dtype=np.int64), *owners]).reshape(-1, 2)
+        pose = laser_pose(base, robot)
+        true_ranges, hit = scanner.true_ranges(pose, legs, scene)
+        measured = scanner.measure(true_ranges, rng)
+        scan = scanner.scan_from_ranges(laser_pose(believed, robot), measured, stamp_s=t)
+        on_leg = (hit >= 0) & (hit < len(legs))
+        hit_owner = owner[np.clip(hit, 0, len(legs) - 1)] if len(legs) else np.zeros((len(hit), 2))
+        beam_person = np.where(on_leg, hit_owner[:, 0], -1).astype(np.int64)
+        beam_side = np.where(on_leg, hit_owner[:, 1], -1).astype(np.int64)
+        item = np.full(len(hit), -1, dtype=np.int64)
+        if scene is not None:
+            scene_hit = hit - len(legs)
+            on_segment = (scene_hit >= 0) & (scene_hit < scene_segments)
+            item = scene.owner(
+                np.where(on_segment, scene_hit, -1),
+                np.where(scene_hit >= scene_segments, scene_hit - scene_segments, -1),
+            )
+        beams_on = np.zeros((len(walks), 2), dtype=np.int64)
+        np.add.at(beams_on, (beam_person[on_leg], beam_side[on_leg]), 1)
+        centres = np.array([placed.centre_at(t) for placed in walks])
+        present = np.array([placed.start_s <= t <= placed.end_s for placed in walks])
+        results.append(
+            CrowdScan(
+                LoggedScan(scan, believed),
+                base,
+                centres,
+                present,
+                beams_on,
+                beam_person,
+                beam_side,
+                item,
+            )
+        )
+    return results

@@ -112,16 +112,25 @@ def test_seen_free_is_where_a_remembered_beam_passed_by() -> None:
     for k in range(5):
         model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
                                   clutter=wall))  # fmt: skip
-    # Before the wall: passed; on it, behind it, out of the view or in no-return space: not.
-    points = np.array([[2.0, 0.3], [3.95, 0.0], [4.5, 0.0], [-1.0, 0.0], [1.0, 3.0]])
-    np.testing.assert_array_equal(model.seen_free(points), [True, False, False, False, False])
-    # A scanner that always returns within range may count "no return" as empty space.
+    # Before the wall on a beam: passed; on it, behind it, out of the view, far in no-return
+    # space, or between two beams (1° beams are 3.5 cm apart at 2 m): not.
+    on_beam = [2.0, 2.0 * np.tan(np.radians(9.0))]
+    between = [2.0, 2.0 * np.tan(np.radians(9.5))]
+    points = np.array([on_beam, [3.95, 0.0], [4.5, 0.0], [-1.0, 0.0], [2.0, 5.0], between])
+    np.testing.assert_array_equal(
+        model.seen_free(points), [True, False, False, False, False, False]
+    )
+    # A beam with no return saw empty space near the scanner, where nothing drops out.
+    near_no_return = np.array([[3.0 * np.cos(np.radians(70.0)), 3.0 * np.sin(np.radians(70.0))]])
+    assert model.seen_free(near_no_return)[0]
+    # A scanner that always returns within range may count any "no return" as empty space.
     trusting = StaticWorldModel(BackgroundParameters(no_return_is_free=True))
     trusting.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.0,
                                  clutter=wall))  # fmt: skip
-    np.testing.assert_array_equal(trusting.seen_free(points[[0, 4]]), [True, True])
+    far = [5.0 * np.cos(np.radians(70.0)), 5.0 * np.sin(np.radians(70.0))]
+    np.testing.assert_array_equal(trusting.seen_free(np.array([on_beam, far])), [True, True])
     # The memory is the last free_memory_s of scans; a disabled map never says "not free".
-    model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=9.0))
-    assert not model.seen_free(points[:1])[0]
+    model.update(scanner.scan((0.0, 0.0, np.pi), np.zeros((0, 2, 2)), rng, stamp_s=9.0))
+    assert not model.seen_free(points[:1])[0]  # seen free only by scans now forgotten
     off = StaticWorldModel(BackgroundParameters(enabled=False))
     assert off.seen_free(points).all()

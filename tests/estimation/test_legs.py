@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from estimation.legs import DetectorParameters, detect_legs
-from robot.laser import Clutter, LaserScanner, LaserSpec
+from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 
 
 def _circle(cx: float, cy: float, r: float, n: int = 128) -> np.ndarray:
@@ -120,3 +120,36 @@ def test_a_lone_return_is_a_leg_only_where_a_leg_may_catch_one_beam(
                                clutter=pole)  # fmt: skip
     assert np.isfinite(scan.ranges).sum() == 1
     assert (len(detect_legs(scan)) == 1) == kept
+
+
+def _scan_of(clutter: Clutter, spec_name: str = "sick-lms200-1deg") -> Scan:
+    spec = LaserSpec.preset(spec_name, noise_sigma_m=0.0, quantisation_m=0.0)
+    return LaserScanner(spec).scan(
+        (0.0, 0.0, 0.0), np.zeros((0, 2, 2)), np.random.default_rng(0), clutter=clutter
+    )
+
+
+def test_a_wall_broken_into_lone_returns_is_no_leg() -> None:
+    """1° beams meet a wall 6 m away at 50°: returns 16 cm apart, each a lone 'leg'."""
+    wall = Clutter(segments=np.array([[[3.0, -4.0], [7.0, -4.0]]]))
+    scan = _scan_of(wall)
+    on_wall = [c for c in detect_legs(scan, DetectorParameters(surface_chain=0))]
+    assert len(on_wall) >= 10
+    assert detect_legs(scan) == []
+    # Two legs 5 m away are never three in a row on one line: both are kept.
+    legs = Clutter(circles=np.array([[5.0, 0.0, 0.06], [5.05, 0.25, 0.06]]))
+    assert len(detect_legs(_scan_of(legs))) == 2
+
+
+def test_open_flank_drops_a_piece_of_wall_seen_through_a_gap() -> None:
+    """Between two nearer poles a wall shows a leg-sized piece; a leg has a farther flank."""
+    gap = Clutter(
+        circles=np.array([[2.0, -0.1, 0.05], [2.0, 0.1, 0.05]]),
+        segments=np.array([[[4.0, -3.0], [4.0, 3.0]]]),
+    )
+    scan = _scan_of(gap, "hokuyo-urg-04lx")
+    piece = [c for c in detect_legs(scan) if c.position[0] > 3.5]
+    assert len(piece) == 1
+    kept = detect_legs(scan, DetectorParameters(open_flank=True))
+    assert [c for c in kept if c.position[0] > 3.5] == []
+    assert len([c for c in kept if c.position[0] < 2.5]) == 2  # the poles stand in front

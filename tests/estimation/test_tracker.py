@@ -195,9 +195,11 @@ def test_birth_needs_motion_and_names_the_legs_by_the_walking_direction() -> Non
 def test_a_cluster_sliding_where_nothing_was_seen_through_is_not_a_person(
     wall_behind: bool,
 ) -> None:
-    """A wall's fragments appearing one after another slide like a walking cluster.
+    """A dark wall's fragments appearing one after another slide like a walking cluster.
 
-    They slide only over space no beam ever passed; the same cluster before a wall is motion.
+    They slide only over space no beam ever passed (5 m away, beyond
+    ``no_return_free_within_m``: a beam there that returned nothing proves nothing); the
+    same cluster before a wall is motion.
     """
     from estimation.initiation import InitiationParameters
     from estimation.tracker import MultiPersonTracker
@@ -206,13 +208,13 @@ def test_a_cluster_sliding_where_nothing_was_seen_through_is_not_a_person(
     spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
     scanner = LaserScanner(spec)
     rng = np.random.default_rng(0)
-    behind = [[[3.6, -3.0], [3.6, 3.0]]] if wall_behind else []
+    behind = [[[5.6, -3.0], [5.6, 3.0]]] if wall_behind else []
 
     def confirmed(parameters: TrackerParameters) -> bool:
         tracker = MultiPersonTracker(parameters)
-        for k in range(40):  # a 12 cm piece at x = 3 m sliding at 0.6 m/s across the view
+        for k in range(40):  # a 12 cm piece at x = 5 m sliding at 0.6 m/s across the view
             y = -1.2 + 0.06 * k
-            piece = [[[3.0, y - 0.06], [3.0, y + 0.06]]]
+            piece = [[[5.0, y - 0.06], [5.0, y + 0.06]]]
             clutter = Clutter(segments=np.array(piece + behind, dtype=float))
             scan = scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
                                 clutter=clutter)  # fmt: skip

@@ -38,6 +38,27 @@ def _add_report(commands: Any) -> None:
     )
     report.add_argument("--seed", type=int, default=0, help="sampling seed (default %(default)s)")
     report.add_argument(
+        "--scene",
+        default="empty",
+        help="with --walkers: the scene crowds walk in, empty, corridor or office "
+        "(default %(default)s)",
+    )
+    report.add_argument(
+        "--walkers",
+        type=int,
+        default=1,
+        help="walkers at once; more than 1, or a scene, adds the multi-object section "
+        "(default %(default)s)",
+    )
+    report.add_argument(
+        "--crowd-runs", type=int, default=4, help="crowd runs per scanner (default %(default)s)"
+    )
+    report.add_argument(
+        "--crowd-specs",
+        default="hokuyo-urg-04lx,sick-lms200-1deg",
+        help="laser presets of the crowd runs, comma separated (default %(default)s)",
+    )
+    report.add_argument(
         "-o",
         "--output",
         type=Path,
@@ -91,11 +112,16 @@ def _run_report(args: argparse.Namespace) -> int:
     from biped.swing import SwingCache
     from validation.compare.estimator import run_estimator_trial, sample_trials
     from validation.progress import ProgressBar
+    from validation.reports.crowd import build_crowd_report
     from validation.reports.estimator import write_estimator_report
 
     trials = sample_trials(
         args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
     )
+    crowd_specs = [s.strip() for s in args.crowd_specs.split(",") if s.strip()]
+    with_crowd = args.scene != "empty" or args.walkers != 1
+    if with_crowd:  # the checks, before any walk is made
+        build_crowd_report(args.scene, args.walkers, args.crowd_runs, crowd_specs, dry_run=True)
     progress = ProgressBar()
     cache = SwingCache()
     walks, runs = [], []
@@ -105,7 +131,12 @@ def _run_report(args: argparse.Namespace) -> int:
         walks.append(walk)
         runs.append(run)
     progress("trial", len(trials), len(trials))
-    metrics = write_estimator_report(args.output, trials, walks, runs)
+    crowd = None
+    if with_crowd:
+        crowd = build_crowd_report(
+            args.scene, args.walkers, args.crowd_runs, crowd_specs, cache=cache, progress=progress
+        )
+    metrics = write_estimator_report(args.output, trials, walks, runs, crowd=crowd)
     print(f"wrote {args.output / 'report.html'}, metrics.json and the plots")
     variants = cast("dict[str, dict[str, float]]", metrics["variants"])
     for name, values in variants.items():
@@ -116,6 +147,15 @@ def _run_report(args: argparse.Namespace) -> int:
             f"{values['landing_precision'] * 100:.0f} %, "
             f"recall {values['landing_recall'] * 100:.0f} %"
         )
+    if crowd is not None:
+        for spec, conditions in crowd.pooled.items():
+            for condition, figures in conditions.items():
+                print(
+                    f"{spec} · {condition}: MOTA {figures['mota']:.3f}, ID switches "
+                    f"{figures['id_switches_per_1000_scans']:.1f} / 1000 scans, false persons "
+                    f"{figures['false_persons']} ({figures['false_persons_on_furniture']} on "
+                    "furniture)"
+                )
     return 0
 
 

@@ -27,6 +27,7 @@ from validation.compare.estimator import (
     summarise,
 )
 from validation.compare.metrics import EstimatorRun
+from validation.reports.crowd import CrowdReport
 from validation.reports.html import STYLE, figure_png
 
 __all__ = ["estimator_plots", "write_estimator_report"]
@@ -174,8 +175,14 @@ def write_estimator_report(
     trials: list[EstimatorTrial],
     walks: list[GaitTrajectory],
     runs: list[dict[str, EstimatorRun]],
+    *,
+    crowd: CrowdReport | None = None,
 ) -> dict[str, object]:
-    """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics."""
+    """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics.
+
+    With ``crowd``, the report also holds its multi-object section (and its PNGs, and its
+    figures under ``"crowd"`` in the metrics).
+    """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     summaries = {name: summarise([r[name] for r in runs]) for name in VARIANTS}
@@ -189,6 +196,10 @@ def write_estimator_report(
         "goals": GOALS,
         "hidden_gain_over_constant_velocity": gain,
     }
+    if crowd is not None:
+        metrics["crowd"] = crowd.metrics()
+        for name, data in crowd.plots.items():
+            write_atomic(folder / name, data)
     write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
     rows = []
     shown = [
@@ -236,6 +247,6 @@ landing's latency is the time it is dated to minus the heel strike's; the row "r
 the heel strike" is when the tracker says so.</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
 <h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
-<th>laser</th></tr>{trial_rows}</table>{images}</body></html>"""
+<th>laser</th></tr>{trial_rows}</table>{crowd.html() if crowd else ""}{images}</body></html>"""
     write_atomic(folder / "report.html", html)
     return metrics
