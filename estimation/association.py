@@ -66,6 +66,10 @@ class AssociationParameters:
             (0, 50].
         jump_slack_m: Added to that reach for the measured centre's own jumps (a section
             passing from foot to shank, a cluster split) [m], in [0, 2].
+        max_lateral_m: A walking person's legs lie within this of its walking line (half a
+            step width and a leg's radius, with room for a side step); a candidate farther
+            to the side is another's — two people overtaking 0.65 m apart have feet 0.45 m
+            apart [m], in (0, 10] (10: not asked).
     """
 
     gate: float = CHI2_2DOF_99
@@ -76,6 +80,7 @@ class AssociationParameters:
     hold_margin_s: float = 0.3
     max_leg_speed_mps: float = 6.0
     jump_slack_m: float = 0.15
+    max_lateral_m: float = 0.35
 
     def __post_init__(self) -> None:
         check_in_range("gate", self.gate, 0.0, 100.0, open_low=True)
@@ -86,6 +91,7 @@ class AssociationParameters:
         check_in_range("hold_margin_s", self.hold_margin_s, 0.0, 10.0, "s")
         check_in_range("max_leg_speed_mps", self.max_leg_speed_mps, 0.0, 50.0, "m/s", open_low=True)
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
+        check_in_range("max_lateral_m", self.max_lateral_m, 0.0, 10.0, "m", open_low=True)
 
 
 def leg_costs(

@@ -58,7 +58,7 @@ class DeletionParameters:
     """
 
     death_sigma_m: float = 0.9
-    max_unseen_s: float = 2.0
+    max_unseen_s: float = 1.0
     duplicate_m: float = 0.15
     one_leg_s: float = 1.0
     probation_s: float = 2.0

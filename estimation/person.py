@@ -43,6 +43,7 @@ _OWN_BACKGROUND_S = 0.5  # ... this close in time to when it began is the person
 _TRAIL_S = 30.0  # how far back the person's trail of measured leg centres reaches
 _TRAIL_STEP_S = 0.05  # a leg centre joins the trail at most this often, unless it moved
 _SIDE_MARGIN_M = 0.04  # how far across the walking line a leg must be to count as on a side
+_WALKING_MPS = 0.4  # faster than this the walking direction bounds the legs laterally
 
 
 @dataclass(frozen=True)
@@ -294,8 +295,13 @@ class Person:
         The search radius is measured from the body as predicted at this scan.
         """
         association = self.association
-        if float(np.hypot(*(candidate.position - self._body))) > association.search_radius_m:
+        offset = candidate.position - self._body
+        if float(np.hypot(*offset)) > association.search_radius_m:
             return False
+        if float(np.hypot(*self._smoothed_velocity)) > _WALKING_MPS:
+            lateral = abs(self.direction[0] * offset[1] - self.direction[1] * offset[0])
+            if lateral > association.max_lateral_m:
+                return False
         leg = self.legs[side]
         where, when = self._measured[side]
         reach = association.max_leg_speed_mps * (leg.time_s - when) + association.jump_slack_m

@@ -252,10 +252,10 @@ def scan_crowd(
     """Scan several walkers in a scene from a robot that keeps its (v, ω) from ``start``.
 
     Scans run from time 0 (or the first walker's start, if earlier) to the last walker's end; a
-    walker is in the scene from its start to its end only (it steps in, walks, and is gone), so
-    the scans before the first start show the scene alone. The generator is drawn from in the
-    same order whatever is seen: per scan, the odometry's two errors (when it is noisy),
-    then the laser's noise and dropouts.
+    walker is in the scene from its start on (it steps in, walks, and stands where it
+    stopped), so the scans before the first start show the scene alone. The generator is
+    drawn from in the same order whatever is seen: per scan, the odometry's two errors (when
+    it is noisy), then the laser's noise and dropouts.
 
     Args:
         walks: The walkers, each placed in the world and in time.
@@ -294,8 +294,8 @@ def scan_crowd(
             believed = drive.step(believed, v, omega, spec.scan_time_s).state
         parts, owners = [], []
         for index, placed in enumerate(walks):
-            if not placed.start_s <= t <= placed.end_s:
-                continue  # not there yet, or gone
+            if t < placed.start_s:
+                continue  # not there yet
             sectioner = sectioners[(placed.walk.height_m, placed.walk.mass_kg)]
             sections = sectioner.sections(placed.configuration_at(t), robot.laser_height_m)
             for side_index, side in enumerate(SIDES):
@@ -322,7 +322,7 @@ def scan_crowd(
         beams_on = np.zeros((len(walks), 2), dtype=np.int64)
         np.add.at(beams_on, (beam_person[on_leg], beam_side[on_leg]), 1)
         centres = np.array([placed.centre_at(t) for placed in walks])
-        present = np.array([placed.start_s <= t <= placed.end_s for placed in walks])
+        present = np.array([placed.start_s <= t for placed in walks])
         results.append(
             CrowdScan(
                 LoggedScan(scan, believed),

@@ -136,3 +136,26 @@ def test_a_leg_keeps_the_background_its_own_person_made_and_not_older_furniture(
     assert began_while_it_stood < anchored - person.association.hold_margin_s
     assert person.may_take("left", here, began_while_it_stood)
     assert not person.may_take("left", here, -5.0)  # furniture that was there before it
+
+
+def test_a_walking_person_takes_no_leg_from_beside_its_walking_line() -> None:
+    """A walker overtaken 0.65 m to its left: that walker's feet are not its legs.
+
+    At 10 Hz a foot reaches 0.75 m in a scan, so only the lateral limit keeps them apart.
+    """
+    person = Person(1, (np.array([0.0, 0.1]), np.array([0.0, -0.1])), 0.0)
+    for k in range(1, 40):  # walk along +x at 10 Hz until the walking direction is known
+        t = k / 10.0
+        _step(person, t, [_candidate(_foot_x(t, 0.0), 0.1), _candidate(_foot_x(t, 0.6), -0.1)])
+    t = 4.0
+    person.predict(t)
+    body = person.body_position
+    left = person.legs["left"].position
+    beside = _candidate(left[0], body[1] + 0.45)  # the neighbour's right foot, within reach
+    ahead = _candidate(left[0] + 0.1, left[1])
+    assert not person.may_take("left", beside, float("inf"))
+    assert person.may_take("left", ahead, float("inf"))
+    # Without the lateral limit the neighbour's foot is within the search radius.
+    wide = person_module.AssociationParameters(max_lateral_m=10.0)
+    person.association = wide
+    assert person.may_take("left", beside, float("inf"))

@@ -54,12 +54,12 @@ def test_every_beam_names_what_it_hit(crowd: tuple[list[PlacedWalk], Scene]) -> 
     assert on_items > 1000 and on_legs > 1000
 
 
-def test_a_walker_is_there_only_while_it_walks(crowd: tuple[list[PlacedWalk], Scene]) -> None:
+def test_a_walker_is_there_from_its_start(crowd: tuple[list[PlacedWalk], Scene]) -> None:
     walks, scene = crowd
     scans = scan_crowd(walks, SPEC, BaseState(), np.random.default_rng(0), scene=scene)
     for crowd_scan in scans:
         t = crowd_scan.scan.stamp_s
-        expected = [placed.start_s <= t <= placed.end_s for placed in walks]
+        expected = [placed.start_s <= t for placed in walks]
         assert crowd_scan.present.tolist() == expected
         assert (crowd_scan.beams_on[~crowd_scan.present] == 0).all()
     assert scans[0].scan.stamp_s == 0.0
