@@ -81,6 +81,10 @@ class BackgroundParameters:
             space free [m], in [0, 100]: a dark surface drops out far away (the shared logs'
             wall, 6.2 m away), a leg a few metres away never does; so a room open beyond the
             scanner's reach still shows the floor in front of it free.
+        free_min_s: While the sensor moves, a point is seen free when the remembered scans
+            that saw it so span this long [s], in [0, 60]: a place a walker left stays empty
+            scan after scan, while a beam of a driving robot slips past the edge of a thin
+            chair leg now and then (a still sensor's beams do not: one scan will do).
         free_lateral_m: A beam shows a point free only if it passed within this of it [m],
             in (0, 1]: a beam that passed a leg's width away says nothing of the leg.
     """
@@ -97,6 +101,7 @@ class BackgroundParameters:
     no_return_is_free: bool = False
     no_return_free_within_m: float = 4.0
     free_lateral_m: float = 0.01
+    free_min_s: float = 0.4
 
     def __post_init__(self) -> None:
         check_in_range("cell_m", self.cell_m, 0.01, 0.5, "m")
@@ -108,6 +113,7 @@ class BackgroundParameters:
         check_in_range("background_fraction", self.background_fraction, 0.0, 1.0, open_low=True)
         check_in_range("free_memory_s", self.free_memory_s, 0.0, 60.0, "s")
         check_in_range("no_return_free_within_m", self.no_return_free_within_m, 0.0, 100.0, "m")
+        check_in_range("free_min_s", self.free_min_s, 0.0, 60.0, "s")
         check_in_range("free_lateral_m", self.free_lateral_m, 0.0, 1.0, "m", open_low=True)
 
 
@@ -182,16 +188,20 @@ class StaticWorldModel:
             start += n
         return out
 
-    def seen_free(self, points: np.ndarray) -> np.ndarray:
-        """Whether a remembered beam passed each point by, shape (n,) (module docstring).
+    def seen_free(self, points: np.ndarray, *, at_least_s: float | None = None) -> np.ndarray:
+        """Whether remembered beams passed each point by, shape (n,) (module docstring).
 
-        With the map disabled every point counts as seen free (no evidence against motion).
+        A point counts when the scans that saw it free span at least ``at_least_s`` (default:
+        :attr:`BackgroundParameters.free_min_s` while the sensor moves, one scan while it
+        stands), counted as scans of the memory's step (50 ms, or the scan period when
+        longer). With the map disabled every point counts as seen free (no evidence against
+        motion).
         """
         p = self.parameters
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if not p.enabled:
             return np.ones(points.shape[0], dtype=bool)
-        free = np.zeros(points.shape[0], dtype=bool)
+        free = np.zeros(points.shape[0], dtype=np.int64)
         for _, (x0, y0, yaw), angle_min, increment, ranges in self._memory:
             dx, dy = points[:, 0] - x0, points[:, 1] - y0
             distance = np.hypot(dx, dy)
@@ -208,8 +218,27 @@ class StaticWorldModel:
                     passed |= np.isposinf(measured)
                 else:
                     passed |= np.isposinf(measured) & (distance <= p.no_return_free_within_m)
-            free |= inside & passed
-        return free
+            free += inside & passed
+        if at_least_s is not None:
+            wanted = at_least_s
+        else:  # a still sensor's beams cannot slip past an edge: one scan is evidence
+            wanted = p.free_min_s if self._sensor_moved() else 0.0
+        return free >= max(1, round(wanted / self._memory_step()))
+
+    def _sensor_moved(self) -> bool:
+        """Whether the sensor moved (1 cm, or 0.1°) over the remembered scans."""
+        if len(self._memory) < 2:
+            return False
+        poses = np.array([entry[1] for entry in self._memory])
+        spread = poses.max(axis=0) - poses.min(axis=0)
+        return bool(max(spread[0], spread[1]) > 0.01 or spread[2] > math.radians(0.1))
+
+    def _memory_step(self) -> float:
+        """The time between remembered scans [s]: 50 ms, or the scan period when longer."""
+        times = [entry[0] for entry in self._memory]
+        if len(times) < 2:
+            return _MEMORY_STEP_S
+        return max(_MEMORY_STEP_S, float(np.median(np.diff(times))))
 
     def update(self, scan: Scan) -> None:
         """Learn from one scan (its returns and the free space its beams crossed)."""

@@ -50,6 +50,7 @@ from estimation.legs import LegCandidate
 __all__ = ["Birth", "InitiationParameters", "PersonInitiator"]
 
 _SINGLE_HALF_GAP_M = 0.05  # a single cluster's two legs start this far either side of it
+_COLD_FREE_S = 0.15  # before the map has watched long, a place seen free this long will do
 _PATH_STEP_S = 0.1  # the midpoint path is judged at this spacing, so noise at 75 Hz is not
 # taken for zig-zags
 
@@ -241,7 +242,7 @@ class PersonInitiator:
         self,
         time_s: float,
         candidates: list[LegCandidate],
-        seen_free: Callable[[np.ndarray], np.ndarray] | None = None,
+        seen_free: Callable[..., np.ndarray] | None = None,
     ) -> list[Birth]:
         """Feed one scan's free foreground candidates; returns each person it confirms.
 
@@ -314,7 +315,7 @@ class PersonInitiator:
     def _walking(
         self,
         hypothesis: _Hypothesis,
-        seen_free: Callable[[np.ndarray], np.ndarray] | None = None,
+        seen_free: Callable[..., np.ndarray] | None = None,
     ) -> bool:
         """Whether a hypothesis shows walking over the window (module docstring)."""
         p = self.parameters
@@ -351,8 +352,10 @@ class PersonInitiator:
             return True
         free = seen_free(_returns(hypothesis))
         settled = self._first_s is not None and times[0] - self._first_s >= p.pair_free_after_s
+        if settled:
+            return float(np.mean(free)) >= p.min_pair_free_fraction
         # Before the map has watched long enough, one place the walker left is evidence.
-        return float(np.mean(free)) >= p.min_pair_free_fraction if settled else bool(free.any())
+        return bool(seen_free(_returns(hypothesis), at_least_s=_COLD_FREE_S).any())
 
     def _named_legs(self, hypothesis: _Hypothesis) -> Birth:
         mids = np.array(hypothesis.midpoints)

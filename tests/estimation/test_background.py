@@ -128,9 +128,39 @@ def test_seen_free_is_where_a_remembered_beam_passed_by() -> None:
     trusting.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.0,
                                  clutter=wall))  # fmt: skip
     far = [5.0 * np.cos(np.radians(70.0)), 5.0 * np.sin(np.radians(70.0))]
-    np.testing.assert_array_equal(trusting.seen_free(np.array([on_beam, far])), [True, True])
+    np.testing.assert_array_equal(
+        trusting.seen_free(np.array([on_beam, far]), at_least_s=0.0), [True, True]
+    )
     # The memory is the last free_memory_s of scans; a disabled map never says "not free".
     model.update(scanner.scan((0.0, 0.0, np.pi), np.zeros((0, 2, 2)), rng, stamp_s=9.0))
     assert not model.seen_free(points[:1])[0]  # seen free only by scans now forgotten
     off = StaticWorldModel(BackgroundParameters(enabled=False))
     assert off.seen_free(points).all()
+
+
+def test_a_place_is_seen_free_only_when_beams_passed_it_for_long_enough() -> None:
+    """free_min_s: a driving robot's beam slipping past a thin leg is no place left empty."""
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=20.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    rng = np.random.default_rng(0)
+    wall = Clutter(segments=np.array([[[4.0, -2.0], [4.0, 2.0]]]))
+    pole = Clutter(circles=np.array([[2.0, 0.0, 0.05]]), segments=wall.segments)
+    model = StaticWorldModel(BackgroundParameters(free_memory_s=3.0, free_min_s=0.4))
+    point = np.array([[2.0, 0.0]])
+    def at(k: int) -> tuple[float, float, float]:
+        return (0.002 * k, 0.0, 0.0)  # driving at 4 cm/s
+
+    for k in range(20):  # 1 s with the pole there, then 0.25 s (5 scans) without it
+        clutter = pole if k < 15 else wall
+        model.update(scanner.scan(at(k), np.zeros((0, 2, 2)), rng, stamp_s=0.05 * k,
+                                  clutter=clutter))  # fmt: skip
+    assert not model.seen_free(point)[0]  # 0.25 s < 0.4 s
+    assert model.seen_free(point, at_least_s=0.2)[0]
+    for k in range(20, 24):
+        model.update(scanner.scan(at(k), np.zeros((0, 2, 2)), rng, stamp_s=0.05 * k,
+                                  clutter=wall))  # fmt: skip
+    assert model.seen_free(point)[0]  # now 0.45 s of scans saw it empty
+    # A still sensor's one scan is evidence enough.
+    still = StaticWorldModel(BackgroundParameters(free_min_s=0.4))
+    still.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, clutter=wall))
+    assert still.seen_free(point)[0]
