@@ -147,6 +147,7 @@ def test_a_place_is_seen_free_only_when_beams_passed_it_for_long_enough() -> Non
     pole = Clutter(circles=np.array([[2.0, 0.0, 0.05]]), segments=wall.segments)
     model = StaticWorldModel(BackgroundParameters(free_memory_s=3.0, free_min_s=0.4))
     point = np.array([[2.0, 0.0]])
+
     def at(k: int) -> tuple[float, float, float]:
         return (0.002 * k, 0.0, 0.0)  # driving at 4 cm/s
 

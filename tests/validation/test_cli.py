@@ -353,3 +353,48 @@ def test_view_refuses_a_folder_without_an_encounter(
 ) -> None:
     assert main(["view", str(tmp_path)]) == 2
     assert "run.json" in capsys.readouterr().err
+
+
+def test_scan_writes_a_crowd_in_a_scene_that_track_reads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    log = tmp_path / "crowd.mcap"
+    argv = ["scan", "--scene", "office", "--walkers", "2", "--spec", "hokuyo-urg-04lx"]
+    assert main([*argv, "--robot-speed", "0.2", "--odometry-noise", "-o", str(log)]) == 0
+    assert "2 walkers (office routes)" in capsys.readouterr().out
+    tracks = tmp_path / "crowd.parquet"
+    assert main(["track", str(log), "-o", str(tracks)]) == 0
+    out = capsys.readouterr().out
+    assert "fixed frame 'odom'" in out
+    persons = int(out.split(" persons over")[0].rsplit(": ", 1)[1])
+    assert persons >= 2
+    # A scene file a user wrote is scanned too; bad scenes and walker counts are refused.
+    scene = tmp_path / "room.toml"
+    scene.write_text("[[wall]]\nstart = [3.0, -2.0]\nend = [3.0, 2.0]\n")
+    assert main(["scan", "--scene", str(scene), "-o", str(tmp_path / "room.mcap")]) == 0
+    for bad, named in ((["--scene", "kitchen"], "--scene"), (["--walkers", "9"], "walkers")):
+        assert main(["scan", *bad, "-o", str(tmp_path / "bad.mcap")]) == 2
+        assert named in capsys.readouterr().err
+    assert not (tmp_path / "bad.mcap").exists()
+
+
+def test_report_adds_the_crowd_section_with_a_scene(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "report"
+    argv = ["report", "estimator", "--trials", "1", "--scene", "office", "--walkers", "2"]
+    argv += ["--crowd-runs", "1", "--crowd-specs", "hokuyo-urg-04lx", "-o", str(out)]
+    assert main(argv) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    results = metrics["crowd"]["results"]["hokuyo-urg-04lx"]
+    assert set(results) == {"robot still", "robot driving, odometry noise"}
+    assert all(0.0 < r["mota"] <= 1.0 and r["runs"] == 1 for r in results.values())
+    assert "Many walkers: 2 in the office scene" in (out / "report.html").read_text()
+    assert (out / "crowd_hokuyo-urg-04lx_still.png").stat().st_size > 10_000
+    assert "hokuyo-urg-04lx · robot still: MOTA" in capsys.readouterr().out
+    # Without a scene or walkers the report is the per-leg one alone.
+    plain = tmp_path / "plain"
+    assert main(["report", "estimator", "--trials", "1", "-o", str(plain)]) == 0
+    assert "crowd" not in json.loads((plain / "metrics.json").read_text())
+    assert main([*argv[:6], "--walkers", "7", "-o", str(tmp_path / "bad")]) == 2
+    assert not (tmp_path / "bad").exists()

@@ -4,9 +4,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner, named_options
+
+if TYPE_CHECKING:
+    from robot.base import BaseState
+    from robot.laser import LaserSpec
+    from robot.log import LoggedScan
+    from world.scene import Scene
 
 __all__ = ["register"]
 
@@ -34,7 +40,23 @@ def _add_scan(commands: Any) -> None:
         description="Replay a gait file and scan it from the PowerBot's laser (0.1 m above the "
         "floor, from the URDF). The robot starts at --robot-x/--robot-y/--robot-yaw and keeps "
         "--robot-speed and --robot-turn-rate (a pose, or a straight or circular path). Writes "
-        "ROS 2 LaserScan messages on /scan and the robot pose on /tf to FILE.mcap.",
+        "ROS 2 LaserScan messages on /scan and the robot pose on /tf to FILE.mcap. With "
+        "--scene the walls and furniture are scanned too; with --walkers N > 1 the scene's "
+        "crowd walks instead of the gait file (the robot then starts at the origin facing +x, "
+        "stands 2 s and keeps its speed, and --odometry-noise makes its tf drift).",
+    )
+    scan.add_argument(
+        "--scene",
+        default="empty",
+        help="empty, corridor, office, or a scene file (TOML; default %(default)s)",
+    )
+    scan.add_argument(
+        "--walkers", type=int, default=1, help="walkers (default %(default)s: the gait file)"
+    )
+    scan.add_argument(
+        "--odometry-noise",
+        action="store_true",
+        help="with --walkers: the robot's tf from noisy odometry (1 cm and 0.6 deg per metre)",
     )
     scan.add_argument(
         "--gait",
@@ -48,16 +70,14 @@ def _add_scan(commands: Any) -> None:
     scan.add_argument("--noise", type=float, default=None, help="range noise sigma [m]")
     scan.add_argument("--dropout", type=float, default=None, help="dropout probability")
     scan.add_argument(
-        "--robot-x", type=float, default=5.0, help="start x [m] (default %(default)s)"
+        "--robot-x", type=float, default=None, help="start x [m] (default 5, crowds 0)"
     )
-    scan.add_argument(
-        "--robot-y", type=float, default=0.0, help="start y [m] (default %(default)s)"
-    )
+    scan.add_argument("--robot-y", type=float, default=None, help="start y [m] (default 0)")
     scan.add_argument(
         "--robot-yaw",
         type=float,
-        default=180.0,
-        help="start heading [deg], 180 faces the walker (default %(default)s)",
+        default=None,
+        help="start heading [deg] (default 180, facing the walker; crowds 0)",
     )
     scan.add_argument("--robot-speed", type=float, default=0.0, help="forward speed [m/s]")
     scan.add_argument("--robot-turn-rate", type=float, default=0.0, help="turn rate [deg/s]")
@@ -72,16 +92,11 @@ def _add_scan(commands: Any) -> None:
 
 
 def _run_scan(args: argparse.Namespace) -> int:
-    import math
-
     import numpy as np
 
-    from biped.trajectory import GaitTrajectory
-    from robot.base import BaseState, DriveLimits
     from robot.laser import LaserSpec
     from robot.log import write_scans
     from robot.model import PowerBot
-    from robot.survey import out_of_plane_fraction, rear_leg_hidden_fraction, scan_walk
 
     changes = {}
     if args.noise is not None:
@@ -90,6 +105,58 @@ def _run_scan(args: argparse.Namespace) -> int:
         changes["dropout_probability"] = args.dropout
     with named_options(_START_OPTIONS):
         spec = LaserSpec.preset(args.spec, **changes)
+    scene = _scene(args.scene)
+    start = _start(args)
+    rng = np.random.default_rng(args.seed)
+    if args.walkers == 1:
+        logged = _scan_one(args, spec, scene, start, rng)
+    else:
+        logged = _scan_crowd(args, spec, scene, start, rng)
+    offset = PowerBot.load().transform_laser_to_base[:3, 3]
+    path = write_scans(args.output, logged, laser_in_base=tuple(offset))
+    print(f"wrote {path}: {len(logged)} scans of {spec.beams} beams at {spec.rate_hz:g} Hz")
+    return 0
+
+
+def _scene(name: str) -> Scene:
+    from world.presets import SCENES
+    from world.scene import Scene
+
+    if name in SCENES:
+        return Scene.preset(name)
+    path = Path(name)
+    if not path.is_file():
+        raise ValueError(
+            f"--scene must be one of {', '.join(sorted(SCENES))} or a scene file, got {name!r}"
+        )
+    return Scene.from_toml(path)
+
+
+def _start(args: argparse.Namespace) -> BaseState:
+    import math
+
+    from robot.base import BaseState, DriveLimits
+
+    crowd = args.walkers != 1
+    x = args.robot_x if args.robot_x is not None else (0.0 if crowd else 5.0)
+    y = args.robot_y if args.robot_y is not None else 0.0
+    yaw = args.robot_yaw if args.robot_yaw is not None else (0.0 if crowd else 180.0)
+    start = BaseState(x, y, math.radians(yaw), args.robot_speed, math.radians(args.robot_turn_rate))
+    with named_options(_START_OPTIONS):
+        DriveLimits().check(start)
+    return start
+
+
+def _scan_one(
+    args: argparse.Namespace, spec: LaserSpec, scene: Scene, start: BaseState, rng: Any
+) -> list[LoggedScan]:
+    """The gait file's walk (or a normal one) scanned, with the scene."""
+    from biped.trajectory import GaitTrajectory
+    from robot.model import PowerBot
+    from robot.survey import out_of_plane_fraction, rear_leg_hidden_fraction, scan_walk
+
+    if args.odometry_noise:
+        raise ValueError("--odometry-noise needs --walkers 2 or more (a crowd's robot drives)")
     if args.gait is None:
         from biped.gait import GaitParameters
         from biped.model import HumanModel
@@ -105,25 +172,32 @@ def _run_scan(args: argparse.Namespace) -> int:
         raise ValueError(f"--gait must be an existing gait file, got {args.gait}")
     else:
         walk = GaitTrajectory.load(args.gait)
-    start = BaseState(
-        args.robot_x,
-        args.robot_y,
-        math.radians(args.robot_yaw),
-        args.robot_speed,
-        math.radians(args.robot_turn_rate),
-    )
-    with named_options(_START_OPTIONS):
-        DriveLimits().check(start)
-    scans = scan_walk(walk, spec, start, np.random.default_rng(args.seed))
-    offset = PowerBot.load().transform_laser_to_base[:3, 3]
-    path = write_scans(args.output, [s.logged for s in scans], laser_in_base=tuple(offset))
+    scans = scan_walk(walk, spec, start, rng, clutter=scene if scene.items else None)
     names = {0: "double support", 1: "stage 1", 2: "stage 2", 3: "stage 3", 4: "stage 4"}
 
     def by_stage(fractions: dict[int, float]) -> str:
         return ", ".join(f"{names[k]} {100 * v:.0f} %" for k, v in fractions.items())
 
-    print(f"wrote {path}: {len(scans)} scans of {spec.beams} beams at {spec.rate_hz:g} Hz")
     hidden = by_stage(rear_leg_hidden_fraction(scans))
     print(f"rear leg hidden (both feet in the scan plane): {hidden}")
     print(f"a foot above the scan plane: {by_stage(out_of_plane_fraction(scans))}")
-    return 0
+    return [s.logged for s in scans]
+
+
+def _scan_crowd(
+    args: argparse.Namespace, spec: LaserSpec, scene: Scene, start: BaseState, rng: Any
+) -> list[LoggedScan]:
+    """The scene's crowd routes walked by subjects drawn from ``rng``, scanned."""
+    from biped.swing import SwingCache
+    from robot.survey import OdometryNoise, scan_crowd
+    from validation.run.crowd import LEAD_IN_S, ROUTES, crowd_walks
+
+    if args.gait is not None:
+        raise ValueError("--gait is one walk; with --walkers the scene's routes are walked")
+    routes = "empty" if args.scene not in ROUTES else args.scene
+    walks = crowd_walks(routes, args.walkers, rng, cache=SwingCache())
+    odometry = OdometryNoise() if args.odometry_noise else None
+    scans = scan_crowd(walks, spec, start, rng, scene=scene, odometry=odometry, depart_s=LEAD_IN_S)
+    seen = sum(int(s.beams_on.sum() > 0) for s in scans)
+    print(f"{args.walkers} walkers ({routes} routes); a walker's leg in {seen} of the scans")
+    return [s.logged for s in scans]
