@@ -5,11 +5,10 @@ Per scan the tracker calls, in order:
 1. :meth:`Person.predict` — both legs with the seed's stage-dependent acceleration input
    (eqs. 9-13) from the last stage estimate (the supporting leg with a smaller process noise);
 2. :meth:`Person.costs` — the d² of every candidate for each leg, for the global assignment
-   (:mod:`estimation.association`): candidates beyond the search radius of the body, or
-   farther from where a leg was last measured than a foot can move since, are not its legs,
-   a leg that was swinging ahead of the other may take one as having stopped (its
-   heel strike), and a candidate on background goes only to a leg that stood there before that
-   background began (:mod:`estimation.background`);
+   (:mod:`estimation.association`): candidates beyond the search radius of the body or beside
+   its walking line, or farther from where a leg was last measured than a foot can move since,
+   are not its legs; a swinging leg may take one as having stopped (its heel strike); a
+   candidate on background goes only to a leg that stood there before (:mod:`.background`);
 3. :meth:`Person.correct` — the legs that got a candidate are updated (the others stay
    predicted: hidden); a hidden leg impossibly far from the seen one restarts there; the legs'
    names are swapped when the left one has stayed right of the walking line; the supporting
@@ -292,7 +291,7 @@ class Person:
         at most :attr:`AssociationParameters.hold_s` ago, that stood there since before the
         background began, or whose person had a leg there when it began (its own background:
         a person who steps about one spot for seconds): a person who stopped, not furniture.
-        The search radius is measured from the body as predicted at this scan.
+        The search radius and the lateral limit are from the body as predicted at this scan.
         """
         association = self.association
         offset = candidate.position - self._body
@@ -407,9 +406,8 @@ class Person:
             if idling is not None and idling != side and time_s - leg.updated_s <= longest_swing:
                 leg.update_zero_velocity(p.zero_velocity_sigma_mps)
         velocity = 0.5 * (legs["left"].velocity + legs["right"].velocity)
-        # The walking direction from the body's velocity smoothed over a step: a heel strike
-        # steps the measured centre back, and a fresh leg's velocity is noise; neither turns
-        # a walker round.
+        # The walking direction from the body's velocity smoothed over a step: neither a
+        # heel strike's step back of the measured centre nor a fresh leg's noise turns it.
         weight = min(1.0, max(0.0, time_s - self._smoothed_s) / _DIRECTION_TAU_S)
         self._smoothed_velocity = self._smoothed_velocity + weight * (
             velocity - self._smoothed_velocity

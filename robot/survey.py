@@ -281,7 +281,6 @@ def scan_crowd(
     count = math.floor((max(p.end_s for p in walks) - first) * spec.rate_hz + 1e-9)
     standing = BaseState(start.x_m, start.y_m, start.yaw_rad)  # until it departs
     base = believed = standing if depart_s > first else start
-    scene_segments = 0 if scene is None else len(scene.segments)
     results = []
     for k in range(count):
         t = first + k * spec.scan_time_s
@@ -292,47 +291,61 @@ def scan_crowd(
             if odometry is not None:
                 v, omega = odometry.read(v, omega, spec.scan_time_s, rng)
             believed = drive.step(believed, v, omega, spec.scan_time_s).state
-        parts, owners = [], []
-        for index, placed in enumerate(walks):
-            if t < placed.start_s:
-                continue  # not there yet
-            sectioner = sectioners[(placed.walk.height_m, placed.walk.mass_kg)]
-            sections = sectioner.sections(placed.configuration_at(t), robot.laser_height_m)
-            for side_index, side in enumerate(SIDES):
-                parts.append(sections[side].segments)
-                owners.append(np.full((len(sections[side].segments), 2), (index, side_index)))
-        legs = np.concatenate([np.zeros((0, 2, 2)), *parts])
-        owner = np.concatenate([np.zeros((0, 2), dtype=np.int64), *owners]).reshape(-1, 2)
-        pose = laser_pose(base, robot)
-        true_ranges, hit = scanner.true_ranges(pose, legs, scene)
+        legs, owner = _crowd_outlines(walks, t, sectioners, robot.laser_height_m)
+        true_ranges, hit = scanner.true_ranges(laser_pose(base, robot), legs, scene)
         measured = scanner.measure(true_ranges, rng)
         scan = scanner.scan_from_ranges(laser_pose(believed, robot), measured, stamp_s=t)
-        on_leg = (hit >= 0) & (hit < len(legs))
-        hit_owner = owner[np.clip(hit, 0, len(legs) - 1)] if len(legs) else np.zeros((len(hit), 2))
-        beam_person = np.where(on_leg, hit_owner[:, 0], -1).astype(np.int64)
-        beam_side = np.where(on_leg, hit_owner[:, 1], -1).astype(np.int64)
-        item = np.full(len(hit), -1, dtype=np.int64)
-        if scene is not None:
-            scene_hit = hit - len(legs)
-            on_segment = (scene_hit >= 0) & (scene_hit < scene_segments)
-            item = scene.owner(
-                np.where(on_segment, scene_hit, -1),
-                np.where(scene_hit >= scene_segments, scene_hit - scene_segments, -1),
-            )
-        beams_on = np.zeros((len(walks), 2), dtype=np.int64)
-        np.add.at(beams_on, (beam_person[on_leg], beam_side[on_leg]), 1)
+        beam_person, beam_side, item, beams_on = _beam_truth(hit, owner, scene, len(walks))
         centres = np.array([placed.centre_at(t) for placed in walks])
         present = np.array([placed.start_s <= t for placed in walks])
-        results.append(
-            CrowdScan(
-                LoggedScan(scan, believed),
-                base,
-                centres,
-                present,
-                beams_on,
-                beam_person,
-                beam_side,
-                item,
-            )
-        )
+        logged = LoggedScan(scan, believed)
+        truth = (beams_on, beam_person, beam_side, item)
+        results.append(CrowdScan(logged, base, centres, present, *truth))
     return results
+
+
+def _crowd_outlines(
+    walks: Sequence[PlacedWalk],
+    t: float,
+    sectioners: dict[tuple[float, float], LegSectioner],
+    height_m: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Every present walker's leg outlines at ``t``, and each segment's (walker, side)."""
+    parts, owners = [], []
+    for index, placed in enumerate(walks):
+        if t < placed.start_s:
+            continue  # not there yet
+        sectioner = sectioners[(placed.walk.height_m, placed.walk.mass_kg)]
+        sections = sectioner.sections(placed.configuration_at(t), height_m)
+        for side_index, side in enumerate(SIDES):
+            parts.append(sections[side].segments)
+            owners.append(np.full((len(sections[side].segments), 2), (index, side_index)))
+    legs = np.concatenate([np.zeros((0, 2, 2)), *parts])
+    owner = np.concatenate([np.zeros((0, 2), dtype=np.int64), *owners]).reshape(-1, 2)
+    return legs, owner
+
+
+def _beam_truth(
+    hit: np.ndarray, owner: np.ndarray, scene: Scene | None, walkers: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per beam the walker, side and scene item hit (-1: none), and the beams on each leg.
+
+    ``hit`` indexes the legs' segments first, then the scene's segments, then its circles.
+    """
+    legs = len(owner)
+    on_leg = (hit >= 0) & (hit < legs)
+    hit_owner = owner[np.clip(hit, 0, legs - 1)] if legs else np.zeros((len(hit), 2))
+    beam_person = np.where(on_leg, hit_owner[:, 0], -1).astype(np.int64)
+    beam_side = np.where(on_leg, hit_owner[:, 1], -1).astype(np.int64)
+    item = np.full(len(hit), -1, dtype=np.int64)
+    if scene is not None:
+        segments = len(scene.segments)
+        scene_hit = hit - legs
+        on_segment = (scene_hit >= 0) & (scene_hit < segments)
+        item = scene.owner(
+            np.where(on_segment, scene_hit, -1),
+            np.where(scene_hit >= segments, scene_hit - segments, -1),
+        )
+    beams_on = np.zeros((walkers, 2), dtype=np.int64)
+    np.add.at(beams_on, (beam_person[on_leg], beam_side[on_leg]), 1)
+    return beam_person, beam_side, item, beams_on
