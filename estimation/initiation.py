@@ -23,7 +23,11 @@ person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike
   where the world model saw empty space at another time
   (:meth:`~estimation.background.StaticWorldModel.seen_free`): fragments of a wall or of a row
   of chair legs that come and go one after another travel straight as a walker does, but
-  never over space that was empty.
+  never over space that was empty. A pair must stand where empty space was seen in
+  :attr:`InitiationParameters.min_pair_free_fraction` of its returns (one place will do in a
+  log's first second): furniture legs a driving robot's parallax reveals one after another pair
+  up and alternate too. The test asks about the clusters' middle returns, on the surface the
+  beams hit.
 
 :attr:`InitiationParameters.warmup_s` can hold births back at the start of a stream: until the
 background map has seen furniture stand still, a chair's legs and a walker's are alike to it,
@@ -350,10 +354,9 @@ class PersonInitiator:
             return False
         if seen_free is None or p.min_pair_free_fraction == 0.0:
             return True
-        free = seen_free(_returns(hypothesis))
         settled = self._first_s is not None and times[0] - self._first_s >= p.pair_free_after_s
         if settled:
-            return float(np.mean(free)) >= p.min_pair_free_fraction
+            return float(np.mean(seen_free(_returns(hypothesis)))) >= p.min_pair_free_fraction
         # Before the map has watched long enough, one place the walker left is evidence.
         return bool(seen_free(_returns(hypothesis), at_least_s=_COLD_FREE_S).any())
 
