@@ -10,6 +10,7 @@ import pytest
 from scipy.stats import binomtest
 
 from biped.pedestrian import PedestrianDecision
+from biped.swing import SwingCache
 from validation.run.outcome import (
     INTIMATE_M,
     OUTCOMES,
@@ -18,7 +19,8 @@ from validation.run.outcome import (
     passing_side,
     same_way_dodge,
 )
-from validation.run.simulation import EncounterRecord
+from validation.run.scenario import scenario
+from validation.run.simulation import EncounterRecord, run_encounter
 
 
 @pytest.mark.parametrize(("k", "n"), [(0, 300), (1, 300), (7, 50), (50, 50), (3, 10)])
@@ -74,8 +76,11 @@ def test_blocking_is_b3_when_the_walker_first_took_its_right(encounter: Encounte
 
 
 def test_the_passing_side_is_where_the_robot_was_as_the_walker_went_by(
-    encounter: EncounterRecord,
+    swing_cache: SwingCache,
 ) -> None:
+    # A run in which the walker goes by (seed 0 of the same encounter ends in a collision).
+    encounter = run_encounter(scenario("head-on"), "guidance", seed=1, cache=swing_cache)
+    assert encounter.end == "goal"
     side = passing_side(encounter)
     body = np.nanmean(encounter.section_centroid, axis=1)
     # The walker faces -x: the robot on its left is at smaller y at the passing instant.
