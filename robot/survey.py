@@ -27,6 +27,7 @@ from robot.model import PowerBot
 from world.scene import Scene
 
 __all__ = [
+    "BEAM_LABELS",
     "CrowdScan",
     "OdometryNoise",
     "WalkScan",
@@ -35,6 +36,7 @@ __all__ = [
     "rear_leg_hidden_fraction",
     "scan_crowd",
     "scan_walk",
+    "sense_labelled",
     "sense_legs",
 ]
 
@@ -49,12 +51,14 @@ class WalkScan:
         stage: The walk's true stage at the scan's time (0 = double support, 1-4).
         rear: The leg whose section centroid is farther from the laser (``"left"`` or
             ``"right"``), or ``None`` when a foot is above the scan plane.
+        beam_label: What each beam hit (:data:`BEAM_LABELS`), int8, or ``None``.
     """
 
     logged: LoggedScan
     beams_on: dict[str, int]
     stage: int
     rear: str | None
+    beam_label: np.ndarray | None = None
 
     @property
     def scan(self) -> Scan:
@@ -67,6 +71,11 @@ def laser_pose(base: BaseState, robot: PowerBot) -> tuple[float, float, float]:
     offset = robot.transform_laser_to_base
     mounting = (float(offset[0, 3]), float(offset[1, 3]), math.atan2(offset[1, 0], offset[0, 0]))
     return compose((base.x_m, base.y_m, base.yaw_rad), mounting)
+
+
+BEAM_LABELS = {-1: "nothing", 0: "left leg", 1: "right leg", 2: "furniture", 3: "wall"}
+"""What a beam hit, by the code :attr:`WalkScan.beam_label` holds: a clutter circle is
+furniture and a clutter segment a wall; a scene's items say which they are."""
 
 
 def sense_legs(
@@ -82,6 +91,19 @@ def sense_legs(
     Returns:
         The scan, with the sensor's noise, and per leg the number of beams that fell on it.
     """
+    scan, beams_on, _ = sense_labelled(scanner, pose, sections, rng, stamp_s, clutter)
+    return scan, beams_on
+
+
+def sense_labelled(
+    scanner: LaserScanner,
+    pose: tuple[float, float, float],
+    sections: dict[str, LegSection],
+    rng: np.random.Generator,
+    stamp_s: float,
+    clutter: Obstacles | None = None,
+) -> tuple[Scan, dict[str, int], np.ndarray]:
+    """:func:`sense_legs`, and what each beam hit (:data:`BEAM_LABELS`, int8)."""
     parts = [sections["left"].segments, sections["right"].segments]
     segments = np.concatenate(parts)
     true_ranges, hit = scanner.true_ranges(pose, segments, clutter)
@@ -91,7 +113,23 @@ def sense_legs(
         "left": int(np.count_nonzero((hit >= 0) & (hit < n_left))),
         "right": int(np.count_nonzero((hit >= n_left) & (hit < len(segments)))),
     }
-    return scan, beams_on
+    label = np.full(len(hit), -1, dtype=np.int8)
+    label[(hit >= 0) & (hit < n_left)] = 0
+    label[(hit >= n_left) & (hit < len(segments))] = 1
+    if clutter is not None:
+        walls = len(clutter.segments)
+        rest = hit - len(segments)
+        if isinstance(clutter, Scene):
+            item = clutter.owner(
+                np.where((rest >= 0) & (rest < walls), rest, -1),
+                np.where(rest >= walls, rest - walls, -1),
+            )
+            kinds = np.array([3 if kind == "wall" else 2 for kind in clutter.kinds], np.int8)
+            label[item >= 0] = kinds[item[item >= 0]]
+        else:
+            label[(rest >= 0) & (rest < walls)] = 3
+            label[rest >= walls] = 2
+    return scan, beams_on, label
 
 
 def scan_walk(
@@ -128,7 +166,7 @@ def scan_walk(
             base = drive.step(base, start.v_mps, start.omega_radps, spec.scan_time_s).state
         sections = sectioner.sections(walk.configuration_at(t), robot.laser_height_m)
         pose = laser_pose(base, robot)
-        scan, beams_on = sense_legs(scanner, pose, sections, rng, t, clutter)
+        scan, beams_on, label = sense_labelled(scanner, pose, sections, rng, t, clutter)
         # The latest ground-truth sample at or before the scan.
         sample = int(
             np.clip(np.searchsorted(walk.time_s, t, side="right") - 1, 0, len(walk.stage) - 1)
@@ -141,7 +179,8 @@ def scan_walk(
                 for side in SIDES
             }
             rear = "left" if distance["left"] > distance["right"] else "right"
-        results.append(WalkScan(LoggedScan(scan, base), beams_on, int(walk.stage[sample]), rear))
+        stage = int(walk.stage[sample])
+        results.append(WalkScan(LoggedScan(scan, base), beams_on, stage, rear, label))
     return results
 
 

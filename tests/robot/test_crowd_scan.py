@@ -105,3 +105,18 @@ def test_a_robot_without_odometry_noise_knows_where_it_is(
     assert all(s.logged.base == s.true_base for s in scans)
     assert scans[5].true_base.x_m == 0.0  # standing until 0.5 s
     assert scans[-1].true_base.x_m > 1.0
+
+
+def test_a_walk_scanned_in_a_scene_labels_legs_furniture_and_walls(walk: GaitTrajectory) -> None:
+    from robot.survey import scan_walk
+
+    scene = Scene("s", (Wall((-1.0, -3.0), (-1.0, 3.0)), Pole((2.0, 1.5), 0.1)))
+    start = BaseState(5.0, 0.0, math.pi)
+    scans = scan_walk(walk, SPEC, start, np.random.default_rng(0), clutter=scene)
+    for walk_scan in scans:
+        label = walk_scan.beam_label
+        assert label is not None and label.dtype == np.int8
+        assert (label == 0).sum() == walk_scan.beams_on["left"]
+        assert (label == 1).sum() == walk_scan.beams_on["right"]
+    every = np.concatenate([s.beam_label for s in scans if s.beam_label is not None])
+    assert {2, 3} <= set(np.unique(every).tolist())  # the pole and the wall behind the walker

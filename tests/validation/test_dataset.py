@@ -155,3 +155,23 @@ def test_resume_refuses_a_different_request(dataset: Path, tmp_path: Path) -> No
     shutil.copytree(dataset, copy)
     with pytest.raises(DatasetError, match="--resume must ask the same"):
         generate_dataset(copy, COUNT, seed=6, formats=("parquet", "mcap"), resume=True)
+
+
+def test_every_beam_is_labelled_with_what_it_hit(dataset: Path) -> None:
+    """The labels agree with the returns and with the per-leg beam counts."""
+    for sample in load(dataset):
+        table = sample.scans
+        assert table is not None
+        labels = table.column("beam_label").to_pylist()
+        ranges = table.column("ranges_m").to_pylist()
+        left = table.column("beams_on_left").to_pylist()
+        right = table.column("beams_on_right").to_pylist()
+        for label, measured, n_left, n_right in zip(labels, ranges, left, right, strict=True):
+            label = np.array(label)
+            assert len(label) == len(measured)
+            assert set(np.unique(label)) <= {-1, 0, 1, 2, 3}
+            assert (label == 0).sum() == n_left and (label == 1).sum() == n_right
+            # Nothing hit gives no return: inf, or NaN where the beam dropped out.
+            assert not np.isfinite(np.array(measured, dtype=float)[label == -1]).any()
+        if sample.parameters.poles:
+            assert any(2 in row for row in labels)  # the poles are furniture

@@ -67,7 +67,11 @@ def _sha256(data: bytes) -> str:
 
 
 def _scans_table(scans: list[WalkScan]) -> pa.Table:
-    """One row per scan: stamp, sensor pose, the robot base, ranges and intensities as lists."""
+    """One row per scan: its pose, the base, ranges, intensities, and what each beam hit.
+
+    The beams' labels are :data:`robot.survey.BEAM_LABELS` (-1 nothing, 0 left leg, 1 right
+    leg, 2 furniture, 3 wall).
+    """
     rows = [s.logged for s in scans]
     return pa.table(
         {
@@ -83,6 +87,10 @@ def _scans_table(scans: list[WalkScan]) -> pa.Table:
             "ranges_m": pa.array([r.scan.ranges for r in rows], type=pa.list_(pa.float32())),
             "intensities": pa.array(
                 [r.scan.intensities for r in rows], type=pa.list_(pa.float32())
+            ),
+            "beam_label": pa.array(
+                [s.beam_label if s.beam_label is not None else [] for s in scans],
+                type=pa.list_(pa.int8()),
             ),
             "beams_on_left": [s.beams_on["left"] for s in scans],
             "beams_on_right": [s.beams_on["right"] for s in scans],
