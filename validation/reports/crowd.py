@@ -18,7 +18,7 @@ from common.checks import check_integer
 from robot.laser import LaserSpec
 from validation.compare.crowd import CONDITIONS, CrowdRun, pool_scores, run_crowd
 from validation.reports.html import figure_png, image_tag
-from validation.run.crowd import ROUTES
+from validation.run.crowd import check_crowd
 from world.scene import Scene
 
 __all__ = ["CrowdReport", "build_crowd_report", "crowd_plots", "crowd_section"]
@@ -153,9 +153,7 @@ def build_crowd_report(
         ValueError: For an unknown scene, scanner or a number of walkers or runs out of range.
     """
     check_integer("crowd runs", runs, 1, 1000)
-    if scene not in ROUTES:
-        raise ValueError(f"scene must be one of {', '.join(sorted(ROUTES))}, got {scene!r}")
-    check_integer("walkers", walkers, 1, len(ROUTES[scene]))
+    check_crowd(scene, walkers)
     if not specs:
         raise ValueError("give at least one laser preset for the crowd runs")
     for spec in specs:

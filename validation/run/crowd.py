@@ -26,7 +26,7 @@ from robot.laser import LaserSpec
 from robot.survey import CrowdScan, OdometryNoise, scan_crowd
 from world.scene import Scene
 
-__all__ = ["LEAD_IN_S", "ROUTES", "Route", "crowd_walks", "scan_crowd_in"]
+__all__ = ["LEAD_IN_S", "ROUTES", "Route", "check_crowd", "crowd_walks", "scan_crowd_in"]
 
 LEAD_IN_S = 2.0
 """The scans start this long before the first walker steps in [s]: a robot's map has been
@@ -85,6 +85,17 @@ ROUTES: dict[str, tuple[Route, ...]] = {
 ROUTES["empty"] = ROUTES["office"]
 
 
+def check_crowd(scene: str, walkers: int) -> None:
+    """Refuse a scene without routes, or more walkers than it has routes.
+
+    Raises:
+        ValueError: Naming the value and the valid ones.
+    """
+    if scene not in ROUTES:
+        raise ValueError(f"scene must be one of {', '.join(sorted(ROUTES))}, got {scene!r}")
+    check_integer("walkers", walkers, 1, len(ROUTES[scene]))
+
+
 def crowd_walks(
     scene: str, walkers: int, rng: np.random.Generator, *, cache: SwingCache | None = None
 ) -> list[PlacedWalk]:
@@ -93,9 +104,7 @@ def crowd_walks(
     Raises:
         ValueError: If there are not that many routes for the scene.
     """
-    if scene not in ROUTES:
-        raise ValueError(f"scene must be one of {', '.join(sorted(ROUTES))}, got {scene!r}")
-    check_integer("walkers", walkers, 1, len(ROUTES[scene]))
+    check_crowd(scene, walkers)
     population = Population.preset("report")
     placed = []
     for route in ROUTES[scene][:walkers]:
