@@ -2,7 +2,8 @@
 
 Frames as in :mod:`world.scene`: the robot starts at the origin facing +x; the seed's encounter
 has the walker start 5 m ahead, so every preset leaves the band |y| < 1.2 m free from x = -1 to
-x = 7 (the robot's dodges and the walker's), with furniture beside it.
+x = 7 (the robot's dodges and the walker's), with furniture beside it, and open behind the
+robot, where the walker goes on once it has passed.
 
 ``office`` is the south end of an open-plan office, 11 m wide: a row of desks in the open plan
 to the north and one along the south wall, their chairs pulled out, a meeting table
@@ -38,12 +39,14 @@ def _desk_row(xs: tuple[float, ...], y: float, facing: float) -> list[Item]:
 
 def _office() -> Scene:
     # The south end of the open plan: a wall with a door, the side walls; to the north the
-    # floor goes on past the desks, and to the north-west into a corridor.
+    # floor goes on past the desks, and to the north-west into a corridor. The west wall has
+    # an opening 2.6 m wide into the next room, where the encounter's walker goes on.
     items: list[Item] = [
         Wall((-2.0, -4.0), (7.0, -4.0)),
         Wall((8.1, -4.0), (9.0, -4.0)),
         Wall((9.0, -4.0), (9.0, 14.0)),
-        Wall((-2.0, 5.0), (-2.0, -4.0)),
+        Wall((-2.0, 5.0), (-2.0, 1.3)),
+        Wall((-2.0, -1.3), (-2.0, -4.0)),
     ]
     items += _desk_row((0.3, 3.3), 3.4, _NORTH)
     items += _desk_row((4.6,), -3.4, _SOUTH)

@@ -140,6 +140,35 @@ class Scene:
             best = np.minimum(best, gap.min(axis=1))
         return best
 
+    def polygon_clearance(self, corners: np.ndarray) -> float:
+        """Distance from a convex polygon to the nearest item [m]; 0 when they touch or overlap.
+
+        ``corners`` (k, 2), anticlockwise (a robot's footprint in the world). A circle is
+        measured from its centre to the polygon, less its radius; a segment touches when it
+        crosses a side or an end lies inside, else its distance is the least of its ends' to
+        the sides and the corners' to it. ``inf`` for an empty scene.
+        """
+        corners = np.asarray(corners, dtype=float).reshape(-1, 2)
+        if len(corners) < 3:
+            raise ValueError(f"a polygon needs 3 corners or more, got {len(corners)}")
+        sides = np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)
+        best = math.inf
+        circles, segments = self.circles, self.segments
+        if len(circles):
+            inside = _inside_convex(corners, circles[:, :2])
+            gap = np.where(inside, 0.0, _to_segments(circles[:, :2], sides).min(axis=1))
+            best = min(best, float(np.maximum(gap - circles[:, 2], 0.0).min()))
+        if len(segments) and best > 0.0:
+            ends = segments.reshape(-1, 2)
+            if np.any(_inside_convex(corners, ends)) or np.any(_crossing(segments, sides)):
+                return 0.0
+            best = min(
+                best,
+                float(_to_segments(ends, sides).min()),
+                float(_to_segments(corners, segments).min()),
+            )
+        return best
+
     @property
     def bounds(self) -> tuple[float, float, float, float]:
         """(x_min, y_min, x_max, y_max) of every item [m]; zeros for an empty scene."""
@@ -170,8 +199,24 @@ class Scene:
         """
         path = Path(path)
         try:
-            data = tomllib.loads(path.read_text(encoding="utf-8"))
-        except (UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
+            text = path.read_text(encoding="utf-8")
+        except UnicodeDecodeError as err:
+            raise SceneError(f"{path}: not a TOML scene file ({err})") from err
+        return cls.from_text(text, path)
+
+    @classmethod
+    def from_text(cls, text: str, path: str | os.PathLike[str] = "scene") -> Scene:
+        """A scene from a scene file's text.
+
+        ``path`` names it in errors, and names the scene if the text does not.
+
+        Raises:
+            SceneError: As :meth:`from_toml`.
+        """
+        path = Path(path)
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
             raise SceneError(f"{path}: not a TOML scene file ({err})") from err
         name = data.pop("name", path.stem)
         if not isinstance(name, str):
@@ -215,6 +260,35 @@ class Scene:
         path = Path(path)
         write_atomic(path, self.to_toml())
         return path
+
+
+def _to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """Distances from points (k, 2) to segments (m, 2, 2), shape (k, m) [m]."""
+    a, e = segments[:, 0, :], segments[:, 1, :] - segments[:, 0, :]
+    relative = points[:, None, :] - a[None]
+    length2 = np.maximum((e**2).sum(axis=1), 1e-300)
+    u = np.clip((relative * e[None]).sum(axis=2) / length2[None], 0.0, 1.0)
+    return np.hypot(*(relative - u[..., None] * e[None]).transpose(2, 0, 1))
+
+
+def _inside_convex(corners: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Whether each point lies inside (or on) an anticlockwise convex polygon, shape (k,)."""
+    edge = np.roll(corners, -1, axis=0) - corners
+    relative = points[:, None, :] - corners[None]
+    cross = edge[None, :, 0] * relative[..., 1] - edge[None, :, 1] * relative[..., 0]
+    return np.all(cross >= 0.0, axis=1)
+
+
+def _crossing(segments: np.ndarray, sides: np.ndarray) -> np.ndarray:
+    """Whether segments (m, 2, 2) and sides (k, 2, 2) properly cross, shape (m, k)."""
+    p, r = segments[:, None, 0, :], (segments[:, 1, :] - segments[:, 0, :])[:, None, :]
+    q, s = sides[None, :, 0, :], (sides[:, 1, :] - sides[:, 0, :])[None]
+    denominator = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+    qp = q - p
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / denominator
+        u = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / denominator
+    return (denominator != 0.0) & (t >= 0.0) & (t <= 1.0) & (u >= 0.0) & (u <= 1.0)
 
 
 def _value(value: object) -> str:

@@ -37,6 +37,30 @@ def test_scene_distance_is_the_analytic_clearance() -> None:
     assert Scene("none").distance(points).tolist() == [math.inf] * 4
 
 
+def test_polygon_clearance_is_shapely_s_distance() -> None:
+    shapely = pytest.importorskip("shapely")
+    from shapely.geometry import LineString, Point, Polygon
+
+    rng = np.random.default_rng(5)
+    scene = Scene.preset("office")
+    reference = [Point(x, y).buffer(r, 256) for x, y, r in scene.circles] + [
+        LineString(segment) for segment in scene.segments
+    ]
+    union = shapely.union_all(reference)
+    for _ in range(200):
+        x, y = rng.uniform(-2.5, 9.5), rng.uniform(-4.5, 5.5)
+        yaw = rng.uniform(-math.pi, math.pi)
+        half = np.array([[-0.45, -0.33], [0.45, -0.33], [0.45, 0.33], [-0.45, 0.33]])
+        c, s = math.cos(yaw), math.sin(yaw)
+        corners = half @ np.array([[c, s], [-s, c]]) + (x, y)
+        expected = Polygon(corners).distance(union)
+        # The circles are 256-gons in shapely: within 0.1 mm of the true circle.
+        assert scene.polygon_clearance(corners) == pytest.approx(expected, abs=2e-4)
+    assert Scene("none").polygon_clearance(half) == math.inf
+    with pytest.raises(ValueError, match="3 corners"):
+        scene.polygon_clearance(half[:2])
+
+
 def test_each_beam_names_the_item_it_hit() -> None:
     wall, pole = Wall((3.0, -5.0), (3.0, 5.0)), Pole((1.5, 0.0), 0.2)
     scene = Scene("s", (wall, pole))
@@ -85,6 +109,9 @@ def test_presets_leave_the_encounter_band_free(name: str) -> None:
     x, y = np.meshgrid(np.linspace(-1.0, 7.0, 81), np.linspace(-1.2, 1.2, 25))
     clearance = scene.distance(np.column_stack([x.ravel(), y.ravel()]))
     assert clearance.min() > 0.0
+    # Behind the robot too, where the encounter's walker goes on (15 s at up to 1.5 m/s).
+    x, y = np.meshgrid(np.linspace(-18.0, -1.0, 171), np.linspace(-1.0, 1.0, 21))
+    assert scene.distance(np.column_stack([x.ravel(), y.ravel()])).min() > 0.0
     if name == "office":
         kinds = scene.kinds
         assert kinds.count("wall") >= 3 and kinds.count("furniture") >= 15
