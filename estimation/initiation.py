@@ -325,20 +325,22 @@ class PersonInitiator:
         p = self.parameters
         times = np.array(hypothesis.times)
         span = times[-1] - times[0]
+        if span < 0.8 * p.window_s:
+            return False
+        # The travel first (the resampled path keeps its ends): most hypotheses in a furnished
+        # room stand still, and this is the cheap test that ends them.
+        travel = float(np.hypot(*(hypothesis.midpoints[-1] - hypothesis.midpoints[0])))
+        needed = p.min_travel_m * (p.single_travel_factor if hypothesis.single else 1.0)
+        if travel < needed or travel / span > p.max_speed_mps:
+            return False
         # M of N over 0.1 s bins (a bin of scans is matched when one of them is), so that one
         # threshold means the same at 7.5 Hz and at 75 Hz.
         scan_bins = {int(t // _PATH_STEP_S) for t in self._scan_times if t >= times[0] - 1e-9}
         matched_bins = {int(t // _PATH_STEP_S) for t in times}
-        if span < 0.8 * p.window_s or len(matched_bins) < max(
-            2, p.min_hit_fraction * len(scan_bins)
-        ):
+        if len(matched_bins) < max(2, p.min_hit_fraction * len(scan_bins)):
             return False
         mids = _resampled(times, np.array(hypothesis.midpoints), _PATH_STEP_S)
         steps = np.hypot(*np.diff(mids, axis=0).T)
-        travel = float(np.hypot(*(mids[-1] - mids[0])))
-        needed = p.min_travel_m * (p.single_travel_factor if hypothesis.single else 1.0)
-        if travel < needed or travel / span > p.max_speed_mps:
-            return False
         if travel < p.min_straightness * float(steps.sum()):
             return False
         direction = (mids[-1] - mids[0]) / travel

@@ -54,6 +54,7 @@ __all__ = [
     "PedestrianTracker",
     "TimestampError",
     "TrackerParameters",
+    "nearest_person",
 ]
 
 
@@ -347,11 +348,14 @@ class PedestrianTracker:
         Raises:
             TimestampError: If the scan is older than the previous one.
         """
-        estimates = self.tracker.step(scan)
-        if not estimates:
-            return None
-        sensor = np.array(scan.sensor_pose[:2])
-        return min(
-            estimates,
-            key=lambda e: (float(np.hypot(*(e.body_position - sensor))), e.person_id),
-        )
+        return nearest_person(self.tracker.step(scan), scan.sensor_pose[:2])
+
+
+def nearest_person(
+    estimates: list[PedestrianEstimate], xy: tuple[float, float] | np.ndarray
+) -> PedestrianEstimate | None:
+    """The person whose body is nearest ``xy`` (the lower id on a tie); ``None`` for nobody."""
+    if not estimates:
+        return None
+    here = np.asarray(xy, dtype=float)
+    return min(estimates, key=lambda e: (float(np.hypot(*(e.body_position - here))), e.person_id))
