@@ -2,9 +2,12 @@
 
 - :class:`NoAvoidance`: straight for the goal at cruise speed, ω = c1 θ_g.
 - :class:`PotentialField`: the artificial potential field the seed criticises. The force is an
-  attraction k_att ê_goal toward the goal plus, within ρ0 of the pedestrian's body, the
-  repulsion η (1/ρ - 1/ρ0) / ρ² ê_away (ρ the distance to the pedestrian [m]); the robot
-  steers toward the force, ω = k_θ wrap(θ_F - yaw), at v = v_cruise max(0, cos(θ_F - yaw)).
+  attraction k_att ê_goal toward the goal plus, within ρ0 of each person's body, the
+  repulsion η (1/ρ - 1/ρ0) / ρ² ê_away (ρ the distance to the person [m]), plus the same
+  from the nearest static obstacle point (walls, furniture: ``Situation.obstacles``) within
+  ρ0_obstacle of the robot's centre (Khatib's nearest-point form, so a wall repels as one
+  obstacle however many returns it gives); the robot steers toward the force, ω = k_θ
+  wrap(θ_F - yaw), at v = v_cruise max(0, cos(θ_F - yaw)).
 - :class:`ImmediateTurn`: voluntary guidance that turns as soon as a collision is possible
   instead of waiting for a landing (:attr:`~control.guidance.Trigger.DETECTION`).
 - :class:`SpeedOnly`: speed control everywhere, inside the corridor too.
@@ -43,7 +46,7 @@ _NEAREST_M = 1e-3
 
 
 class NoAvoidance(Controller):
-    """Drives to the goal at cruise speed and ignores the pedestrian: ω = c1 θ_g.
+    """Drives to the goal at cruise speed and ignores persons and obstacles: ω = c1 θ_g.
 
     Args:
         cruise: Cruise speed, goal gain and limits.
@@ -63,26 +66,30 @@ class PotentialFieldParameters:
         k_att: Attraction's magnitude (a unit vector toward the goal times k_att) [1], in
             (0, 100].
         eta: Repulsion gain η [m³], in [0, 100].
-        rho0_m: ρ0, the distance beyond which the pedestrian does not repel [m], in (0, 20].
+        rho0_m: ρ0, the distance beyond which a person does not repel [m], in (0, 20].
+        obstacle_rho0_m: ρ0 of the static obstacles, from the robot's centre [m], in [0, 20]
+            (0: they do not repel); the footprint's half length (0.45 m) and a margin.
         k_heading: Heading gain, ω = k_θ (θ_F - yaw) [1/s], in (0, 100].
     """
 
     k_att: float = 1.0
     eta: float = 1.0
     rho0_m: float = 2.0
+    obstacle_rho0_m: float = 1.0
     k_heading: float = 2.0
 
     def __post_init__(self) -> None:
         check_in_range("k_att", self.k_att, 0.0, 100.0, open_low=True)
         check_in_range("eta", self.eta, 0.0, 100.0, "m³")
         check_in_range("rho0_m", self.rho0_m, 0.0, 20.0, "m", open_low=True)
+        check_in_range("obstacle_rho0_m", self.obstacle_rho0_m, 0.0, 20.0, "m")
         check_in_range("k_heading", self.k_heading, 0.0, 100.0, "1/s", open_low=True)
 
 
 class PotentialField(Controller):
-    """Artificial potential field: attraction to the goal, repulsion from the pedestrian.
+    """Artificial potential field: attraction to the goal, repulsion from persons and obstacles.
 
-    A pedestrian closer than 1 mm repels as if at 1 mm, away from the robot's heading.
+    A source closer than 1 mm repels as if at 1 mm, away from the robot's heading.
 
     Args:
         parameters: The field's gains.
@@ -115,17 +122,21 @@ class PotentialField(Controller):
         to_goal = situation.goal_xy - here
         distance = float(np.hypot(*to_goal))
         force = p.k_att * to_goal / distance if distance > 0.0 else np.zeros(2)
-        pedestrian = situation.pedestrian
-        if pedestrian is not None:
-            away = here - np.asarray(pedestrian.body_position, dtype=float)
+        sources = [(np.asarray(q.body_position, dtype=float), p.rho0_m) for q in situation.persons]
+        obstacles = situation.obstacles
+        if len(obstacles) and p.obstacle_rho0_m > 0.0:
+            nearest = obstacles[int(np.argmin(np.hypot(*(obstacles - here).T)))]
+            sources.append((nearest, p.obstacle_rho0_m))
+        for where, rho0 in sources:
+            away = here - where
             rho = float(np.hypot(*away))
-            if rho < p.rho0_m:
+            if rho < rho0:
                 if rho < _NEAREST_M:
                     rho = _NEAREST_M
                     away = -np.array([math.cos(robot.yaw_rad), math.sin(robot.yaw_rad)])
                 else:
                     away = away / rho
-                force = force + p.eta * (1.0 / rho - 1.0 / p.rho0_m) / rho**2 * away
+                force = force + p.eta * (1.0 / rho - 1.0 / rho0) / rho**2 * away
         return force
 
     def _command(self, situation: Situation) -> Command:

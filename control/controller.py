@@ -59,13 +59,20 @@ class Situation:
         time_s: The scan's time [s].
         robot: The robot's pose and velocity in the world.
         goal_xy: The goal, world (x, y) [m], shape (2,); stored as a read-only copy.
-        pedestrian: The tracker's estimate, ``None`` while it has no track.
+        pedestrian: The tracker's person nearest the sensor (its one-person view), ``None``
+            while it tracks nobody; given only ``persons``, the one nearest the robot.
+        persons: Every person the tracker follows, ``pedestrian`` among them (given only
+            ``pedestrian``: that one).
+        obstacles: What else the scan shows, world (x, y) points [m], shape (m, 2): walls and
+            furniture (:func:`control.obstacles.obstacle_points`); stored read-only.
     """
 
     time_s: float
     robot: BaseState
     goal_xy: np.ndarray
     pedestrian: PedestrianEstimate | None = None
+    persons: tuple[PedestrianEstimate, ...] = ()
+    obstacles: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
 
     def __post_init__(self) -> None:
         if not math.isfinite(self.time_s):
@@ -75,6 +82,23 @@ class Situation:
             raise ValueError(f"goal_xy must be a finite (x, y) pair in m, got {self.goal_xy!r}")
         goal.setflags(write=False)
         object.__setattr__(self, "goal_xy", goal)
+        persons = tuple(self.persons)
+        if not persons and self.pedestrian is not None:
+            persons = (self.pedestrian,)
+        elif self.pedestrian is not None and not any(p is self.pedestrian for p in persons):
+            raise ValueError("pedestrian must be one of persons")
+        object.__setattr__(self, "persons", persons)
+        if self.pedestrian is None and persons:
+            here = np.array([self.robot.x_m, self.robot.y_m])
+            nearest = min(
+                persons, key=lambda p: (float(np.hypot(*(p.body_position - here))), p.person_id)
+            )
+            object.__setattr__(self, "pedestrian", nearest)
+        obstacles = np.array(self.obstacles, dtype=float).reshape(-1, 2)
+        if not np.all(np.isfinite(obstacles)):
+            raise ValueError("obstacles must be finite (x, y) points in m")
+        obstacles.setflags(write=False)
+        object.__setattr__(self, "obstacles", obstacles)
 
     @property
     def goal_distance_m(self) -> float:

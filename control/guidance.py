@@ -64,6 +64,7 @@ import numpy as np
 
 from biped.gait import other
 from common.checks import check_in_range
+from common.motion import closest_approach
 from control.controller import (
     Command,
     Controller,
@@ -100,6 +101,9 @@ MIN_SWING_SCANS = 5
 
 MAX_STRIDE_S = 2.5
 """Two landings of a foot further apart than this give no ψ (a stop, or a lost track) [s]."""
+
+TCA_HORIZON_S = 60.0
+"""Time to closest approach is looked for this far ahead [s]."""
 
 _BODY = "body"
 _DEGENERATE_M = 1e-9
@@ -229,9 +233,8 @@ class VoluntaryGuidance(Controller):
         self._turned = False
         self._path_start: np.ndarray | None = None
         self._path_heading = np.array([1.0, 0.0])
-        self._swing_side: str | None = None
-        self._landings: dict[str, tuple[float, np.ndarray]] = {}
-        self._swing_velocities: dict[str, list[np.ndarray]] = {}
+        self._memory: dict[int, _Memory] = {}
+        self.target_id: int | None = None
 
     def _reset(self) -> None:
         self._clear()
@@ -243,8 +246,8 @@ class VoluntaryGuidance(Controller):
         if self._path_start is None:
             self._path_start = np.array([robot.x_m, robot.y_m])
             self._path_heading = np.array([math.cos(robot.yaw_rad), math.sin(robot.yaw_rad)])
-        pedestrian = situation.pedestrian
-        check = self._check(pedestrian, robot)
+        checks = self._checks(situation.persons, robot)
+        target = self._target(checks, situation)
         previous = self.mode
         if previous is GuidanceMode.TURNING and self.hold_until_s is not None:
             if t <= self.hold_until_s:  # eqs. 21, 23: ω_k = ω_{k-1}
@@ -253,23 +256,23 @@ class VoluntaryGuidance(Controller):
             self._log(
                 t, "hold_end", self._turn_direction, f"held {self.hold_omega_radps:.4f} rad/s"
             )
-        if pedestrian is None or check is None:
-            return self._cruise(situation, previous)
-        if not self._in_corridor(pedestrian, situation.goal_xy, self._path_start):
+        if target is None or not target[1].possible:  # eq. 17 for everyone in the corridor
+            outside = [p for p, _ in checks if not self._in_corridor(p, situation.goal_xy)]
+            if not outside:
+                return self._cruise(situation, previous)
             self.mode = GuidanceMode.SPEED
             self._turned = False
             speed, _ = choose_speed(
                 (robot.x_m, robot.y_m),
                 robot.yaw_rad,
-                pedestrian.body_position,
-                pedestrian.body_velocity,
+                np.array([p.body_position for p, _ in checks]),
+                np.array([p.body_velocity for p, _ in checks]),
                 cruise,
                 self.parameters.speed,
             )
             self._note_speed(t, speed)
             return Command(speed, self.goal_seeking_omega(situation))
-        if not check.possible:  # eq. 17
-            return self._cruise(situation, previous)
+        pedestrian, check = target
         self._note_speed(t, cruise)
         landing = pedestrian.stage.landing is not None
         if self.parameters.trigger is Trigger.DETECTION or landing:  # t_avo
@@ -320,9 +323,9 @@ class VoluntaryGuidance(Controller):
         )
         return Command(self.cruise.speed_mps, omega)
 
-    def _in_corridor(
-        self, pedestrian: PedestrianEstimate, goal_xy: np.ndarray, start: np.ndarray
-    ) -> bool:
+    def _in_corridor(self, pedestrian: PedestrianEstimate, goal_xy: np.ndarray) -> bool:
+        start = self._path_start
+        assert start is not None  # set at the first call
         if float(np.hypot(*(goal_xy - start))) > _DEGENERATE_M:
             end = goal_xy
         else:  # a goal at the start: the corridor is along the start heading
@@ -347,8 +350,58 @@ class VoluntaryGuidance(Controller):
             return None
         return fastest
 
+    def _checks(
+        self, persons: tuple[PedestrianEstimate, ...], robot: BaseState
+    ) -> list[tuple[PedestrianEstimate, CollisionCheck]]:
+        """Eq. 18 for every person tracked, each with its own swing memory (by id)."""
+        if not persons:
+            self.swing_start, self.psi_source, self.target_id = None, None, None
+        return [
+            (
+                person,
+                self._check(person, robot, self._memory.setdefault(person.person_id, _Memory())),
+            )
+            for person in persons
+        ]
+
+    def _target(
+        self, checks: list[tuple[PedestrianEstimate, CollisionCheck]], situation: Situation
+    ) -> tuple[PedestrianEstimate, CollisionCheck] | None:
+        """The person guidance acts on, and its check (``None``: nobody in the corridor).
+
+        In the corridor, of those a collision is possible with (eq. 18), the one with the least
+        time to closest approach at constant velocities; failing that, the nearest.
+        """
+        robot = situation.robot
+        here = np.array([robot.x_m, robot.y_m])
+        velocity = robot.v_mps * np.array([math.cos(robot.yaw_rad), math.sin(robot.yaw_rad)])
+        inside = [(p, c) for p, c in checks if self._in_corridor(p, situation.goal_xy)]
+        threats = [(p, c) for p, c in inside if c.possible]
+
+        def soonest(pair: tuple[PedestrianEstimate, CollisionCheck]) -> tuple[float, float, int]:
+            offset = np.asarray(pair[0].body_position, dtype=float) - here
+            when, _ = closest_approach(offset, pair[0].body_velocity - velocity, TCA_HORIZON_S)
+            return when, float(np.hypot(*offset)), pair[0].person_id
+
+        def nearest(pair: tuple[PedestrianEstimate, CollisionCheck]) -> tuple[float, int]:
+            offset = np.asarray(pair[0].body_position, dtype=float) - here
+            return float(np.hypot(*offset)), pair[0].person_id
+
+        target = min(threats, key=soonest) if threats else min(inside, key=nearest, default=None)
+        if target is None:
+            return None
+        memory = self._memory[target[0].person_id]
+        self.target_id = target[0].person_id
+        self.last_check, self.swing_start, self.psi_source = (
+            target[1],
+            memory.swing_start,
+            memory.psi_source,
+        )
+        return target
+
+    @staticmethod
     def _completed_swing(
-        self, pedestrian: PedestrianEstimate
+        pedestrian: PedestrianEstimate, memory: _Memory
     ) -> tuple[np.ndarray, np.ndarray] | None:
         """At a landing: where the next swing starts, and the landed foot's swing velocity.
 
@@ -365,12 +418,12 @@ class VoluntaryGuidance(Controller):
         landing = pedestrian.stage.landing
         if landing is None:
             return None
-        previous = self._landings.get(landing.side)
+        previous = memory.landings.get(landing.side)
         position = np.asarray(landing.position, dtype=float)
-        self._landings[landing.side] = (landing.time_s, position)
+        memory.landings[landing.side] = (landing.time_s, position)
         other_side = other(landing.side)
         start = np.array(pedestrian.legs[other_side].position, dtype=float)
-        swing = self._swing_velocities.pop(landing.side, [])
+        swing = memory.swing_velocities.pop(landing.side, [])
         idle_s = pedestrian.stage.idle_time_s
         if (
             previous is not None
@@ -387,34 +440,41 @@ class VoluntaryGuidance(Controller):
         return start, velocity
 
     def _check(
-        self, pedestrian: PedestrianEstimate | None, robot: BaseState
-    ) -> CollisionCheck | None:
+        self, pedestrian: PedestrianEstimate, robot: BaseState, memory: _Memory
+    ) -> CollisionCheck:
         """Eq. 18 for this scan, remembering the swing's start point as the idling leg changes."""
-        if pedestrian is None:
-            self._swing_side, self.swing_start, self.psi_source = None, None, None
-            return None
         side = self._idling_side(pedestrian)
         landing = pedestrian.stage.landing
-        swing = self._completed_swing(pedestrian)
+        swing = self._completed_swing(pedestrian, memory)
         if swing is not None and landing is not None:
             # t_avo: the landed leg has just stopped; its swing's mean velocity is the walk's.
-            self.psi_source = f"{landing.side} swing"
-            self.swing_start, velocity = swing
-            self._swing_side = None
+            memory.psi_source = f"{landing.side} swing"
+            memory.swing_start, velocity = swing
+            memory.swing_side = None
         elif side is None:
-            self._swing_side = None
-            self.psi_source = _BODY
-            self.swing_start = np.array(pedestrian.body_position, dtype=float)
+            memory.swing_side = None
+            memory.psi_source = _BODY
+            memory.swing_start = np.array(pedestrian.body_position, dtype=float)
             velocity = pedestrian.body_velocity
         else:
             leg = pedestrian.legs[side]
-            if side != self._swing_side or self.swing_start is None:
-                self._swing_side = side
-                self.swing_start = np.array(leg.position, dtype=float)
-            self.psi_source = side
+            if side != memory.swing_side or memory.swing_start is None:
+                memory.swing_side = side
+                memory.swing_start = np.array(leg.position, dtype=float)
+            memory.psi_source = side
             velocity = leg.velocity
-            self._swing_velocities.setdefault(side, []).append(np.array(velocity, dtype=float))
-        self.last_check = collision_check(
-            self.swing_start, velocity, robot, self.parameters.judgement_radius_m
+            memory.swing_velocities.setdefault(side, []).append(np.array(velocity, dtype=float))
+        return collision_check(
+            memory.swing_start, velocity, robot, self.parameters.judgement_radius_m
         )
-        return self.last_check
+
+
+@dataclass
+class _Memory:
+    """What guidance remembers of one person's swings (by the tracker's id)."""
+
+    swing_side: str | None = None
+    swing_start: np.ndarray | None = None
+    psi_source: str | None = None
+    landings: dict[str, tuple[float, np.ndarray]] = field(default_factory=dict)
+    swing_velocities: dict[str, list[np.ndarray]] = field(default_factory=dict)

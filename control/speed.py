@@ -92,11 +92,14 @@ def choose_speed(
 ) -> tuple[float, float]:
     """The speed to drive straight along the heading, and its predicted least distance.
 
+    With several pedestrians (positions and velocities of shape (k, 2)), a speed's predicted
+    distance is the least over them.
+
     Args:
         robot_xy: The robot's turning centre, world [m].
         heading_rad: Its heading (yaw) [rad].
-        pedestrian_xy: The pedestrian's body position, world [m].
-        pedestrian_velocity: Its velocity, world [m/s].
+        pedestrian_xy: The pedestrian's body position, world [m], shape (2,) or (k, 2).
+        pedestrian_velocity: Its velocity, world [m/s], the same shape.
         preferred_mps: The speed to stay closest to (the cruise speed) [m/s].
         parameters: Clearance, horizon and the candidate grid.
 
@@ -105,11 +108,24 @@ def choose_speed(
     """
     p = parameters if parameters is not None else SpeedParameters()
     heading = np.array([math.cos(heading_rad), math.sin(heading_rad)])
-    offset = np.asarray(pedestrian_xy, dtype=float) - np.asarray(robot_xy, dtype=float)
-    velocity = np.asarray(pedestrian_velocity, dtype=float)
+    offsets = np.asarray(pedestrian_xy, dtype=float).reshape(-1, 2) - np.asarray(
+        robot_xy, dtype=float
+    )
+    velocities = np.asarray(pedestrian_velocity, dtype=float).reshape(-1, 2)
+    if len(offsets) != len(velocities) or not len(offsets):
+        raise ValueError(
+            f"need as many pedestrian velocities as positions (at least one), got "
+            f"{len(velocities)} and {len(offsets)}"
+        )
     speeds = p.grid()
     distances = np.array(
-        [minimum_distance(offset, velocity - s * heading, p.horizon_s) for s in speeds]
+        [
+            min(
+                minimum_distance(offset, velocity - s * heading, p.horizon_s)
+                for offset, velocity in zip(offsets, velocities, strict=True)
+            )
+            for s in speeds
+        ]
     )
     clear = distances >= p.clearance_m
     if np.any(clear):
@@ -124,7 +140,8 @@ class SpeedControl(Controller):
     """Speed control along the unchanged path (seed ref. [3]).
 
     ω = c1 θ_g (eq. 24: the path toward the goal is kept); v from :func:`choose_speed` with
-    the cruise speed preferred, or the cruise speed when there is no pedestrian. A change of
+    the cruise speed preferred, the predicted distance the least to every person tracked, or
+    the cruise speed when there is nobody. A change of
     more than 0.05 m/s is logged as ``"speed_change"``.
 
     Args:
@@ -153,16 +170,16 @@ class SpeedControl(Controller):
 
     def speed_for(self, situation: Situation) -> float:
         """The speed to drive at [m/s], logging a change; the cruise speed with no pedestrian."""
-        pedestrian = situation.pedestrian
-        if pedestrian is None:
+        persons = situation.persons
+        if not persons:
             speed, self.min_distance_m = self.cruise.speed_mps, math.nan
         else:
             robot = situation.robot
             speed, self.min_distance_m = choose_speed(
                 (robot.x_m, robot.y_m),
                 robot.yaw_rad,
-                pedestrian.body_position,
-                pedestrian.body_velocity,
+                np.array([p.body_position for p in persons]),
+                np.array([p.body_velocity for p in persons]),
                 self.cruise.speed_mps,
                 self.speed,
             )
