@@ -27,19 +27,27 @@ from common.planar import rotation
 
 if TYPE_CHECKING:
     from validation.run.simulation import EncounterRecord
+    from world.scene import Scene
 
 __all__ = [
+    "FURNITURE_RGB",
+    "WALKER_RGB",
+    "WALL_RGB",
     "add_encounter_animation",
     "add_gait_animation",
     "add_human",
+    "add_scene",
+    "add_tinted_human",
     "encounter_page",
     "gait_page",
     "human_page",
     "open_visualizer",
+    "scene_page",
     "set_human_pose",
     "write_encounter_page",
     "write_gait_page",
     "write_human_page",
+    "write_scene_page",
 ]
 
 _CAMERA_POSITION_M = (2.6, -2.2, 1.4)
@@ -215,11 +223,102 @@ def _planar(x: float, y: float, yaw: float, z: float = 0.0) -> np.ndarray:
     return transform
 
 
+FURNITURE_RGB = 0x8B5A2B
+"""Furniture is drawn brown."""
+WALL_RGB = 0xB4B4B4
+"""Walls light grey, half transparent, and low (1 m) so that the room can be seen into."""
+WALKER_RGB = (0xC030C0, 0xF2F2F2, 0x20B0B0, 0xE07020)
+"""The other walkers of an encounter, one colour each — magenta, white, … (the pedestrian
+keeps its green left and red right legs; none is the sky's blue)."""
+
+_DRAWN_HEIGHT_M = {"Wall": 1.0, "Table": 0.72, "Chair": 0.45, "Box": 1.0, "Pole": 0.9}
+"""How tall each kind of item is drawn [m]; the laser sees them at 0.1 m."""
+
+
+def add_scene(vis: meshcat.Visualizer, scene: Scene, path: str = "scene") -> None:
+    """Add a scene's walls and furniture under ``path``.
+
+    What the laser sees of each item (legs as cylinders, sides as thin slabs) is drawn up to
+    the item's height, with table tops and chair seats.
+    """
+    for index, item in enumerate(scene.items):
+        kind = type(item).__name__
+        height = _DRAWN_HEIGHT_M.get(kind, 0.8)
+        wall = item.kind == "wall"
+        material = mg.MeshLambertMaterial(
+            color=WALL_RGB if wall else FURNITURE_RGB, opacity=0.5 if wall else 1.0,
+            transparent=wall,
+        )  # fmt: skip
+        node = vis[path][f"{index:03d}_{kind.lower()}"]
+        circles, segments = item.geometry()
+        for k, (x, y, r) in enumerate(circles):
+            node[f"c{k}"].set_object(mg.Cylinder(height, r), material)
+            node[f"c{k}"].set_transform(_planar(x, y, 0.0, height / 2) @ _rot_x_90())
+        for k, (a, b) in enumerate(segments):
+            length = float(np.hypot(*(b - a)))
+            if length < 1e-6:
+                continue
+            yaw = float(np.arctan2(*(b - a)[::-1]))
+            middle = (a + b) / 2
+            node[f"s{k}"].set_object(mg.Box([length, 0.05 if wall else 0.02, height]), material)
+            node[f"s{k}"].set_transform(_planar(middle[0], middle[1], yaw, height / 2))
+        top = _top(item)
+        if top is not None:
+            (x, y), size, yaw = top
+            node["top"].set_object(mg.Box([size[0], size[1], 0.03]), material)
+            node["top"].set_transform(_planar(x, y, yaw, height))
+
+
+def _top(item: object) -> tuple[tuple[float, float], tuple[float, float], float] | None:
+    """A table's top or a chair's seat: centre, size and yaw; ``None`` for other items."""
+    from world.items import Chair, Table
+
+    if isinstance(item, Table):
+        return item.centre, item.size, item.yaw_rad
+    if isinstance(item, Chair):
+        return item.centre, (item.size_m, item.size_m), item.yaw_rad
+    return None
+
+
+def add_tinted_human(vis: meshcat.Visualizer, human: HumanModel, path: str, rgb: int) -> None:
+    """:func:`add_human` with every mesh in one colour (another walker than the pedestrian)."""
+    for index, visual in enumerate(human.visual_meshes):
+        node = vis[path][f"{index:02d}_{visual.link}"]
+        geometry = mg.TriangularMeshGeometry(visual.mesh.vertices, visual.mesh.faces)
+        node.set_object(geometry, mg.MeshLambertMaterial(color=rgb))
+
+
+def scene_page(scene: Scene) -> str:
+    """A self-contained HTML page of a scene, seen from above its south-west corner."""
+    with open_visualizer() as vis:
+        add_scene(vis, scene)
+        x0, y0, x1, y1 = scene.bounds
+        target = ((x0 + x1) / 2, (y0 + y1) / 2, 0.3)
+        span = max(x1 - x0, y1 - y0, 2.0)
+        _set_camera(vis, (target[0] - 0.3 * span, target[1] - 0.9 * span, 0.7 * span), target)
+        return str(vis.static_html())
+
+
+def write_scene_page(scene: Scene, path: str | os.PathLike[str]) -> Path:
+    """Write :func:`scene_page` to ``path`` (temporary file, then rename)."""
+    return write_atomic(path, scene_page(scene))
+
+
 def _add_encounter_scene(
     vis: meshcat.Visualizer, record: EncounterRecord, human: HumanModel
-) -> None:
-    """The replay's objects: the human, the robot and its path, the goal, legs and stages."""
+) -> list[HumanModel]:
+    """The replay's objects; returns the other walkers' models, in the record's order.
+
+    The human, the robot and its path, the goal, legs and stages, the scene and the other
+    walkers.
+    """
     add_human(vis, human, "human")
+    add_scene(vis, record.scene)
+    others = []
+    for index, walker in enumerate(record.others):
+        model = HumanModel.for_subject(float(walker["height_m"]), float(walker["mass_kg"]))  # type: ignore[arg-type]
+        add_tinted_human(vis, model, f"walker_{index + 1}", WALKER_RGB[index % len(WALKER_RGB)])
+        others.append(model)
     vis["robot"].set_object(_powerbot_mesh(), mg.MeshLambertMaterial(color=0xD9B230))
     robot_path = np.column_stack([record.robot[:, :2], np.full(len(record.robot), 0.01)])
     vis["paths"]["robot"].set_object(
@@ -241,6 +340,7 @@ def _add_encounter_scene(
         vis["stage"][str(stage)].set_object(
             mg.Box([0.3, 0.3, 0.02]), mg.MeshLambertMaterial(color=colour)
         )
+    return others
 
 
 def _add_beams(
@@ -290,7 +390,7 @@ def add_encounter_animation(
 
     scenario = record.scenario
     human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
-    _add_encounter_scene(vis, record, human)
+    others = _add_encounter_scene(vis, record, human)
     duration = record.duration_s
     frames = max(1, int(duration * fps) + 1)
     angles = scenario.laser_spec().angles_rad
@@ -307,6 +407,8 @@ def add_encounter_animation(
         _add_beams(vis["beams"][f"{frame:04d}"], record, k, angles, laser_height_m)
         with animation.at_frame(vis, frame) as frame_vis:
             set_human_pose(frame_vis, human, record.q[k], "human")
+            for index, model in enumerate(others):
+                set_human_pose(frame_vis, model, record.others_q[k, index], f"walker_{index + 1}")
             x, y, yaw = record.robot[k, :3]
             frame_vis["robot"].set_transform(_planar(x, y, yaw))
             for f in (frame - 1, frame, frame + 1):
@@ -331,7 +433,8 @@ def add_encounter_animation(
     vis.set_animation(animation, play=True, repetitions=1000)
     middle = (record.robot[0, :2] + record.goal_xy) / 2
     target = (float(middle[0]), float(middle[1]), 0.3)
-    _set_camera(vis, (target[0] - 2.0, target[1] - 3.6, 2.4), target)
+    back = 1.6 if record.scene.items or record.others else 1.0  # a room: from farther
+    _set_camera(vis, (target[0] - 2.0 * back, target[1] - 3.6 * back, 2.4 * back), target)
     return animation
 
 

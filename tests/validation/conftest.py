@@ -77,3 +77,10 @@ def screenshot() -> Callable[..., np.ndarray]:
 def encounter(swing_cache: SwingCache) -> EncounterRecord:
     """The seed's experiment in closed loop with voluntary guidance, seed 0."""
     return run_encounter(scenario("head-on"), "guidance", seed=0, cache=swing_cache)
+
+
+@pytest.fixture(scope="session")
+def office_encounter(swing_cache: SwingCache) -> EncounterRecord:
+    """The seed's experiment in the office with two more walkers, cut to 5 s (seed 1)."""
+    office = scenario("head-on", scene="office", walkers=3, timeout_s=5.0)
+    return run_encounter(office, "guidance", seed=1, cache=swing_cache)

@@ -143,6 +143,30 @@ def test_view_refuses_a_target_that_is_neither(
     assert "view target must be" in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("argv", "named"),
+    [
+        (["encounter", "--scene", "kitchen"], "scene must be one of corridor, empty, office"),
+        (["encounter", "--scene", "office", "--walkers", "4"], "walkers"),
+        (["evaluate", "--trials", "2", "--walkers", "0"], "walkers"),
+    ],
+)
+def test_an_unknown_scene_or_too_many_walkers_is_one_line_and_no_file(
+    argv: list[str], named: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main([*argv, "-o", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert named in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_view_writes_a_scene_page(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["view", "office", "--html", str(tmp_path / "office.html")]) == 0
+    assert (tmp_path / "office.html").stat().st_size > 100_000
+    assert main(["view", str(tmp_path / "nowhere.toml")]) == 2
+    assert "no file" in capsys.readouterr().err
+
+
 def test_urdf_powerbot_writes_the_robot(tmp_path: Path) -> None:
     result = _pedlab("urdf", "powerbot", "-o", "pb.urdf", cwd=tmp_path)
     assert result.returncode == 0, result.stderr

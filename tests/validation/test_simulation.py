@@ -13,10 +13,12 @@ from biped.model import HumanModel
 from biped.section import LegSectioner
 from biped.swing import SwingCache
 from control import Command, Controller, Situation, make_controller
-from estimation import PedestrianEstimate, PedestrianTracker
+from estimation import PedestrianEstimate
+from estimation.tracker import MultiPersonTracker, nearest_person
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.model import PowerBot
+from validation.run.outcome import encounter_outcome
 from validation.run.scenario import scenario
 from validation.run.simulation import (
     RECORD_SCHEMA_VERSION,
@@ -25,6 +27,7 @@ from validation.run.simulation import (
     load_record,
     run_encounter,
 )
+from world import Box, Scene
 
 SHORT = dataclasses.replace(scenario("head-on"), timeout_s=3.0)
 """The seed's experiment cut to 3 s: the approach and the first decisions."""
@@ -58,23 +61,27 @@ def test_the_controller_sees_the_tracker_and_the_robot_only(
     swing_cache: SwingCache, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     seen_by_tracker: list[Scan] = []
-    returned: list[PedestrianEstimate | None] = []
+    returned: list[list[PedestrianEstimate]] = []
 
-    class Recording(PedestrianTracker):
-        def step(self, scan: Scan) -> PedestrianEstimate | None:
+    class Recording(MultiPersonTracker):
+        def step(self, scan: Scan) -> list[PedestrianEstimate]:
             seen_by_tracker.append(scan)
             returned.append(super().step(scan))
             return returned[-1]
 
-    monkeypatch.setattr("validation.run.simulation.PedestrianTracker", Recording)
+    monkeypatch.setattr("validation.run.simulation.MultiPersonTracker", Recording)
     spy = _Spy()
     record = run_encounter(SHORT, spy, seed=0, cache=swing_cache)
     assert len(spy.seen) == len(record.time_s) == len(returned)
     fields = {f.name for f in dataclasses.fields(spy.seen[0])}
-    assert fields == {"time_s", "robot", "goal_xy", "pedestrian"}
-    # What the controller got is exactly what the tracker returned, scan by scan...
-    assert all(s.pedestrian is e for s, e in zip(spy.seen, returned, strict=True))
-    assert any(e is not None for e in returned), "the tracker never found the pedestrian"
+    assert fields == {"time_s", "robot", "goal_xy", "pedestrian", "persons", "obstacles"}
+    # What the controller got is exactly what the tracker returned, scan by scan: every
+    # person, the one nearest the sensor as the one-person view...
+    for situation, estimates, scan in zip(spy.seen, returned, seen_by_tracker, strict=True):
+        assert len(situation.persons) == len(estimates)
+        assert all(a is b for a, b in zip(situation.persons, estimates, strict=True))
+        assert situation.pedestrian is nearest_person(estimates, scan.sensor_pose[:2])
+    assert any(returned), "the tracker never found the pedestrian"
     # ... and the tracker got scans only: the recorded ranges, from the laser's pose.
     assert all(isinstance(scan, Scan) for scan in seen_by_tracker)
     np.testing.assert_array_equal(np.array([s.ranges for s in seen_by_tracker]), record.ranges)
@@ -157,3 +164,57 @@ def test_the_turn_starts_at_the_scan_that_reports_a_landing(encounter: Encounter
     reported = {round(r, 9) for _, _, r in encounter.estimated_landings}
     for turn in turns:
         assert round(turn.time_s, 9) in reported
+
+
+def test_an_office_run_records_the_scene_and_every_walker(
+    office_encounter: EncounterRecord, swing_cache: SwingCache, tmp_path: Path
+) -> None:
+    record = office_encounter
+    n, nq = record.q.shape
+    assert record.others_q.shape == (n, 2, nq)
+    assert record.others_centroid.shape == (n, 2, 2, 2)
+    assert [w["route"] for w in record.others] == ["crossing ahead", "overtaking the robot"]
+    assert record.scene.name == "office" and len(record.scene.items) > 15
+    # The walkers beside the pedestrian were in view and kept off the robot and the furniture.
+    assert np.all(np.isfinite(record.others_separation_m))
+    assert 0.0 < record.scene_separation_m.min() < 2.0
+    # What the record says of the scene is the preset's geometry, to the bit.
+    np.testing.assert_array_equal(record.scene.segments, Scene.preset("office").segments)
+    record.save(tmp_path)
+    loaded = load_record(tmp_path)
+    for name in ("others_q", "others_centroid", "others_separation_m", "scene_separation_m"):
+        np.testing.assert_array_equal(getattr(loaded, name), getattr(record, name))
+    assert loaded.others == record.others
+    # (A scene file holds its items kind by kind: the same items, in another order.)
+    np.testing.assert_array_equal(
+        np.sort(loaded.scene.circles, axis=0), np.sort(record.scene.circles, axis=0)
+    )
+    # The same seed walks the same walkers: the crowd's stream is the run's own.
+    again = run_encounter(record.scenario, "none", seed=1, cache=swing_cache)
+    assert again.others == record.others
+    np.testing.assert_array_equal(again.others_q, record.others_q[: len(again.others_q)])
+
+
+def test_a_robot_that_drives_into_furniture_stops_there(
+    swing_cache: SwingCache, tmp_path: Path
+) -> None:
+    path = tmp_path / "box.toml"
+    Scene("box", (Box((1.4, 0.0), (0.4, 0.4)),)).save(path)
+    boxed = scenario("head-on", scene=str(path), timeout_s=5.0)
+    record = run_encounter(boxed, "none", seed=0, cache=swing_cache)
+    assert record.end == "furniture"
+    assert record.scene_separation_m[-1] == 0.0 and np.all(record.scene_separation_m[:-1] > 0)
+    # The front of the footprint is where it touched: 1.2 m less its reach ahead.
+    front = float(record.footprint_m[:, 0].max())
+    assert record.robot[-1, 0] + front == pytest.approx(1.2, abs=0.01)
+    outcome = encounter_outcome(record)
+    assert outcome.outcome == "furniture" and outcome.furniture_collision
+    assert not outcome.success and not outcome.collision
+    assert outcome.collided_with == "furniture" and outcome.scene == str(path)
+
+
+def test_a_scenario_refuses_an_unknown_scene_and_too_many_walkers() -> None:
+    with pytest.raises(ValueError, match="scene must be one of corridor, empty, office"):
+        scenario("head-on", scene="kitchen")
+    with pytest.raises(ValueError, match=r"walkers.*\[1, 3\]"):
+        scenario("head-on", scene="office", walkers=4)

@@ -12,7 +12,15 @@ import pytest
 from biped.model import HumanModel
 from biped.trajectory import GaitTrajectory
 from validation.run.simulation import EncounterRecord
-from validation.viewer import write_encounter_page, write_gait_page, write_human_page
+from validation.viewer import (
+    FURNITURE_RGB,
+    WALKER_RGB,
+    write_encounter_page,
+    write_gait_page,
+    write_human_page,
+    write_scene_page,
+)
+from world import Scene
 
 
 @pytest.fixture(scope="module")
@@ -110,3 +118,46 @@ def test_encounter_replay_shows_the_robot_and_the_walker_moving(
         assert pixels.std() > 10, "the picture is blank"
     changed = np.abs(early - later).sum(axis=2) > 60
     assert changed.sum() > 1000
+
+
+def _furniture_brown(pixels: np.ndarray) -> np.ndarray:
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (red > 70) & (green > 0.45 * red) & (green < 0.75 * red) & (blue < 0.55 * green)
+
+
+def _walker_magenta(pixels: np.ndarray) -> np.ndarray:
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (red > 110) & (blue > 110) & (green < 0.6 * np.minimum(red, blue))
+
+
+def _walker_white(pixels: np.ndarray) -> np.ndarray:
+    spread = pixels.max(axis=2) - pixels.min(axis=2)
+    return (pixels.min(axis=2) > 190) & (spread < 25)
+
+
+@pytest.mark.browser
+def test_an_office_replay_shows_the_furniture_and_every_walker(
+    office_encounter: EncounterRecord, tmp_path: Path, screenshot: Callable[..., np.ndarray]
+) -> None:
+    assert WALKER_RGB[:2] == (0xC030C0, 0xF2F2F2) and FURNITURE_RGB == 0x8B5A2B
+    page = write_encounter_page(office_encounter, tmp_path / "office.html")
+    pixels = screenshot(page, tmp_path / "office.png", size=(900, 650), virtual_time_ms=4000)
+    pixels = pixels[30:]  # below meshcat's "Open Controls" bar
+    assert _furniture_brown(pixels).sum() > 3000, "no furniture in the picture"
+    assert _walker_magenta(pixels).sum() > 150, "the second walker (magenta) is not drawn"
+    assert _walker_white(pixels).sum() > 150, "the third walker (white) is not drawn"
+    assert _robot_yellow(pixels).sum() > 300, "no PowerBot in the picture"
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    assert ((green > red + 40) & (green > blue + 20)).sum() > 100, "no pedestrian's left leg"
+
+
+@pytest.mark.browser
+def test_a_scene_page_shows_its_furniture(
+    tmp_path: Path, screenshot: Callable[..., np.ndarray]
+) -> None:
+    page = write_scene_page(Scene.preset("office"), tmp_path / "scene.html")
+    pixels = screenshot(page, tmp_path / "scene.png", size=(900, 650), virtual_time_ms=3000)[30:]
+    assert _furniture_brown(pixels).sum() > 500
+    empty = write_scene_page(Scene.preset("empty"), tmp_path / "empty.html")
+    nothing = screenshot(empty, tmp_path / "empty.png", size=(900, 650), virtual_time_ms=3000)[30:]
+    assert _furniture_brown(nothing).sum() < 20

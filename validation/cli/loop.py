@@ -42,6 +42,23 @@ def _add_demo(commands: Any) -> None:
     )
 
 
+def _add_crowd(parser: Any) -> None:
+    """``--scene`` and ``--walkers``, shared by ``encounter`` and ``evaluate``."""
+    parser.add_argument(
+        "--scene",
+        default="empty",
+        help="walls and furniture: empty, corridor, office, or a scene file (TOML; default "
+        "%(default)s)",
+    )
+    parser.add_argument(
+        "--walkers",
+        type=int,
+        default=1,
+        help="people in the scene, the head-on pedestrian among them; the others walk the "
+        "scene's routes (default %(default)s; office and corridor have two more)",
+    )
+
+
 def _add_encounter(commands: Any) -> None:
     encounter = commands.add_parser(
         "encounter",
@@ -70,6 +87,7 @@ def _add_encounter(commands: Any) -> None:
     encounter.add_argument(
         "--noise", type=float, default=None, help="range noise sigma [m] (default: the preset's)"
     )
+    _add_crowd(encounter)
     encounter.add_argument(
         "--no-replay", action="store_true", help="skip replay.html (the slowest file)"
     )
@@ -108,6 +126,7 @@ def _add_evaluate(commands: Any) -> None:
     evaluate.add_argument(
         "--scenario", default="head-on", help="the scenario the trials vary (default %(default)s)"
     )
+    _add_crowd(evaluate)
     evaluate.add_argument(
         "--workers",
         type=int,
@@ -164,7 +183,7 @@ def _run_encounter(args: argparse.Namespace) -> int:
     from validation.run.scenario import scenario
     from validation.run.simulation import run_encounter
 
-    chosen = scenario(args.scenario)
+    chosen = scenario(args.scenario, scene=args.scene, walkers=args.walkers)
     changes: dict[str, Any] = {}
     if args.p_comply is not None:
         changes["p_comply"] = args.p_comply
@@ -204,8 +223,10 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     from validation.compare.evaluation import evaluate
     from validation.progress import ProgressBar
     from validation.reports.evaluation import format_table, write_evaluation_report
+    from validation.run.scenario import scenario
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
+    scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here
     cache = args.output / "swing-cache"
     rows, timings = evaluate(
         args.trials,
@@ -215,6 +236,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         scheduler=args.scheduler,
         cache_dir=str(cache),
         base=args.scenario,
+        scene=args.scene,
+        walkers=args.walkers,
         progress=ProgressBar(),
     )
     settings = {
@@ -222,6 +245,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         "controllers": names,
         "seed": args.seed,
         "base": args.scenario,
+        "scene": args.scene,
+        "walkers": args.walkers,
     }
     summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
     print(format_table(summary), end="")

@@ -50,8 +50,9 @@ def _add_view(commands: Any) -> None:
     )
     view.add_argument(
         "target",
-        help="'human' for the model, a gait file (.parquet) to replay its walk, or an "
-        "encounter folder (from `pedlab encounter`) to replay the closed loop",
+        help="'human' for the model, a gait file (.parquet) to replay its walk, an "
+        "encounter folder (from `pedlab encounter`) to replay the closed loop, or a scene "
+        "(empty, corridor, office, or a scene file .toml) to see its walls and furniture",
     )
     add_subject_arguments(view)
     view.add_argument("--html", type=Path, default=None, help="write this page instead of serving")
@@ -124,7 +125,20 @@ def _run_view(args: argparse.Namespace) -> int:
             viewer.add_human(vis, human)
             viewer.set_human_pose(vis, human, human.neutral_configuration())
             return _serve(vis, "the human")
+    from world.presets import SCENES
+    from world.scene import Scene
+
     path = Path(args.target)
+    if args.target in SCENES or path.suffix == ".toml":
+        if path.suffix == ".toml" and not path.is_file():
+            raise ValueError(f"view target {path} is no file: give an existing scene file")
+        scene = Scene.from_toml(path) if path.suffix == ".toml" else Scene.preset(args.target)
+        if args.html is not None:
+            print(f"wrote {viewer.write_scene_page(scene, args.html)}")
+            return 0
+        with viewer.open_visualizer(quiet=True) as vis:
+            viewer.add_scene(vis, scene)
+            return _serve(vis, f"the scene {scene.name}")
     if path.is_dir():
         from validation.run.simulation import load_record
 
@@ -139,8 +153,8 @@ def _run_view(args: argparse.Namespace) -> int:
             return _serve(vis, f"the encounter in {path}")
     if path.suffix != ".parquet" or not path.is_file():
         raise ValueError(
-            f"view target must be 'human', an existing .parquet file or an encounter folder, "
-            f"got {path}"
+            f"view target must be 'human', an existing .parquet file, an encounter folder or "
+            f"a scene (empty, corridor, office, a .toml file), got {path}"
         )
     from biped.model import HumanModel
     from biped.trajectory import GaitTrajectory

@@ -34,12 +34,12 @@ __all__ = [
     "summarise_outcomes",
 ]
 
-RATES = ("success", "collision", "blocking", "timeout", "same_way")
+RATES = ("success", "collision", "furniture_collision", "blocking", "timeout", "same_way")
 """The outcomes counted as rates, in the table's order."""
 
 
 def sample_encounters(
-    trials: int, seed: int = 0, base: str = "head-on"
+    trials: int, seed: int = 0, base: str = "head-on", *, scene: str = "empty", walkers: int = 1
 ) -> list[tuple[Scenario, int]]:
     """The trials' scenarios and run seeds, the same for every controller.
 
@@ -47,9 +47,11 @@ def sample_encounters(
         trials: Number of trials, in [1, 100000].
         seed: The evaluation's seed.
         base: The scenario the trials vary.
+        scene: Its scene (a preset or a scene file); the draws are the same in any.
+        walkers: The people in it, the head-on pedestrian among them.
     """
     check_in_range("trials", trials, 1, 100_000)
-    base_scenario = scenario(base)
+    base_scenario = scenario(base, scene=scene, walkers=walkers)
     children = np.random.SeedSequence(seed).spawn(trials)
     out = []
     for child in children:
@@ -91,9 +93,11 @@ def evaluate(
     scheduler: str | None = None,
     cache_dir: str | None = None,
     base: str = "head-on",
+    scene: str = "empty",
+    walkers: int = 1,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> tuple[list[dict[str, object]], list[dict[str, object]]]:
-    """Run every controller on every trial.
+    """Run every controller on every trial (in ``scene``, with ``walkers`` people).
 
     Returns:
         The outcome rows, sorted by (trial, controller) — the same for the same seed on any
@@ -109,7 +113,9 @@ def evaluate(
         )
     jobs = [
         (trial, name, sampled.to_dict(), run_seed, cache_dir)
-        for trial, (sampled, run_seed) in enumerate(sample_encounters(trials, seed, base))
+        for trial, (sampled, run_seed) in enumerate(
+            sample_encounters(trials, seed, base, scene=scene, walkers=walkers)
+        )
         for name in controllers
     ]
     results: dict[int, tuple[dict[str, object], dict[str, object]]] = {}

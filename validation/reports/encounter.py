@@ -7,7 +7,8 @@
 - ``outcome.json``: the run's :class:`~validation.run.outcome.EncounterOutcome`;
 - ``trajectories.png``: the top view — the robot's path with its footprint every half
   second, both legs' true sections and the tracker's estimates, foot placements, the turn
-  start and the pedestrian's decisions;
+  start and the pedestrian's decisions, the scene's walls and furniture and the other
+  walkers' paths;
 - ``fig9.png``: like the seed's Fig. 9, both legs' filtered positions along the robot's
   initial heading and across it against time, with the robot's, the true heel strikes, the
   tracker's landings and the turn start marked;
@@ -93,6 +94,7 @@ def _top_view(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]])
             fontsize=8,
         )
     axis.plot(*record.goal_xy, "kx", markersize=10, label="goal")
+    _draw_scene_and_walkers(axis, record)
     axis.set_aspect("equal")
     axis.set_xlabel("x [m] (the robot's initial heading)")
     axis.set_ylabel("y [m]")
@@ -103,6 +105,39 @@ def _top_view(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]])
     png = figure_png(figure)
     plt.close(figure)
     return png
+
+
+_WALKERS = ("#b030b0", "#707070", "#20a0a0", "#e07020")
+"""The other walkers' paths, in the replay's colours (white drawn grey on white paper)."""
+
+
+def _draw_scene_and_walkers(axis: Any, record: EncounterRecord) -> None:
+    """The scene's items and the other walkers' paths, within 1.5 m of what moved."""
+    moved = [record.robot[:, :2], record.section_centroid.reshape(-1, 2)]
+    moved.append(record.others_centroid.reshape(-1, 2))
+    points = np.concatenate(moved)
+    points = points[np.isfinite(points).all(axis=1)]
+    low, high = points.min(axis=0) - 1.5, points.max(axis=0) + 1.5
+    scene = record.scene
+    for k, (a, b) in enumerate(scene.segments):
+        axis.plot(*np.stack([a, b]).T, color="#6b4a2b", linewidth=1.2, label=None if k else "scene")
+    for x, y, r in scene.circles:
+        axis.add_patch(_circle(x, y, r))
+    for index, walker in enumerate(record.others):
+        body = np.nanmean(record.others_centroid[:, index], axis=1)
+        axis.plot(
+            body[:, 0], body[:, 1], "--", color=_WALKERS[index % len(_WALKERS)], linewidth=1.0,
+            label=f"walker {index + 2}: {walker['route']}",
+        )  # fmt: skip
+    if scene.items or record.others:
+        axis.set_xlim(low[0], high[0])
+        axis.set_ylim(low[1], high[1])
+
+
+def _circle(x: float, y: float, r: float) -> Any:
+    from matplotlib.patches import Circle
+
+    return Circle((x, y), max(r, 0.02), color="#6b4a2b", fill=True)
 
 
 def _fig9(plt: Any, record: EncounterRecord, turns: list[tuple[float, int]]) -> bytes:

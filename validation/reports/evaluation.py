@@ -114,7 +114,7 @@ def write_evaluation_report(
         write_atomic(folder / "timings.json", json.dumps(timings, indent=2))
     header = (
         "<tr><th>controller</th><th>runs</th><th>success</th><th>collision</th>"
-        "<th>blocking</th><th>timeout</th><th>same-way dodge (from motion)</th>"
+        "<th>furniture</th><th>blocking</th><th>timeout</th><th>same-way dodge (from motion)</th>"
         "<th>min separation [m]</th><th>time to goal [s]</th>"
         "<th>dances (mean)</th></tr>"
     )
@@ -135,7 +135,9 @@ def write_evaluation_report(
         body_rows.append(f"<tr>{''.join(cells)}</tr>")
     body = f"""<h1>Controllers compared</h1>
 <p>{settings.get("trials")} trials of the {html.escape(str(settings.get("base")))} encounter
-(seed {settings.get("seed")}), every controller on the same pedestrians and sensor noise.
+(seed {settings.get("seed")}) in the {html.escape(str(settings.get("scene", "empty")))} scene
+with {settings.get("walkers", 1)} walker(s), every controller on the same pedestrians and
+sensor noise.
 Rates with Clopper-Pearson 95 % intervals; medians over the runs.</p>
 <table>{header}{"".join(body_rows)}</table>
 <h2>Sensitivity to the pedestrian's compliance</h2>
@@ -148,9 +150,9 @@ Rates with Clopper-Pearson 95 % intervals; medians over the runs.</p>
 def format_table(summary: dict[str, dict[str, object]]) -> str:
     """The side-by-side table as Markdown (what ``pedlab evaluate`` prints)."""
     lines = [
-        "| controller | runs | success | collision | blocking | timeout | same-way (motion) | "
-        "min sep [m] | time to goal [s] |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| controller | runs | success | collision | furniture | blocking | timeout | "
+        "same-way (motion) | min sep [m] | time to goal [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, entry in summary.items():
         cells = [name, str(entry["runs"])]

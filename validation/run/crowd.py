@@ -26,7 +26,17 @@ from robot.laser import LaserSpec
 from robot.survey import CrowdScan, OdometryNoise, scan_crowd
 from world.scene import Scene
 
-__all__ = ["LEAD_IN_S", "ROUTES", "Route", "check_crowd", "crowd_walks", "scan_crowd_in"]
+__all__ = [
+    "ENCOUNTER_ROUTES",
+    "LEAD_IN_S",
+    "ROUTES",
+    "Route",
+    "check_crowd",
+    "check_encounter_crowd",
+    "crowd_walks",
+    "encounter_walks",
+    "scan_crowd_in",
+]
 
 LEAD_IN_S = 2.0
 """The scans start this long before the first walker steps in [s]: a robot's map has been
@@ -84,6 +94,28 @@ ROUTES: dict[str, tuple[Route, ...]] = {
 }
 ROUTES["empty"] = ROUTES["office"]
 
+ENCOUNTER_ROUTES: dict[str, tuple[Route, ...]] = {
+    # The robot drives from the origin to (5, 0) and the head-on walker comes from (5, 0); the
+    # others keep out of the band |y| < 1.2 m where those two dodge, but to cross it.
+    "office": (
+        # Across the robot's path 3-4 m ahead once the head-on walker has passed, then past
+        # the desk chair on the south side within 0.5 m.
+        Route("crossing ahead", (5.5, 2.6), _SOUTH, 1.3, 7, delay_s=2.5),
+        # The robot's way, beside it on its right, faster: it overtakes the robot, past the
+        # pillar within 0.5 m.
+        Route("overtaking the robot", (0.3, -1.5), _EAST, 0.9, 6, delay_s=0.5),
+    ),
+    "corridor": (
+        # Ahead, walking away from the robot on its left.
+        Route("walking away", (6.0, 0.7), _EAST, 1.2, 8),
+        # Out of the door recess on the right beyond the goal, across to the far wall.
+        Route("out of a door", (6.5, -1.35), _NORTH, 1.0, 3, delay_s=3.0),
+    ),
+}
+"""The routes of the walkers beside an encounter's head-on pedestrian, by scene: ``walkers =
+N`` takes the first N - 1. A scene file's walkers take the ``empty`` routes (the office's)."""
+ENCOUNTER_ROUTES["empty"] = ENCOUNTER_ROUTES["office"]
+
 
 def check_crowd(scene: str, walkers: int) -> None:
     """Refuse a scene without routes, or more walkers than it has routes.
@@ -96,6 +128,66 @@ def check_crowd(scene: str, walkers: int) -> None:
     check_integer("walkers", walkers, 1, len(ROUTES[scene]))
 
 
+def check_encounter_crowd(scene: str, walkers: int) -> None:
+    """Refuse a scene that is neither a preset nor a file, or too many walkers for its routes.
+
+    Raises:
+        ValueError: Naming the value and the valid ones.
+    """
+    from pathlib import Path
+
+    from world.presets import SCENES
+
+    if not isinstance(scene, str) or (scene not in SCENES and not Path(scene).is_file()):
+        raise ValueError(
+            f"scene must be one of {', '.join(sorted(SCENES))} or a scene file, got {scene!r}"
+        )
+    routes = ENCOUNTER_ROUTES.get(scene, ENCOUNTER_ROUTES["empty"])
+    check_integer("walkers", walkers, 1, 1 + len(routes))
+
+
+def encounter_walks(
+    scene: str, walkers: int, rng: np.random.Generator, *, cache: SwingCache | None = None
+) -> list[PlacedWalk]:
+    """The walkers beside an encounter's head-on pedestrian (``walkers - 1`` of them).
+
+    Each walks its route (:data:`ENCOUNTER_ROUTES`) from its delay after the encounter's start,
+    standing at its start before and at its end after; each is one of five subjects of the
+    ``report`` population, chosen by ``rng`` (:data:`_SUBJECTS`).
+
+    Raises:
+        ValueError: As :func:`check_encounter_crowd`.
+    """
+    check_encounter_crowd(scene, walkers)
+    routes = ENCOUNTER_ROUTES.get(scene, ENCOUNTER_ROUTES["empty"])[: walkers - 1]
+    placed = []
+    for route in routes:
+        height, mass = _SUBJECTS[int(rng.integers(len(_SUBJECTS)))]
+        key = (route, height, mass)
+        if key not in _WALKS:
+            _WALKS[key] = _walk_route(route, height, mass, cache, lead_in_s=0.0)
+        placed.append(_WALKS[key])
+    return placed
+
+
+def _subjects(count: int) -> tuple[tuple[float, float], ...]:
+    rng = np.random.default_rng(20_261_216)
+    population = Population.preset("report")
+    subjects = []
+    for _ in range(count):
+        height = population.height(rng)
+        subjects.append((height, population.mass(rng, height)))
+    return tuple(subjects)
+
+
+_SUBJECTS = _subjects(5)
+"""The walkers beside an encounter's pedestrian are drawn from these five subjects (height [m],
+mass [kg]; the ``report`` population, a fixed seed), so that an evaluation builds each of their
+walks once per process (:data:`_WALKS`) while the head-on pedestrian is new at every trial."""
+
+_WALKS: dict[tuple[Route, float, float], PlacedWalk] = {}
+
+
 def crowd_walks(
     scene: str, walkers: int, rng: np.random.Generator, *, cache: SwingCache | None = None
 ) -> list[PlacedWalk]:
@@ -105,17 +197,35 @@ def crowd_walks(
         ValueError: If there are not that many routes for the scene.
     """
     check_crowd(scene, walkers)
+    return _walk_routes(ROUTES[scene][:walkers], rng, cache, lead_in_s=LEAD_IN_S)
+
+
+def _walk_routes(
+    routes: tuple[Route, ...],
+    rng: np.random.Generator,
+    cache: SwingCache | None,
+    *,
+    lead_in_s: float,
+) -> list[PlacedWalk]:
+    """Each route walked by a subject drawn from ``rng``, from ``lead_in_s`` plus its delay."""
     population = Population.preset("report")
     placed = []
-    for route in ROUTES[scene][:walkers]:
+    for route in routes:
         height = population.height(rng)
         mass = population.mass(rng, height)
-        human = HumanModel.for_subject(height, mass)
-        gait = GaitParameters.normal(height_m=height, speed_mps=route.speed_mps)
-        walk = Walker(human, gait, cache=cache).walk(route.steps)
-        pose = (route.start[0], route.start[1], route.heading_rad)
-        placed.append(PlacedWalk(walk, pose, LEAD_IN_S + route.delay_s))
+        placed.append(_walk_route(route, height, mass, cache, lead_in_s=lead_in_s))
     return placed
+
+
+def _walk_route(
+    route: Route, height: float, mass: float, cache: SwingCache | None, *, lead_in_s: float
+) -> PlacedWalk:
+    """One subject walking a route, from ``lead_in_s`` plus the route's delay."""
+    human = HumanModel.for_subject(height, mass)
+    gait = GaitParameters.normal(height_m=height, speed_mps=route.speed_mps)
+    walk = Walker(human, gait, cache=cache).walk(route.steps)
+    pose = (route.start[0], route.start[1], route.heading_rad)
+    return PlacedWalk(walk, pose, lead_in_s + route.delay_s)
 
 
 def scan_crowd_in(

@@ -2,7 +2,9 @@
 
 One run's :class:`EncounterOutcome`, by priority:
 
-- ``"collision"``: a leg section touched the robot's footprint;
+- ``"collision"``: a leg section touched the robot's footprint (the pedestrian's or another
+  walker's);
+- ``"furniture"``: a wall or a piece of furniture touched it;
 - ``"b-3"`` / ``"b-4"`` (blocking): at a landing the pedestrian found the side it had taken
   blocked — the robot moving towards it, still on a collision course (both dodged the same
   way, Fig. 5 b-3/b-4); b-3 when the pedestrian had first taken its right, b-4 its left;
@@ -12,9 +14,9 @@ One run's :class:`EncounterOutcome`, by priority:
 - ``"unpassed"``: the robot reached its goal but the pedestrian never went by it.
 
 *Success* is b-1 or b-2: reaching the goal having passed, without a collision or a blocking
-(the success, collision, blocking and timeout rates need not add up to one: ``unpassed`` is
-none of them). Separations are from the
-robot's footprint to the nearest leg section (the legs are what the robot can hit); zones
+(the success, collision, furniture, blocking and timeout rates need not add up to one:
+``unpassed`` is none of them). Separations are from the robot's footprint to the nearest leg
+section of any walker (the legs are what the robot can hit); zones
 as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m, personal
 0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events in N
 runs still bound the rate above by ≈ 3.7/N.
@@ -45,7 +47,7 @@ INTIMATE_M = 0.45
 """Upper edge of the intimate zone [m]."""
 PERSONAL_M = 1.2
 """Upper edge of the personal zone [m]."""
-OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "timeout", "unpassed")
+OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "furniture", "timeout", "unpassed")
 """Outcome labels."""
 
 
@@ -77,11 +79,15 @@ class EncounterOutcome:
         seed: The run's seed.
         outcome: One of :data:`OUTCOMES`.
         success: Reached the goal with neither collision nor blocking.
-        collision: A leg touched the footprint.
+        collision: A leg touched the footprint (the pedestrian's or another walker's).
+        furniture_collision: A wall or furniture touched it.
+        collided_with: ``"pedestrian"``, ``"walker"`` (another), ``"furniture"`` or ``""``.
         blocking: Outcome b-3 or b-4.
         timeout: The goal was not reached in time.
-        min_separation_m: Smallest footprint-to-leg distance [m].
-        intimate_s: Time with the legs closer than 0.45 m [s].
+        min_separation_m: Smallest footprint-to-leg distance, any walker [m].
+        min_scene_separation_m: Smallest footprint-to-furniture (or wall) distance [m] (inf
+            in an empty scene).
+        intimate_s: Time with a walker's legs closer than 0.45 m [s].
         personal_s: Time at 0.45-1.2 m [s].
         time_to_goal_s: When the robot reached its goal [s] (NaN if it did not).
         path_length_ratio: Robot path length over the straight distance from its start to
@@ -101,6 +107,8 @@ class EncounterOutcome:
             reports it once the foot has stayed still a few scans).
         pedestrian_side: The side the pedestrian first took (−1 right, +1 left, 0 none).
         scenario: The scenario's name.
+        scene: The scene (a preset's name or a scene file).
+        walkers: The walkers in it, the pedestrian among them.
         p_comply: The pedestrian's compliance.
         noise_sigma_m: The sensor's range noise [m].
         duration_s: Simulated time [s].
@@ -114,9 +122,12 @@ class EncounterOutcome:
     outcome: str
     success: bool
     collision: bool
+    furniture_collision: bool
+    collided_with: str
     blocking: bool
     timeout: bool
     min_separation_m: float
+    min_scene_separation_m: float
     intimate_s: float
     personal_s: float
     time_to_goal_s: float
@@ -130,6 +141,8 @@ class EncounterOutcome:
     turn_after_dated_landing_s: float
     pedestrian_side: int
     scenario: str
+    scene: str
+    walkers: int
     p_comply: float
     noise_sigma_m: float
     duration_s: float
@@ -215,13 +228,19 @@ def same_way_dodge(record: EncounterRecord) -> bool:
 
 def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     """The outcome and figures of one run (see the module's docstring)."""
-    time, separation = record.time_s, record.separation_m
+    time = record.time_s
+    separation = record.separation_m
+    if len(record.others_separation_m) == len(separation):
+        separation = np.minimum(separation, record.others_separation_m)
     dt = float(np.median(np.diff(time))) if len(time) > 1 else 0.0
-    collision = record.end == "collision"
+    collision = record.end in ("collision", "walker")
+    furniture = record.end == "furniture"
     blocked = any(d.blocked for d in record.decisions)
     first_side = next((d.side for d in record.decisions if d.side != 0), 0)
     if collision:
         outcome = "collision"
+    elif furniture:
+        outcome = "furniture"
     elif blocked:
         outcome = "b-3" if first_side <= 0 else "b-4"
     elif record.end != "goal":
@@ -257,9 +276,16 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         outcome=outcome,
         success=outcome in ("b-1", "b-2"),
         collision=collision,
-        blocking=blocked and not collision,
+        furniture_collision=furniture,
+        collided_with={"collision": "pedestrian", "walker": "walker", "furniture": "furniture"}.get(
+            record.end, ""
+        ),
+        blocking=blocked and not (collision or furniture),
         timeout=outcome == "timeout",
         min_separation_m=float(finite.min()) if len(finite) else math.inf,
+        min_scene_separation_m=float(record.scene_separation_m.min())
+        if len(record.scene_separation_m)
+        else math.inf,
         intimate_s=float(np.count_nonzero(separation < INTIMATE_M) * dt),
         personal_s=float(
             np.count_nonzero((separation >= INTIMATE_M) & (separation < PERSONAL_M)) * dt
@@ -275,6 +301,8 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         turn_after_dated_landing_s=float(after_dated),
         pedestrian_side=int(first_side),
         scenario=record.scenario.name,
+        scene=record.scenario.scene,
+        walkers=record.scenario.walkers,
         p_comply=record.scenario.pedestrian.p_comply,
         noise_sigma_m=record.scenario.laser_spec().noise_sigma_m,
         duration_s=record.duration_s,

@@ -22,6 +22,8 @@ from biped.population import Population
 from common.checks import check_in_range
 from robot import PRESETS, LaserSpec
 from validation.errors import UnknownScenario
+from world.presets import SCENES
+from world.scene import Scene
 
 __all__ = ["SCENARIOS", "Scenario", "UnknownScenario", "sample_scenario", "scenario"]
 
@@ -49,6 +51,11 @@ class Scenario:
         dropout_probability: Chance a beam returns nothing, in [0, 0.9].
         timeout_s: The run ends unfinished after this long [s], in [2, 120].
         pedestrian: The pedestrian's reaction.
+        scene: Walls and furniture: a preset (``empty``, ``corridor``, ``office``) or a scene
+            file (TOML, :class:`world.Scene`).
+        walkers: People in the scene, the head-on pedestrian among them; the others walk the
+            scene's encounter routes (:data:`validation.run.crowd.ENCOUNTER_ROUTES`), in
+            [1, 1 + routes].
     """
 
     name: str = "head-on"
@@ -65,6 +72,8 @@ class Scenario:
     dropout_probability: float = 0.0
     timeout_s: float = 15.0
     pedestrian: PedestrianParameters = field(default_factory=PedestrianParameters)
+    scene: str = "empty"
+    walkers: int = 1
 
     def __post_init__(self) -> None:
         check_in_range("goal_distance_m", self.goal_distance_m, 1.0, 30.0, "m")
@@ -82,6 +91,15 @@ class Scenario:
             check_in_range("noise_sigma_m", self.noise_sigma_m, 0.0, 0.2, "m")
         check_in_range("dropout_probability", self.dropout_probability, 0.0, 0.9)
         check_in_range("timeout_s", self.timeout_s, 2.0, 120.0, "s")
+        from validation.run.crowd import check_encounter_crowd
+
+        check_encounter_crowd(self.scene, self.walkers)
+
+    def scene_model(self) -> Scene:
+        """The scene: the preset, or the file read."""
+        if self.scene in SCENES:
+            return Scene.preset(self.scene)
+        return Scene.from_toml(self.scene)
 
     def gait(self) -> GaitParameters:
         """The pedestrian's gait: normative for its height, at its speed or stride."""

@@ -4,17 +4,24 @@ Each step of :func:`run_encounter`, at the scan times t_k = k / rate:
 
 1. the pedestrian sees the robot (its true pose) and, if a foot has just landed, decides its
    next step (:class:`~biped.pedestrian.ReactivePedestrian`); its whole body is solved
-   by placo at t_k;
-2. its legs are cut at the laser's height and the scan is cast from the laser's pose;
-3. the tracker gets the scan — and only the scan — and gives its estimate;
-4. the controller gets the estimate, the robot's own state and the goal, and commands (v, ω);
-5. the separation between the robot's footprint and the legs' sections is measured
-   (a collision is a leg section touching the footprint), and the base drives (v, ω)
-   within its limits for one scan period.
+   by placo at t_k; the scenario's other walkers (``walkers - 1``) walk their routes
+   (:func:`~validation.run.crowd.encounter_walks`), not reacting;
+2. every walker's legs are cut at the laser's height and the scan is cast from the laser's
+   pose, with the scene's walls and furniture;
+3. the tracker (:class:`~estimation.MultiPersonTracker`) gets the scan — and only the scan;
+4. the controller gets every person it tracks (the one nearest the sensor as the
+   one-person view), the scan's other returns as static obstacles
+   (:func:`~control.obstacles.obstacle_points`), the robot's own state and the goal, and
+   commands (v, ω);
+5. the separations between the robot's footprint and each walker's leg sections, and the
+   scene's items, are measured (a collision is one of them touching the footprint), and the
+   base drives (v, ω) within its limits for one scan period.
 
 The run ends at the goal (the robot's turning centre within the controller's goal tolerance),
-at a collision, or at the scenario's timeout. Everything is recorded
-in an :class:`EncounterRecord` for metrics, reports and the replay.
+at a collision (``end`` names what was hit: ``"collision"`` the head-on pedestrian,
+``"walker"`` another walker, ``"furniture"`` a wall or a piece of furniture), or at the
+scenario's timeout. Everything is recorded in an :class:`EncounterRecord` for metrics,
+reports and the replay.
 """
 
 from __future__ import annotations
@@ -28,15 +35,21 @@ from pathlib import Path
 import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
+from biped.gait import SIDES
 from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
+from biped.trajectory import PlacedWalk
 from common.planar import to_frame, to_world
 from control import Command, ControlEvent, Controller, Situation, make_controller
-from estimation import PedestrianEstimate, PedestrianTracker, TrackerParameters
+from control.obstacles import obstacle_points
+from estimation import PedestrianEstimate, TrackerParameters
+from estimation.tracker import MultiPersonTracker, nearest_person
 from robot import DifferentialDrive, LaserScanner, PowerBot
 from robot.base import BaseState
 from robot.laser import Scan
-from robot.survey import laser_pose, sense_legs
+from robot.survey import laser_pose
+from validation.run.crowd import encounter_walks
 from validation.run.scenario import Scenario
+from world.scene import Scene
 
 __all__ = [
     "FAR_M",
@@ -116,14 +129,25 @@ class EncounterRecord:
         estimate_stage: The tracker's stage per scan (n,), -1 without a track.
         estimated_landings: (time [s], side, reported [s]) of each landing the tracker
             detected: when it dates the landing, and the scan at which it reported it.
-        separation_m: Footprint to nearest leg section per scan (n,) [m].
+        separation_m: Footprint to the pedestrian's nearest leg section per scan (n,) [m].
+        others_q: The other walkers' configurations per scan (n, walkers - 1, nq).
+        others_centroid: Their leg section centroids (n, walkers - 1, 2, 2) [m].
+        others_separation_m: Footprint to the nearest of their leg sections (n,) [m] (inf
+            without other walkers).
+        scene_separation_m: Footprint to the nearest wall or furniture (n,) [m] (inf in an
+            empty scene).
+        others: The other walkers' subjects and places: per walker a mapping with
+            ``route``, ``height_m``, ``mass_kg``, ``pose`` and ``start_s``.
+        scene: The scene's walls and furniture.
         mode: The controller's mode per scan (n,), where it has one.
         events: The pedestrian's true gait events.
         decisions: The pedestrian's decisions, one per landing.
         control_events: The controller's events (turn starts, recoveries, ...).
         footprint_m: The robot's footprint corners in its own frame (4, 2) [m].
         goal_xy: The robot's goal [m].
-        end: Why the run ended: ``"goal"``, ``"collision"`` or ``"timeout"``.
+        end: Why the run ended: ``"goal"``, ``"collision"`` (with the pedestrian),
+            ``"walker"`` (another walker), ``"furniture"`` (a wall or furniture) or
+            ``"timeout"``.
         wall_s: Wall time of the run [s].
     """
 
@@ -151,6 +175,12 @@ class EncounterRecord:
     end: str
     wall_s: float
     timings: dict[str, float] = field(default_factory=dict)
+    others_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
+    others_centroid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2, 2)))
+    others_separation_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    scene_separation_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    others: list[dict[str, object]] = field(default_factory=list)
+    scene: Scene = field(default_factory=lambda: Scene("empty"))
 
     def save(self, folder: str | Path) -> tuple[Path, Path]:
         """Write ``run.parquet`` (one row per scan) and ``run.json`` (the rest) to ``folder``.
@@ -175,7 +205,7 @@ class _Recorder:
 
     _COLUMNS = (
         "time", "robot", "command", "q", "laser", "ranges", "centroid", "est", "hidden", "stage",
-        "separation",
+        "separation", "others_q", "others_centroid", "others_separation", "scene_separation",
     )  # fmt: skip
 
     def __init__(self) -> None:
@@ -225,6 +255,23 @@ class _Recorder:
         rows["separation"].append(np.array(separation))
         self.modes.append(mode)
 
+    def add_others(
+        self,
+        q: list[np.ndarray],
+        sections: list[dict[str, LegSection]],
+        separation: float,
+        scene_separation: float,
+        nq: int,
+    ) -> None:
+        """The other walkers' part of one scan's row."""
+        rows = self.rows
+        rows["others_q"].append(np.array(q).reshape(len(q), nq))
+        rows["others_centroid"].append(
+            np.array([[s[side].centroid for side in SIDES] for s in sections]).reshape(-1, 2, 2)
+        )
+        rows["others_separation"].append(np.array(separation))
+        rows["scene_separation"].append(np.array(scene_separation))
+
     def record(
         self,
         scenario: Scenario,
@@ -235,6 +282,7 @@ class _Recorder:
         end: str,
         wall_s: float,
         timing: dict[str, float],
+        crowd: _Crowd,
     ) -> EncounterRecord:
         """The run's record: the rows as arrays, and what the run's parts logged."""
         rows = self.rows
@@ -264,7 +312,76 @@ class _Recorder:
             end=end,
             wall_s=wall_s,
             timings={key: value / len(rows["time"]) for key, value in timing.items()},
+            others_q=np.array(rows["others_q"]),
+            others_centroid=np.array(rows["others_centroid"]),
+            others_separation_m=np.array(rows["others_separation"], dtype=float),
+            scene_separation_m=np.array(rows["scene_separation"], dtype=float),
+            others=crowd.describe(),
+            scene=crowd.scene,
         )
+
+
+_SECTIONS: dict[tuple[int, float, float], tuple[np.ndarray, dict[str, LegSection]]] = {}
+"""The other walkers' configurations and sections by (walk, time, height): their walks are
+kept for the process (:func:`~validation.run.crowd.encounter_walks`), so their ids are
+stable."""
+_SECTIONS_KEPT = 100_000
+"""At most this many (≈ 40 walks of 15 s at 75 Hz, ~0.3 GB); then they are dropped."""
+
+
+@dataclass
+class _Crowd:
+    """The scene and the walkers beside the pedestrian, with their leg cutters."""
+
+    scene: Scene
+    walks: list[PlacedWalk]
+    routes: list[str]
+    sectioners: list[LegSectioner]
+
+    @classmethod
+    def build(
+        cls, scenario: Scenario, cache: SwingCache | None, rng: np.random.Generator
+    ) -> _Crowd:
+        from validation.run.crowd import ENCOUNTER_ROUTES
+
+        walks = encounter_walks(scenario.scene, scenario.walkers, rng, cache=cache)
+        routes = ENCOUNTER_ROUTES.get(scenario.scene, ENCOUNTER_ROUTES["empty"])
+        sectioners = [
+            LegSectioner(HumanModel.for_subject(w.walk.height_m, w.walk.mass_kg)) for w in walks
+        ]
+        return cls(scenario.scene_model(), walks, [r.name for r in routes], sectioners)
+
+    def at(self, t: float, height_m: float) -> tuple[list[np.ndarray], list[dict[str, LegSection]]]:
+        """Each walker's configuration and leg sections at ``t``.
+
+        They do not depend on the robot, so they are kept for the next run with the same
+        walkers (:data:`_SECTIONS`: an evaluation runs every controller on the same ones).
+        """
+        qs, sections = [], []
+        for placed, cut in zip(self.walks, self.sectioners, strict=True):
+            key = (id(placed), t, height_m)
+            if key not in _SECTIONS:
+                if len(_SECTIONS) >= _SECTIONS_KEPT:
+                    _SECTIONS.clear()
+                q = placed.configuration_at(t)
+                _SECTIONS[key] = (q, cut.sections(q, height_m))
+            q, cut_sections = _SECTIONS[key]
+            qs.append(q)
+            sections.append(cut_sections)
+        return qs, sections
+
+    def describe(self) -> list[dict[str, object]]:
+        """Each walker's route, subject and place (for the record)."""
+        return [
+            {
+                "route": route,
+                "height_m": placed.walk.height_m,
+                "mass_kg": placed.walk.mass_kg,
+                "pose": list(placed.pose),
+                "start_s": placed.start_s,
+            }
+            for route, placed in zip(self.routes, self.walks, strict=False)
+        ]
 
 
 def _pedestrian(
@@ -304,13 +421,16 @@ def run_encounter(
     started = _time.perf_counter()
     control = make_controller(controller) if isinstance(controller, str) else controller
     control.reset()
-    streams = np.random.SeedSequence(seed).spawn(2)
-    pedestrian_rng, sensor_rng = (np.random.default_rng(s) for s in streams)
+    # A third stream for the other walkers leaves the first two as they were without them.
+    streams = np.random.SeedSequence(seed).spawn(3)
+    pedestrian_rng, sensor_rng, crowd_rng = (np.random.default_rng(s) for s in streams)
     bot = PowerBot.load()
     pedestrian, sectioner = _pedestrian(scenario, bot, cache, pedestrian_rng)
+    crowd = _Crowd.build(scenario, cache, crowd_rng)
+    clutter = crowd.scene if crowd.scene.items else None
     spec = scenario.laser_spec()
     scanner = LaserScanner(spec)
-    tracker = PedestrianTracker(tracker_parameters)
+    tracker = MultiPersonTracker(tracker_parameters)
     drive = DifferentialDrive(control.cruise.limits, wheel_separation_m=bot.wheel_separation_m)
     goal = scenario.goal_xy
     base = BaseState()
@@ -327,36 +447,74 @@ def run_encounter(
         pedestrian.see(RobotSighting(t, xy, velocity, base.omega_radps))
         q = pedestrian.configuration(t)
         sections = sectioner.sections(q, bot.laser_height_m)
+        others_q, others = crowd.at(t, bot.laser_height_m)
         timing["pedestrian"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         pose = laser_pose(base, bot)
-        scan, _ = sense_legs(scanner, pose, sections, sensor_rng, t)
+        legs = [sections[side].segments for side in SIDES]
+        legs += [cut[side].segments for cut in others for side in SIDES]
+        true_ranges, _ = scanner.true_ranges(pose, np.concatenate(legs), clutter)
+        scan = scanner.scan_from_true_ranges(pose, true_ranges, sensor_rng, stamp_s=t)
         timing["laser"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
-        estimate = tracker.step(scan)
+        estimates = tracker.step(scan)
         timing["tracker"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
-        situation = Situation(t, base, goal, estimate)
+        nearest = nearest_person(estimates, scan.sensor_pose[:2])
+        obstacles = obstacle_points(scan, estimates)
+        situation = Situation(t, base, goal, nearest, tuple(estimates), obstacles)
         command = control.command(situation)
         timing["controller"] += _time.perf_counter() - clock
         separation = footprint_separation(bot.footprint_m, base, sections)
+        others_separation = min(
+            (footprint_separation(bot.footprint_m, base, cut) for cut in others), default=math.inf
+        )
+        scene_separation = (
+            crowd.scene.polygon_clearance(
+                to_world((base.x_m, base.y_m, base.yaw_rad), bot.footprint_m)
+            )
+            if clutter is not None
+            else math.inf
+        )
+        estimate = nearest if not crowd.walks else _estimate_of(estimates, sections)
         recorder.add(
             t, base, command, q, pose, scan, sections, estimate, separation, str(control.mode)
         )
+        recorder.add_others(others_q, others, others_separation, scene_separation, len(q))
         if progress is not None and k % 75 == 0:
             progress(t, scenario.timeout_s)
-        if separation == 0.0:
-            end = "collision"
+        if separation == 0.0 or others_separation == 0.0 or scene_separation == 0.0:
+            end = (
+                "collision" if separation == 0.0 else "walker" if others_separation == 0.0
+                else "furniture"
+            )  # fmt: skip
             break
         if control.cruise.goal_reached(situation):
             end = "goal"
             break
         base = drive.step(base, command.v_mps, command.omega_radps, dt).state
     wall = _time.perf_counter() - started
-    return recorder.record(scenario, control, seed, pedestrian, bot, end, wall, timing)
+    return recorder.record(scenario, control, seed, pedestrian, bot, end, wall, timing, crowd)
 
 
-RECORD_SCHEMA_VERSION = 2
+ESTIMATE_OF_M = 1.0
+"""With other walkers about, the record's estimate is the track nearest the pedestrian's
+true legs, if it is this close [m]."""
+
+
+def _estimate_of(
+    estimates: list[PedestrianEstimate], sections: dict[str, LegSection]
+) -> PedestrianEstimate | None:
+    """The tracker's person nearest the pedestrian's legs (for the record, not the controller)."""
+    centroids = [s.centroid for s in sections.values() if not s.is_empty]
+    if not estimates or not centroids:
+        return None
+    truth = np.mean(centroids, axis=0)
+    best = min(estimates, key=lambda e: (float(np.hypot(*(e.body_position - truth))), e.person_id))
+    return best if float(np.hypot(*(best.body_position - truth))) <= ESTIMATE_OF_M else None
+
+
+RECORD_SCHEMA_VERSION = 3
 """Version of the files :meth:`EncounterRecord.save` writes."""
 
 _COLUMNS = {
@@ -375,6 +533,10 @@ _ARRAYS = (
     ("estimate_hidden", "estimate_hidden"),
     ("estimate_stage", "estimate_stage"),
     ("separation_m", "separation_m"),
+    ("others_q", "others_q"),
+    ("others_centroid", "others_centroid_m"),
+    ("others_separation_m", "others_separation_m"),
+    ("scene_separation_m", "scene_separation_m"),
 )
 
 
@@ -417,6 +579,8 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         "events": [dataclasses.asdict(e) for e in record.events],
         "decisions": [dataclasses.asdict(d) for d in record.decisions],
         "control_events": [dataclasses.asdict(e) for e in record.control_events],
+        "others": record.others,
+        "scene": record.scene.to_toml(),
         "shapes": {name: list(np.asarray(getattr(record, a)).shape) for a, name in _ARRAYS},
     }
     folder.mkdir(parents=True, exist_ok=True)
@@ -476,6 +640,8 @@ def load_record(folder: str | Path) -> EncounterRecord:
             end=str(meta["end"]),
             wall_s=float(meta["wall_s"]),
             timings={k: float(v) for k, v in meta["timings"].items()},
+            others=list(meta["others"]),
+            scene=Scene.from_text(meta["scene"], folder / "run.json"),
             **arrays,
         )
     except (KeyError, TypeError, ValueError) as err:
