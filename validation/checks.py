@@ -6,7 +6,7 @@ from biped.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 from common.checks import check_in_range, check_integer
 from robot.laser import PRESETS
 
-__all__ = ["check_walker_and_laser"]
+__all__ = ["check_laser", "check_walker_and_laser"]
 
 _SEED_MAX = 2**63 - 1
 
@@ -34,6 +34,11 @@ def check_walker_and_laser(
     check_in_range("stride_m", stride_m, 0.0, 5.0, "m", open_low=True)
     check_in_range("period_s", period_s, 0.6, 3.0, "s")
     check_integer("steps", steps, 2, 200)
+    check_laser(noise_sigma_m, spec, seed)
+
+
+def check_laser(noise_sigma_m: float, spec: str, seed: int) -> None:
+    """Raise ``ValueError`` naming a sensor value out of its range (noise, preset, seed)."""
     check_in_range("noise_sigma_m", noise_sigma_m, 0.0, 1.0, "m")
     if spec not in PRESETS:
         raise ValueError(

@@ -175,3 +175,60 @@ def test_every_beam_is_labelled_with_what_it_hit(dataset: Path) -> None:
             assert not np.isfinite(np.array(measured, dtype=float)[label == -1]).any()
         if sample.parameters.poles:
             assert any(2 in row for row in labels)  # the poles are furniture
+
+
+def test_a_crowd_sample_labels_every_beam_with_its_walker_leg_or_item(tmp_path: Path) -> None:
+    from robot.base import BaseState
+    from robot.laser import LaserSpec
+    from robot.model import PowerBot
+    from robot.survey import laser_pose
+    from world import Scene
+
+    root = tmp_path / "crowd"
+    generate_dataset(root, 1, seed=2, spec="hokuyo-urg-04lx", scene="office", walkers=2)
+    assert verify_dataset(root) == []
+    generation = json.loads((root / "generation.json").read_text())
+    assert generation["scene"] == "office" and generation["walkers"] == 2
+    (sample,) = load(root)
+    assert len(sample.walkers) == 2 and [p["route"] for p in sample.placements] == [
+        "crossing",
+        "overtaken",
+    ]
+    scans = sample.scans.to_pydict()
+    scene = Scene.from_toml(sample.folder / "scene.toml")
+    angles = LaserSpec.preset("hokuyo-urg-04lx").angles_rad
+    robot = PowerBot.load()
+    checked = {"leg": 0}
+    gaps: list[np.ndarray] = []
+    sigma = sample.parameters.noise_sigma_m
+    for k in range(len(scans["t_s"])):
+        label = np.array(scans["beam_label"][k])
+        person = np.array(scans["beam_person"][k])
+        item = np.array(scans["beam_item"][k])
+        assert np.array_equal(label >= 0, (person >= 0) | (item >= 0))
+        assert np.array_equal(np.isin(label, (0, 1)), person >= 0)
+        # Where each labelled beam hit, from the true base: on the item it names, or within a
+        # leg's reach of the walker it names (independent of the caster's bookkeeping).
+        ranges = np.array(scans["ranges_m"][k], dtype=float)
+        ranges = np.where(np.isfinite(ranges), ranges, np.nan)
+        base = BaseState(*(scans[f"true_base_{c}"][k] for c in ("x_m", "y_m", "yaw_rad")))
+        *laser, yaw = laser_pose(base, robot)
+        bearing = yaw + angles
+        with np.errstate(invalid="ignore"):
+            hits = np.column_stack(
+                [laser[0] + ranges * np.cos(bearing), laser[1] + ranges * np.sin(bearing)]
+            )
+        on_item = (item >= 0) & np.isfinite(ranges)
+        for index in np.unique(item[on_item]):
+            named = Scene("one", (scene.items[index],))  # the item scene.toml lists there
+            gaps.append(named.distance(hits[on_item & (item == index)]))
+            assert np.median(gaps[-1]) < 4 * sigma + 0.01
+        centres = np.column_stack([scans["walker_x_m"][k], scans["walker_y_m"][k]])
+        on_leg = (person >= 0) & np.isfinite(ranges)
+        if on_leg.any():
+            reach = np.hypot(*(hits[on_leg] - centres[person[on_leg]]).T)
+            assert np.max(reach) < 0.6  # a foot is within a stride's half of the ankles' middle
+            checked["leg"] += int(on_leg.sum())
+    every = np.concatenate(gaps)
+    assert checked["leg"] > 100 and len(every) > 1000
+    assert np.median(every) < sigma  # |N(0, σ)| has its median at 0.67 σ

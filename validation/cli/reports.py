@@ -102,6 +102,16 @@ def _add_dataset(commands: Any) -> None:
         default=None,
         help="Dask distributed scheduler address (tcp://host:port) to run on",
     )
+    dataset.add_argument(
+        "--scene",
+        default="empty",
+        help="with it, or --walkers N > 1, every sample is the scene's crowd routes walked by N "
+        "sampled walkers, each beam labelled with its walker, leg or item: empty, corridor, "
+        "office or a scene file (default %(default)s)",
+    )
+    dataset.add_argument(
+        "--walkers", type=int, default=1, help="walkers in a crowd sample (default %(default)s)"
+    )
     dataset.add_argument("--resume", action="store_true", help="finish an interrupted dataset")
     dataset.add_argument("--force", action="store_true", help="replace an existing dataset")
 
@@ -176,8 +186,8 @@ def _run_dataset(args: argparse.Namespace) -> int:
         manifest = generate_dataset(
             args.output, args.n, seed=args.seed, workers=args.workers, spec=args.spec,
             formats=[f.strip() for f in args.formats.split(",") if f.strip()],
-            resume=args.resume, force=args.force, scheduler=args.scheduler,
-            progress=ProgressBar(),
+            resume=args.resume, force=args.force, scheduler=args.scheduler, scene=args.scene,
+            walkers=args.walkers, progress=ProgressBar(),
         )  # fmt: skip
     except DatasetError as err:
         raise ValueError(str(err)) from err

@@ -11,6 +11,10 @@ Layout of a dataset folder::
     samples/000042/scans.mcap      the same scans as ROS 2 LaserScan (with --formats mcap)
     samples/000042/done.json       written after the sample's other files: their sha256
 
+A crowd sample (``--scene`` / ``--walkers``) holds ``scene.toml``, ``walkers.json`` and one
+``walker_NN.parquet`` per walker instead of ``gait.parquet``, and its scans label every beam
+with its walker, leg or scene item (:func:`generate_crowd_sample`).
+
 Every file goes through :func:`common.files.write_atomic`, so an interrupted run leaves whole
 files or none; a sample counts as done only when ``done.json`` exists and its hashes match.
 Sample i draws from the i-th child of ``numpy.random.SeedSequence(seed)``, so the same seed
@@ -36,13 +40,18 @@ import pyarrow.parquet as pq
 
 from common.checks import check_in_range
 from common.files import write_atomic
-from validation.datasets.samples import SampleParameters, sample_parameters
+from validation.datasets.samples import (
+    CrowdSampleParameters,
+    SampleParameters,
+    sample_crowd_parameters,
+    sample_parameters,
+)
 from validation.errors import DatasetError, DatasetExists, UnknownSchema
 from validation.parallel import map_jobs
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory
-    from robot.survey import WalkScan
+    from robot.survey import CrowdScan, WalkScan
 
 __all__ = [
     "DATASET_SCHEMA_VERSION",
@@ -165,6 +174,128 @@ def generate_sample(
     return written
 
 
+def _crowd_scans_table(scans: list[CrowdScan], kinds: tuple[str, ...]) -> pa.Table:
+    """One row per scan of a crowd.
+
+    The logged pose and base (odometry), the true base, the ranges, and per beam what it
+    hit: ``beam_label`` as :data:`robot.survey.BEAM_LABELS`,
+    ``beam_person`` the walker (-1 none), ``beam_item`` the scene item (its index in the
+    sample's ``scene.toml``, -1 none); per walker
+    its centre, whether it is in the scene and the beams on each of its legs.
+    """
+    rows = [s.logged for s in scans]
+    labels = []
+    for s in scans:
+        label = np.where(s.beam_side >= 0, s.beam_side, -1).astype(np.int8)
+        on_item = s.beam_item >= 0
+        wall = np.array([kind == "wall" for kind in kinds], dtype=bool)
+        label[on_item] = np.where(wall[s.beam_item[on_item]], 3, 2)
+        labels.append(label)
+    return pa.table(
+        {
+            "t_s": [r.scan.stamp_s for r in rows],
+            "sensor_x_m": [r.scan.sensor_pose[0] for r in rows],
+            "sensor_y_m": [r.scan.sensor_pose[1] for r in rows],
+            "sensor_yaw_rad": [r.scan.sensor_pose[2] for r in rows],
+            "base_x_m": [r.base.x_m if r.base else math.nan for r in rows],
+            "base_y_m": [r.base.y_m if r.base else math.nan for r in rows],
+            "base_yaw_rad": [r.base.yaw_rad if r.base else math.nan for r in rows],
+            "true_base_x_m": [s.true_base.x_m for s in scans],
+            "true_base_y_m": [s.true_base.y_m for s in scans],
+            "true_base_yaw_rad": [s.true_base.yaw_rad for s in scans],
+            "angle_min_rad": [r.scan.angle_min for r in rows],
+            "angle_increment_rad": [r.scan.angle_increment for r in rows],
+            "ranges_m": pa.array([r.scan.ranges for r in rows], type=pa.list_(pa.float32())),
+            "intensities": pa.array(
+                [r.scan.intensities for r in rows], type=pa.list_(pa.float32())
+            ),
+            "beam_label": pa.array(labels, type=pa.list_(pa.int8())),
+            "beam_person": pa.array([s.beam_person for s in scans], type=pa.list_(pa.int8())),
+            "beam_item": pa.array([s.beam_item for s in scans], type=pa.list_(pa.int16())),
+            "walker_x_m": pa.array([s.centres[:, 0] for s in scans], type=pa.list_(pa.float64())),
+            "walker_y_m": pa.array([s.centres[:, 1] for s in scans], type=pa.list_(pa.float64())),
+            "walker_present": pa.array([s.present for s in scans], type=pa.list_(pa.bool_())),
+            "beams_on_left": pa.array([s.beams_on[:, 0] for s in scans], type=pa.list_(pa.int32())),
+            "beams_on_right": pa.array(
+                [s.beams_on[:, 1] for s in scans], type=pa.list_(pa.int32())
+            ),
+        }
+    )
+
+
+def generate_crowd_sample(
+    parameters: CrowdSampleParameters,
+    folder: Path,
+    formats: tuple[str, ...],
+    cache_dir: Path | None,
+) -> dict[str, dict[str, object]]:
+    """Make one crowd sample's files in ``folder``; returns ``{file: {sha256, rows}}``.
+
+    Files: ``params.json``, ``scene.toml`` (the scene as scanned), ``walkers.json`` (each
+    walker's route, subject, pose and start), ``walker_NN.parquet`` (each one's
+    GaitTrajectory in its own frame), ``scans.parquet`` (:func:`_crowd_scans_table`) and,
+    with mcap, ``scans.mcap`` (the tf from the odometry).
+    """
+    from biped.swing import SwingCache
+    from robot.laser import LaserSpec
+    from robot.log import mcap_bytes
+    from robot.model import PowerBot
+    from robot.survey import OdometryNoise
+    from validation.run.crowd import ROUTES, route_walks, scan_crowd_in
+    from world.presets import SCENES
+    from world.scene import Scene
+
+    p = parameters
+    robot = PowerBot.load()
+    scene = Scene.preset(p.scene) if p.scene in SCENES else Scene.from_toml(p.scene)
+    # In the order scene.toml holds them (kind by kind), so that beam_item indexes that file.
+    scene = Scene.from_text(scene.to_toml(), "scene.toml")
+    walks = route_walks(p.scene, p.subjects, cache=SwingCache(folder=cache_dir))
+    spec = LaserSpec.preset(
+        p.spec, noise_sigma_m=p.noise_sigma_m, dropout_probability=p.dropout_probability
+    )
+    driving = p.robot == "driving"
+    scans = scan_crowd_in(
+        scene, walks, spec, np.random.default_rng(p.seed), robot_speed_mps=p.robot_speed_mps,
+        odometry=OdometryNoise() if driving else None,
+    )  # fmt: skip
+    routes = ROUTES.get(p.scene, ROUTES["empty"])
+    folder.mkdir(parents=True, exist_ok=True)
+    written: dict[str, dict[str, object]] = {}
+
+    def put(name: str, data: bytes, rows: int) -> None:
+        write_atomic(folder / name, data)
+        written[name] = {"sha256": _sha256(data), "rows": rows}
+
+    put("params.json", json.dumps(asdict(p), indent=2, sort_keys=True).encode(), 1)
+    put("scene.toml", scene.to_toml().encode(), len(scene.items))
+    placements = [
+        {
+            "route": route.name,
+            "height_m": placed.walk.height_m,
+            "mass_kg": placed.walk.mass_kg,
+            "pose": list(placed.pose),
+            "start_s": placed.start_s,
+        }
+        for route, placed in zip(routes, walks, strict=False)
+    ]
+    put("walkers.json", json.dumps(placements, indent=2).encode(), len(walks))
+    for k, placed in enumerate(walks):
+        put(
+            f"walker_{k:02d}.parquet",
+            _parquet_bytes(placed.walk.to_table()),
+            len(placed.walk.time_s),
+        )
+    if "parquet" in formats:
+        put("scans.parquet", _parquet_bytes(_crowd_scans_table(scans, scene.kinds)), len(scans))
+    if "mcap" in formats:
+        offset = robot.transform_laser_to_base[:3, 3]
+        mount = (float(offset[0]), float(offset[1]), float(offset[2]))
+        put("scans.mcap", mcap_bytes([s.logged for s in scans], laser_in_base=mount), len(scans))
+    write_atomic(folder / "done.json", json.dumps(written, indent=2, sort_keys=True))
+    return written
+
+
 def _sample_done(folder: Path) -> dict[str, dict[str, object]] | None:
     """The sample's file records if it is complete and intact, else ``None``."""
     done = folder / "done.json"
@@ -182,10 +313,14 @@ def _sample_done(folder: Path) -> dict[str, dict[str, object]] | None:
 
 
 def _work(
-    arguments: tuple[SampleParameters, str, tuple[str, ...], str | None],
+    arguments: tuple[SampleParameters | CrowdSampleParameters, str, tuple[str, ...], str | None],
 ) -> tuple[int, dict[str, dict[str, object]]]:
     parameters, folder, formats, cache = arguments
-    records = generate_sample(parameters, Path(folder), formats, Path(cache) if cache else None)
+    cache_dir = Path(cache) if cache else None
+    if isinstance(parameters, CrowdSampleParameters):
+        records = generate_crowd_sample(parameters, Path(folder), formats, cache_dir)
+    else:
+        records = generate_sample(parameters, Path(folder), formats, cache_dir)
     return parameters.index, records
 
 
@@ -234,12 +369,17 @@ def generate_dataset(
     resume: bool = False,
     force: bool = False,
     scheduler: str | None = None,
+    scene: str = "empty",
+    walkers: int = 1,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> dict[str, object]:
     """Generate (or finish) a dataset; returns the manifest.
 
     Samples run on ``workers`` local processes, or on the Dask distributed cluster whose
     scheduler is at ``scheduler`` (``tcp://host:port``); the files are the same either way.
+    With a scene other than ``empty`` or more than one walker, every sample is a crowd
+    sample (:class:`CrowdSampleParameters`, :func:`generate_crowd_sample`): the scene's
+    routes walked by ``walkers`` subjects, every beam labelled with its walker, leg or item.
 
     Raises:
         DatasetExists: If the folder holds a dataset and neither ``resume`` nor ``force``.
@@ -254,13 +394,28 @@ def generate_dataset(
     if unknown or not formats:
         raise ValueError(f"formats must be some of {', '.join(FORMATS)}, got {','.join(formats)}")
     LaserSpec.preset(spec)  # an unknown preset fails before any work
+    crowd = scene != "empty" or walkers != 1
+    if crowd:
+        from validation.run.crowd import check_crowd_scene
+
+        check_crowd_scene(scene, walkers)  # before any file is written
     root = Path(folder)
     samples_dir = root / "samples"
-    generation = {"n": count, "seed": seed, "spec": spec, "formats": list(formats)}
+    generation: dict[str, object] = {
+        "n": count,
+        "seed": seed,
+        "spec": spec,
+        "formats": list(formats),
+    }
+    if crowd:
+        generation.update(scene=scene, walkers=walkers)
     _prepare_folder(root, generation, resume=resume, force=force)
     children = np.random.SeedSequence(seed).spawn(count)
-    parameters = [
-        sample_parameters(i, np.random.default_rng(child), spec) for i, child in enumerate(children)
+    parameters: list[SampleParameters | CrowdSampleParameters] = [
+        sample_crowd_parameters(i, np.random.default_rng(child), spec, scene, walkers)
+        if crowd
+        else sample_parameters(i, np.random.default_rng(child), spec)
+        for i, child in enumerate(children)
     ]
     records: dict[int, dict[str, dict[str, object]]] = {}
     todo = []
@@ -352,15 +507,19 @@ class Sample:
 
     Attributes:
         parameters: What was sampled.
-        gait: The ground truth.
+        gait: The ground truth (a crowd sample's first walker).
         scans: The scans table (pyarrow), or ``None`` when only MCAP was written.
         folder: Where its files are.
+        walkers: A crowd sample's walks, each in its own frame (empty otherwise).
+        placements: Where and when each of them walks (``walkers.json``).
     """
 
-    parameters: SampleParameters
+    parameters: SampleParameters | CrowdSampleParameters
     gait: GaitTrajectory
     scans: pa.Table | None
     folder: Path
+    walkers: tuple[GaitTrajectory, ...] = ()
+    placements: tuple[dict[str, object], ...] = ()
 
 
 def load(folder: str | os.PathLike[str]) -> list[Sample]:
@@ -381,15 +540,20 @@ def load(folder: str | os.PathLike[str]) -> list[Sample]:
     samples = []
     for sample_dir in sorted((root / "samples").iterdir()):
         raw = json.loads((sample_dir / "params.json").read_text())
+        scans_path = sample_dir / "scans.parquet"
+        scans = pq.read_table(scans_path) if scans_path.is_file() else None
+        if "scene" in raw:  # a crowd sample
+            raw["subjects"] = tuple(tuple(s) for s in raw["subjects"])
+            crowd = CrowdSampleParameters(**raw)
+            walks = tuple(
+                GaitTrajectory.load(sample_dir / f"walker_{k:02d}.parquet")
+                for k in range(len(crowd.subjects))
+            )
+            placements = tuple(json.loads((sample_dir / "walkers.json").read_text()))
+            samples.append(Sample(crowd, walks[0], scans, sample_dir, walks, placements))
+            continue
         raw["poles"] = tuple(tuple(p) for p in raw["poles"])
         parameters = SampleParameters(**raw)
-        scans_path = sample_dir / "scans.parquet"
-        samples.append(
-            Sample(
-                parameters=parameters,
-                gait=GaitTrajectory.load(sample_dir / "gait.parquet"),
-                scans=pq.read_table(scans_path) if scans_path.is_file() else None,
-                folder=sample_dir,
-            )
-        )
+        gait = GaitTrajectory.load(sample_dir / "gait.parquet")
+        samples.append(Sample(parameters, gait, scans, sample_dir))
     return samples

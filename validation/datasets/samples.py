@@ -1,4 +1,7 @@
-"""What a dataset sample is (a walker, its walk, a robot and its laser) and how one is drawn."""
+"""What a dataset sample is and how one is drawn.
+
+A sample is a walker, its walk, a robot and its laser; or several walkers in a scene.
+"""
 
 from __future__ import annotations
 
@@ -7,10 +10,18 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from biped.anthropometry import HEIGHT_RANGE_M, MASS_RANGE_KG
 from common.checks import check_in_range, check_integer
-from validation.checks import check_walker_and_laser
+from validation.checks import check_laser, check_walker_and_laser
 
-__all__ = ["ROBOT_MOTIONS", "SampleParameters", "sample_parameters"]
+__all__ = [
+    "CROWD_ROBOT_MOTIONS",
+    "ROBOT_MOTIONS",
+    "CrowdSampleParameters",
+    "SampleParameters",
+    "sample_crowd_parameters",
+    "sample_parameters",
+]
 
 
 ROBOT_MOTIONS = ("static", "approaching", "crossing")
@@ -147,6 +158,89 @@ def sample_parameters(index: int, rng: np.random.Generator, spec: str) -> Sample
         noise_sigma_m=_round(rng.uniform(0.005, 0.02)),
         dropout_probability=_round(rng.uniform(0.0, 0.05)),
         poles=poles,
+        spec=spec,
+        seed=int(rng.integers(0, 2**31 - 1)),
+    )
+
+
+CROWD_ROBOT_MOTIONS = ("static", "driving")
+"""How a crowd sample's robot moves: standing at the origin, or driving along +x after the
+crowd's lead-in with noisy odometry as its tf."""
+
+
+@dataclass(frozen=True)
+class CrowdSampleParameters:
+    """One sample of several walkers in a scene (``pedlab dataset --scene S --walkers N``).
+
+    The walkers walk the scene's crowd routes (:data:`validation.run.crowd.ROUTES`, the first
+    ``walkers``), each its own subject; the robot stands at the origin facing +x or drives
+    along +x.
+
+    Attributes:
+        index: Sample number.
+        scene: A preset's name or a scene file.
+        subjects: Each walker's (height [m], mass [kg]).
+        robot: One of :data:`CROWD_ROBOT_MOTIONS`.
+        robot_speed_mps: Its speed once it sets off [m/s] (0 standing).
+        noise_sigma_m: Laser range noise σ [m].
+        dropout_probability: Laser dropout [-].
+        spec: Laser preset.
+        seed: The sample's noise seed.
+    """
+
+    index: int
+    scene: str
+    subjects: tuple[tuple[float, float], ...]
+    robot: str
+    robot_speed_mps: float
+    noise_sigma_m: float
+    dropout_probability: float
+    spec: str
+    seed: int
+
+    def __post_init__(self) -> None:
+        from validation.run.crowd import check_crowd_scene
+
+        check_integer("index", self.index, 0, 10**9)
+        check_crowd_scene(self.scene, len(self.subjects))
+        for height, mass in self.subjects:
+            check_in_range("height_m", height, *HEIGHT_RANGE_M, "m")
+            check_in_range("mass_kg", mass, *MASS_RANGE_KG, "kg")
+        check_laser(self.noise_sigma_m, self.spec, self.seed)
+        if self.robot not in CROWD_ROBOT_MOTIONS:
+            raise ValueError(
+                f"robot must be one of {', '.join(CROWD_ROBOT_MOTIONS)}, got {self.robot!r}"
+            )
+        check_in_range("robot_speed_mps", self.robot_speed_mps, 0.0, 2.0, "m/s")
+        check_in_range("dropout_probability", self.dropout_probability, 0.0, 0.999)
+
+
+def sample_crowd_parameters(
+    index: int, rng: np.random.Generator, spec: str, scene: str, walkers: int
+) -> CrowdSampleParameters:
+    """Draw one crowd sample.
+
+    The walkers from the ``dataset`` population, the robot standing or driving at
+    0.3-0.6 m/s (even odds), noise σ 5-20 mm, dropout up to 5 % (rounded as
+    :func:`sample_parameters` rounds).
+    """
+    from biped.population import Population
+
+    population = Population.preset("dataset")
+    subjects = []
+    for _ in range(walkers):
+        height, mass, _ = population.draw(rng)
+        subjects.append((_round(height), _round(mass, 2)))
+    driving = bool(rng.random() < 0.5)
+    speed = float(rng.uniform(0.3, 0.6))
+    return CrowdSampleParameters(
+        index=index,
+        scene=scene,
+        subjects=tuple(subjects),
+        robot="driving" if driving else "static",
+        robot_speed_mps=_round(speed) if driving else 0.0,
+        noise_sigma_m=_round(rng.uniform(0.005, 0.02)),
+        dropout_probability=_round(rng.uniform(0.0, 0.05)),
         spec=spec,
         seed=int(rng.integers(0, 2**31 - 1)),
     )

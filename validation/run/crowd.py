@@ -32,9 +32,11 @@ __all__ = [
     "ROUTES",
     "Route",
     "check_crowd",
+    "check_crowd_scene",
     "check_encounter_crowd",
     "crowd_walks",
     "encounter_walks",
+    "route_walks",
     "scan_crowd_in",
 ]
 
@@ -128,12 +130,7 @@ def check_crowd(scene: str, walkers: int) -> None:
     check_integer("walkers", walkers, 1, len(ROUTES[scene]))
 
 
-def check_encounter_crowd(scene: str, walkers: int) -> None:
-    """Refuse a scene that is neither a preset nor a file, or too many walkers for its routes.
-
-    Raises:
-        ValueError: Naming the value and the valid ones.
-    """
+def _check_scene(scene: str) -> None:
     from pathlib import Path
 
     from world.presets import SCENES
@@ -142,6 +139,27 @@ def check_encounter_crowd(scene: str, walkers: int) -> None:
         raise ValueError(
             f"scene must be one of {', '.join(sorted(SCENES))} or a scene file, got {scene!r}"
         )
+
+
+def check_crowd_scene(scene: str, walkers: int) -> None:
+    """Refuse a scene that is neither a preset nor a file, or too many walkers for its routes.
+
+    A scene file walks the ``empty`` crowd routes.
+
+    Raises:
+        ValueError: Naming the value and the valid ones.
+    """
+    _check_scene(scene)
+    check_integer("walkers", walkers, 1, len(ROUTES.get(scene, ROUTES["empty"])))
+
+
+def check_encounter_crowd(scene: str, walkers: int) -> None:
+    """Refuse a scene that is neither a preset nor a file, or too many walkers for its routes.
+
+    Raises:
+        ValueError: Naming the value and the valid ones.
+    """
+    _check_scene(scene)
     routes = ENCOUNTER_ROUTES.get(scene, ENCOUNTER_ROUTES["empty"])
     check_integer("walkers", walkers, 1, 1 + len(routes))
 
@@ -198,6 +216,25 @@ def crowd_walks(
     """
     check_crowd(scene, walkers)
     return _walk_routes(ROUTES[scene][:walkers], rng, cache, lead_in_s=LEAD_IN_S)
+
+
+def route_walks(
+    scene: str, subjects: tuple[tuple[float, float], ...], *, cache: SwingCache | None = None
+) -> list[PlacedWalk]:
+    """The first ``len(subjects)`` routes of a scene, walked by these (height, mass) subjects.
+
+    Each from :data:`LEAD_IN_S` plus its route's delay; a scene file walks the ``empty``
+    routes.
+
+    Raises:
+        ValueError: If there are not that many routes.
+    """
+    check_crowd_scene(scene, len(subjects))
+    routes = ROUTES.get(scene, ROUTES["empty"])
+    return [
+        _walk_route(route, height, mass, cache, lead_in_s=LEAD_IN_S)
+        for route, (height, mass) in zip(routes, subjects, strict=False)
+    ]
 
 
 def _walk_routes(
