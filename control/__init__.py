@@ -1,7 +1,8 @@
 """control: voluntary guidance (seed eqs. 17-24), speed control and the baselines.
 
 Every controller takes a :class:`Situation` — time, the robot's :class:`~robot.base.BaseState`,
-the goal and the tracker's :class:`~estimation.tracker.PedestrianEstimate` — and returns a
+the goal, the tracker's :class:`~estimation.tracker.PedestrianEstimate` of every person and the
+scan's static returns (:mod:`control.obstacles`) — and returns a
 :class:`Command` (v, ω) clipped to the base's limits, logging its decisions as
 :class:`ControlEvent` objects. :mod:`control.geometry` holds the collision possibility of eqs.
 17-18 (ψ, φa, φb) and the corridor; :class:`VoluntaryGuidance` turns at the pedestrian's

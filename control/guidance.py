@@ -52,6 +52,14 @@ kept (ω = c1 θ_g) and the speed chosen by :func:`~control.speed.choose_speed`.
 pedestrian it drives to the goal at cruise speed. The corridor is along the path from the
 robot's position at its first call after :meth:`~control.controller.Controller.reset` to the
 current goal.
+
+**Several persons** (``Situation.persons``; the seed has one). Eq. 18 is checked for every
+person, each with its own memory of swings and landings (by the tracker's id). Guidance acts
+on the person in the corridor for whom a collision is possible with the least time to closest
+approach at constant velocities (robot along its heading, the person at its body velocity);
+its landing is t_avo. When no one in the corridor is on a collision course and someone is
+outside it, speed control keeps clear of every person; with nobody outside, it cruises. The
+seed's guidance uses no static obstacles.
 """
 
 from __future__ import annotations
@@ -212,6 +220,7 @@ class VoluntaryGuidance(Controller):
         swing_start: The start point used for the last check [m], else ``None``.
         hold_until_s: End of the current or last hold, t_avo + T [s], else ``None``.
         hold_omega_radps: ω held in the current or last hold [rad/s].
+        target_id: The tracker's id of the person acted on at the last scan, else ``None``.
     """
 
     name = "guidance"
