@@ -51,6 +51,7 @@ from validation.parallel import map_jobs
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory
+    from robot.log import LoggedScan
     from robot.survey import CrowdScan, WalkScan
 
 __all__ = [
@@ -75,28 +76,32 @@ def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
+def _logged_columns(rows: list[LoggedScan]) -> dict[str, object]:
+    """The columns of what the robot logged: stamp, sensor pose, base (tf), beams, ranges."""
+    return {
+        "t_s": [r.scan.stamp_s for r in rows],
+        "sensor_x_m": [r.scan.sensor_pose[0] for r in rows],
+        "sensor_y_m": [r.scan.sensor_pose[1] for r in rows],
+        "sensor_yaw_rad": [r.scan.sensor_pose[2] for r in rows],
+        "base_x_m": [r.base.x_m if r.base else math.nan for r in rows],
+        "base_y_m": [r.base.y_m if r.base else math.nan for r in rows],
+        "base_yaw_rad": [r.base.yaw_rad if r.base else math.nan for r in rows],
+        "angle_min_rad": [r.scan.angle_min for r in rows],
+        "angle_increment_rad": [r.scan.angle_increment for r in rows],
+        "ranges_m": pa.array([r.scan.ranges for r in rows], type=pa.list_(pa.float32())),
+        "intensities": pa.array([r.scan.intensities for r in rows], type=pa.list_(pa.float32())),
+    }
+
+
 def _scans_table(scans: list[WalkScan]) -> pa.Table:
     """One row per scan: its pose, the base, ranges, intensities, and what each beam hit.
 
     The beams' labels are :data:`robot.survey.BEAM_LABELS` (-1 nothing, 0 left leg, 1 right
     leg, 2 furniture, 3 wall).
     """
-    rows = [s.logged for s in scans]
     return pa.table(
         {
-            "t_s": [r.scan.stamp_s for r in rows],
-            "sensor_x_m": [r.scan.sensor_pose[0] for r in rows],
-            "sensor_y_m": [r.scan.sensor_pose[1] for r in rows],
-            "sensor_yaw_rad": [r.scan.sensor_pose[2] for r in rows],
-            "base_x_m": [r.base.x_m if r.base else math.nan for r in rows],
-            "base_y_m": [r.base.y_m if r.base else math.nan for r in rows],
-            "base_yaw_rad": [r.base.yaw_rad if r.base else math.nan for r in rows],
-            "angle_min_rad": [r.scan.angle_min for r in rows],
-            "angle_increment_rad": [r.scan.angle_increment for r in rows],
-            "ranges_m": pa.array([r.scan.ranges for r in rows], type=pa.list_(pa.float32())),
-            "intensities": pa.array(
-                [r.scan.intensities for r in rows], type=pa.list_(pa.float32())
-            ),
+            **_logged_columns([s.logged for s in scans]),
             "beam_label": pa.array(
                 [s.beam_label if s.beam_label is not None else [] for s in scans],
                 type=pa.list_(pa.int8()),
@@ -183,7 +188,6 @@ def _crowd_scans_table(scans: list[CrowdScan], kinds: tuple[str, ...]) -> pa.Tab
     sample's ``scene.toml``, -1 none); per walker
     its centre, whether it is in the scene and the beams on each of its legs.
     """
-    rows = [s.logged for s in scans]
     labels = []
     for s in scans:
         label = np.where(s.beam_side >= 0, s.beam_side, -1).astype(np.int8)
@@ -193,22 +197,10 @@ def _crowd_scans_table(scans: list[CrowdScan], kinds: tuple[str, ...]) -> pa.Tab
         labels.append(label)
     return pa.table(
         {
-            "t_s": [r.scan.stamp_s for r in rows],
-            "sensor_x_m": [r.scan.sensor_pose[0] for r in rows],
-            "sensor_y_m": [r.scan.sensor_pose[1] for r in rows],
-            "sensor_yaw_rad": [r.scan.sensor_pose[2] for r in rows],
-            "base_x_m": [r.base.x_m if r.base else math.nan for r in rows],
-            "base_y_m": [r.base.y_m if r.base else math.nan for r in rows],
-            "base_yaw_rad": [r.base.yaw_rad if r.base else math.nan for r in rows],
+            **_logged_columns([s.logged for s in scans]),
             "true_base_x_m": [s.true_base.x_m for s in scans],
             "true_base_y_m": [s.true_base.y_m for s in scans],
             "true_base_yaw_rad": [s.true_base.yaw_rad for s in scans],
-            "angle_min_rad": [r.scan.angle_min for r in rows],
-            "angle_increment_rad": [r.scan.angle_increment for r in rows],
-            "ranges_m": pa.array([r.scan.ranges for r in rows], type=pa.list_(pa.float32())),
-            "intensities": pa.array(
-                [r.scan.intensities for r in rows], type=pa.list_(pa.float32())
-            ),
             "beam_label": pa.array(labels, type=pa.list_(pa.int8())),
             "beam_person": pa.array([s.beam_person for s in scans], type=pa.list_(pa.int8())),
             "beam_item": pa.array([s.beam_item for s in scans], type=pa.list_(pa.int16())),
