@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -115,42 +116,41 @@ def _run_urdf(args: argparse.Namespace) -> int:
 
 def _run_view(args: argparse.Namespace) -> int:
     from validation import viewer
+    from world.presets import SCENES
 
     if args.target == "human":
         human = subject_model(args)
-        if args.html is not None:
-            print(f"wrote {viewer.write_human_page(human, args.html)}")
-            return 0
-        with viewer.open_visualizer(quiet=True) as vis:
+
+        def pose(vis: Visualizer) -> None:
             viewer.add_human(vis, human)
             viewer.set_human_pose(vis, human, human.neutral_configuration())
-            return _serve(vis, "the human")
-    from world.presets import SCENES
-    from world.scene import Scene
 
+        return _show(args, lambda out: viewer.write_human_page(human, out), pose, "the human")
     path = Path(args.target)
     if args.target in SCENES or path.suffix == ".toml":
+        from world.scene import Scene
+
         if path.suffix == ".toml" and not path.is_file():
             raise ValueError(f"view target {path} is no file: give an existing scene file")
         scene = Scene.from_toml(path) if path.suffix == ".toml" else Scene.preset(args.target)
-        if args.html is not None:
-            print(f"wrote {viewer.write_scene_page(scene, args.html)}")
-            return 0
-        with viewer.open_visualizer(quiet=True) as vis:
-            viewer.add_scene(vis, scene)
-            return _serve(vis, f"the scene {scene.name}")
+        return _show(
+            args,
+            lambda out: viewer.write_scene_page(scene, out),
+            lambda vis: viewer.add_scene(vis, scene),
+            f"the scene {scene.name}",
+        )
     if path.is_dir():
         from validation.run.simulation import load_record
 
         if not (path / "run.json").is_file():
             raise ValueError(f"{path} holds no encounter (run.json): run `pedlab encounter -o DIR`")
         record = load_record(path)
-        if args.html is not None:
-            print(f"wrote {viewer.write_encounter_page(record, args.html)}")
-            return 0
-        with viewer.open_visualizer(quiet=True) as vis:
-            viewer.add_encounter_animation(vis, record)
-            return _serve(vis, f"the encounter in {path}")
+        return _show(
+            args,
+            lambda out: viewer.write_encounter_page(record, out),
+            lambda vis: viewer.add_encounter_animation(vis, record),
+            f"the encounter in {path}",
+        )
     if path.suffix != ".parquet" or not path.is_file():
         raise ValueError(
             f"view target must be 'human', an existing .parquet file, an encounter folder or "
@@ -160,13 +160,30 @@ def _run_view(args: argparse.Namespace) -> int:
     from biped.trajectory import GaitTrajectory
 
     trajectory = GaitTrajectory.load(path)
+    human = HumanModel.for_subject(trajectory.height_m, trajectory.mass_kg)
+    return _show(
+        args,
+        lambda out: viewer.write_gait_page(trajectory, out),
+        lambda vis: viewer.add_gait_animation(vis, human, trajectory),
+        f"the walk in {path}",
+    )
+
+
+def _show(
+    args: argparse.Namespace,
+    write: Callable[[Path], Path],
+    add: Callable[[Visualizer], object],
+    what: str,
+) -> int:
+    """With ``--html``, write the page; otherwise serve the scene ``add`` builds, live."""
+    from validation import viewer
+
     if args.html is not None:
-        print(f"wrote {viewer.write_gait_page(trajectory, args.html)}")
+        print(f"wrote {write(args.html)}")
         return 0
     with viewer.open_visualizer(quiet=True) as vis:
-        human = HumanModel.for_subject(trajectory.height_m, trajectory.mass_kg)
-        viewer.add_gait_animation(vis, human, trajectory)
-        return _serve(vis, f"the walk in {path}")
+        add(vis)
+        return _serve(vis, what)
 
 
 def _serve(vis: Visualizer, what: str) -> int:

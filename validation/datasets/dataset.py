@@ -51,7 +51,9 @@ from validation.parallel import map_jobs
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory
+    from robot.laser import LaserSpec
     from robot.log import LoggedScan
+    from robot.model import PowerBot
     from robot.survey import CrowdScan, WalkScan
 
 __all__ = [
@@ -128,8 +130,7 @@ def generate_sample(
     from biped.swing import SwingCache
     from biped.walk import Step, Walker
     from robot.base import BaseState
-    from robot.laser import Clutter, LaserSpec
-    from robot.log import mcap_bytes
+    from robot.laser import Clutter
     from robot.model import PowerBot
     from robot.survey import scan_walk
 
@@ -152,31 +153,58 @@ def generate_sample(
         for k, s in enumerate(plan)
     ]
     walk = walker.walk(plan)
-    spec = LaserSpec.preset(
-        p.spec, noise_sigma_m=p.noise_sigma_m, dropout_probability=p.dropout_probability
-    )
+    spec = _laser(p.spec, p.noise_sigma_m, p.dropout_probability)
     clutter = Clutter(circles=np.array(p.poles, dtype=float).reshape(-1, 3))
     start = BaseState(p.robot_x_m, p.robot_y_m, p.robot_yaw_rad, p.robot_speed_mps, 0.0)
     scans = scan_walk(
         walk, spec, start, np.random.default_rng(p.seed), clutter=clutter, robot=robot
     )
-    folder.mkdir(parents=True, exist_ok=True)
-    written: dict[str, dict[str, object]] = {}
+    files = _SampleFiles(folder, p)
+    files.put("gait.parquet", _parquet_bytes(walk.to_table()), len(walk.time_s))
+    return files.finish(formats, lambda: _scans_table(scans), [s.logged for s in scans], robot)
 
-    def put(name: str, data: bytes, rows: int) -> None:
-        write_atomic(folder / name, data)
-        written[name] = {"sha256": _sha256(data), "rows": rows}
 
-    put("params.json", json.dumps(asdict(p), indent=2, sort_keys=True).encode(), 1)
-    put("gait.parquet", _parquet_bytes(walk.to_table()), len(walk.time_s))
-    if "parquet" in formats:
-        put("scans.parquet", _parquet_bytes(_scans_table(scans)), len(scans))
-    if "mcap" in formats:
-        offset = robot.transform_laser_to_base[:3, 3]
-        mount = (float(offset[0]), float(offset[1]), float(offset[2]))
-        put("scans.mcap", mcap_bytes([s.logged for s in scans], laser_in_base=mount), len(scans))
-    write_atomic(folder / "done.json", json.dumps(written, indent=2, sort_keys=True))
-    return written
+def _laser(preset: str, noise_sigma_m: float, dropout_probability: float) -> LaserSpec:
+    from robot.laser import LaserSpec
+
+    return LaserSpec.preset(
+        preset, noise_sigma_m=noise_sigma_m, dropout_probability=dropout_probability
+    )
+
+
+class _SampleFiles:
+    """One sample's files, each written atomically, with their sha256 and row counts."""
+
+    def __init__(self, folder: Path, parameters: SampleParameters | CrowdSampleParameters) -> None:
+        folder.mkdir(parents=True, exist_ok=True)
+        self.folder = folder
+        self.written: dict[str, dict[str, object]] = {}
+        self.put(
+            "params.json", json.dumps(asdict(parameters), indent=2, sort_keys=True).encode(), 1
+        )
+
+    def put(self, name: str, data: bytes, rows: int) -> None:
+        write_atomic(self.folder / name, data)
+        self.written[name] = {"sha256": _sha256(data), "rows": rows}
+
+    def finish(
+        self,
+        formats: tuple[str, ...],
+        table: Callable[[], pa.Table],
+        logged: list[LoggedScan],
+        robot: PowerBot,
+    ) -> dict[str, dict[str, object]]:
+        """The scans in the formats asked, then ``done.json``; returns the records."""
+        from robot.log import mcap_bytes
+
+        if "parquet" in formats:
+            self.put("scans.parquet", _parquet_bytes(table()), len(logged))
+        if "mcap" in formats:
+            offset = robot.transform_laser_to_base[:3, 3]
+            mount = (float(offset[0]), float(offset[1]), float(offset[2]))
+            self.put("scans.mcap", mcap_bytes(logged, laser_in_base=mount), len(logged))
+        write_atomic(self.folder / "done.json", json.dumps(self.written, indent=2, sort_keys=True))
+        return self.written
 
 
 def _crowd_scans_table(scans: list[CrowdScan], kinds: tuple[str, ...]) -> pa.Table:
@@ -229,8 +257,6 @@ def generate_crowd_sample(
     with mcap, ``scans.mcap`` (the tf from the odometry).
     """
     from biped.swing import SwingCache
-    from robot.laser import LaserSpec
-    from robot.log import mcap_bytes
     from robot.model import PowerBot
     from robot.survey import OdometryNoise
     from validation.run.crowd import ROUTES, route_walks, scan_crowd_in
@@ -243,24 +269,15 @@ def generate_crowd_sample(
     # In the order scene.toml holds them (kind by kind), so that beam_item indexes that file.
     scene = Scene.from_text(scene.to_toml(), "scene.toml")
     walks = route_walks(p.scene, p.subjects, cache=SwingCache(folder=cache_dir))
-    spec = LaserSpec.preset(
-        p.spec, noise_sigma_m=p.noise_sigma_m, dropout_probability=p.dropout_probability
-    )
+    spec = _laser(p.spec, p.noise_sigma_m, p.dropout_probability)
     driving = p.robot == "driving"
     scans = scan_crowd_in(
         scene, walks, spec, np.random.default_rng(p.seed), robot_speed_mps=p.robot_speed_mps,
         odometry=OdometryNoise() if driving else None,
     )  # fmt: skip
     routes = ROUTES.get(p.scene, ROUTES["empty"])
-    folder.mkdir(parents=True, exist_ok=True)
-    written: dict[str, dict[str, object]] = {}
-
-    def put(name: str, data: bytes, rows: int) -> None:
-        write_atomic(folder / name, data)
-        written[name] = {"sha256": _sha256(data), "rows": rows}
-
-    put("params.json", json.dumps(asdict(p), indent=2, sort_keys=True).encode(), 1)
-    put("scene.toml", scene.to_toml().encode(), len(scene.items))
+    files = _SampleFiles(folder, p)
+    files.put("scene.toml", scene.to_toml().encode(), len(scene.items))
     placements = [
         {
             "route": route.name,
@@ -271,21 +288,13 @@ def generate_crowd_sample(
         }
         for route, placed in zip(routes, walks, strict=False)
     ]
-    put("walkers.json", json.dumps(placements, indent=2).encode(), len(walks))
+    files.put("walkers.json", json.dumps(placements, indent=2).encode(), len(walks))
     for k, placed in enumerate(walks):
-        put(
-            f"walker_{k:02d}.parquet",
-            _parquet_bytes(placed.walk.to_table()),
-            len(placed.walk.time_s),
-        )
-    if "parquet" in formats:
-        put("scans.parquet", _parquet_bytes(_crowd_scans_table(scans, scene.kinds)), len(scans))
-    if "mcap" in formats:
-        offset = robot.transform_laser_to_base[:3, 3]
-        mount = (float(offset[0]), float(offset[1]), float(offset[2]))
-        put("scans.mcap", mcap_bytes([s.logged for s in scans], laser_in_base=mount), len(scans))
-    write_atomic(folder / "done.json", json.dumps(written, indent=2, sort_keys=True))
-    return written
+        table = placed.walk.to_table()
+        files.put(f"walker_{k:02d}.parquet", _parquet_bytes(table), len(placed.walk.time_s))
+    return files.finish(
+        formats, lambda: _crowd_scans_table(scans, scene.kinds), [s.logged for s in scans], robot
+    )
 
 
 def _sample_done(folder: Path) -> dict[str, dict[str, object]] | None:
