@@ -326,7 +326,8 @@ _SECTIONS: dict[tuple[int, float, float], tuple[np.ndarray, dict[str, LegSection
 kept for the process (:func:`~validation.run.crowd.encounter_walks`), so their ids are
 stable."""
 _SECTIONS_KEPT = 100_000
-"""At most this many (≈ 40 walks of 15 s at 75 Hz, ~0.3 GB); then they are dropped."""
+"""At most this many (≈ 40 walks of 15 s at 75 Hz; an entry pickles to ~7 kB); then they are
+dropped."""
 
 
 @dataclass
