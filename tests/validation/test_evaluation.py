@@ -104,3 +104,38 @@ def test_the_report_has_the_table_the_intervals_and_the_plots(
 def test_unknown_controllers_are_refused_with_the_names() -> None:
     with pytest.raises(ValueError, match="potential-field"):
         evaluate(1, ("guidance", "teleport"))
+
+
+def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from validation.cli import main
+
+    common = ["evaluate", "--controllers", "none", "--workers", "1", "--seed", "3"]
+    whole = tmp_path / "whole"
+    assert main([*common, "--trials", "3", "-o", str(whole)]) == 0
+    # One trial, then extended to three: the first trial's run is kept, not run again.
+    part = tmp_path / "part"
+    assert main([*common, "--trials", "1", "-o", str(part)]) == 0
+    assert main([*common, "--trials", "3", "-o", str(part)]) == 2
+    assert "--resume" in capsys.readouterr().err
+    kept = (part / "results.parquet").read_bytes()
+    # An interruption: the journal holds one finished run and half of the next line.
+    first = pq.read_table(part / "results.parquet").to_pylist()[0]
+    timing = json.loads((part / "timings.json").read_text())[0]
+    (part / "results.parquet").unlink()
+    header = {"seed": 3, "base": "head-on", "scene": "empty", "walkers": 1}
+    (part / "journal.jsonl").write_text(
+        json.dumps(header) + "\n" + json.dumps([first, timing]) + '\n[{"trial": 1, "contr'
+    )
+    capsys.readouterr()
+    assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 0
+    assert "1 runs kept" in capsys.readouterr().out
+    assert not (part / "journal.jsonl").exists()
+    assert (part / "results.parquet").read_bytes() == (whole / "results.parquet").read_bytes()
+    assert (part / "summary.json").read_bytes() == (whole / "summary.json").read_bytes()
+    assert kept != (part / "results.parquet").read_bytes()
+    # Another seed is not the same evaluation.
+    assert main([*common[:-1], "4", "--trials", "3", "--resume", "-o", str(part)]) == 2
+    assert "must ask the same" in capsys.readouterr().err
+    assert main([*common[:-1], "4", "--trials", "1", "--force", "-o", str(part)]) == 0

@@ -139,6 +139,15 @@ def _add_evaluate(commands: Any) -> None:
         help="Dask distributed scheduler address (tcp://host:port) to run on",
     )
     evaluate.add_argument(
+        "--resume",
+        action="store_true",
+        help="finish an interrupted evaluation in the output folder, or extend a finished one "
+        "to more --trials (the settings but --trials must be the same): runs made are kept",
+    )
+    evaluate.add_argument(
+        "--force", action="store_true", help="replace an evaluation in the output folder"
+    )
+    evaluate.add_argument(
         "-o",
         "--output",
         type=Path,
@@ -227,20 +236,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
     scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here
-    cache = args.output / "swing-cache"
-    rows, timings = evaluate(
-        args.trials,
-        names,
-        seed=args.seed,
-        workers=args.workers,
-        scheduler=args.scheduler,
-        cache_dir=str(cache),
-        base=args.scenario,
-        scene=args.scene,
-        walkers=args.walkers,
-        progress=ProgressBar(),
-    )
-    settings = {
+    settings: dict[str, object] = {
         "trials": args.trials,
         "controllers": names,
         "seed": args.seed,
@@ -248,9 +244,127 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         "scene": args.scene,
         "walkers": args.walkers,
     }
-    summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
+    done = _earlier_runs(args.output, settings, resume=args.resume, force=args.force)
+    if done:
+        print(f"{len(done)} runs kept from {args.output}")
+    cache = args.output / "swing-cache"
+    with _Journal(args.output / JOURNAL, settings) as journal:
+        rows, timings = evaluate(
+            args.trials,
+            names,
+            seed=args.seed,
+            workers=args.workers,
+            scheduler=args.scheduler,
+            cache_dir=str(cache),
+            base=args.scenario,
+            scene=args.scene,
+            walkers=args.walkers,
+            done=done,
+            journal=journal.add,
+            progress=ProgressBar(),
+        )
+        summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
+        journal.close(remove=True)
     print(format_table(summary), end="")
     factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
     print(f"wrote {args.output / 'report.html'}")
     return 0
+
+
+JOURNAL = "journal.jsonl"
+"""An evaluation's runs as they finish, one JSON line each after a line of its settings;
+removed once the results are written (``--resume`` reads it after an interruption)."""
+
+_SAME = ("seed", "base", "scene", "walkers")
+"""The settings a resumed or extended evaluation must share with the runs it keeps."""
+
+
+def _earlier_runs(
+    folder: Path, settings: dict[str, object], *, resume: bool, force: bool
+) -> dict[tuple[int, str], tuple[dict[str, object], dict[str, object]]]:
+    """The runs to keep from ``folder``: (row, timing) by (trial, controller).
+
+    Raises:
+        ValueError: If the folder holds an evaluation and neither ``resume`` nor ``force``
+            is given, or ``resume`` meets other settings.
+    """
+    import json
+
+    results, journal = folder / "results.parquet", folder / JOURNAL
+    if not (results.exists() or journal.exists()):
+        return {}
+    if not resume:
+        if force:
+            return {}
+        raise ValueError(
+            f"{folder} holds an evaluation: add --resume to finish or extend it, or --force "
+            "to replace it"
+        )
+    wanted = {key: settings[key] for key in _SAME}
+    done: dict[tuple[int, str], tuple[dict[str, object], dict[str, object]]] = {}
+    if results.exists():
+        import pyarrow.parquet as pq
+
+        summary = json.loads((folder / "summary.json").read_text())
+        before = {key: summary["settings"].get(key, _DEFAULTS.get(key)) for key in _SAME}
+        _check_same(folder, before, wanted)
+        rows = pq.read_table(results).to_pylist()
+        timings = json.loads((folder / "timings.json").read_text())
+        for row, timing in zip(rows, timings, strict=True):
+            done[(int(row["trial"]), str(row["controller"]))] = (row, timing)
+    if journal.exists():
+        lines = journal.read_text().splitlines()
+        header = json.loads(lines[0]) if lines else {}
+        _check_same(folder, {key: header.get(key) for key in _SAME}, wanted)
+        for line in lines[1:]:
+            try:
+                row, timing = json.loads(line)
+            except (json.JSONDecodeError, ValueError):
+                continue  # the line being written when the run was stopped
+            done[(int(row["trial"]), str(row["controller"]))] = (row, timing)
+    return done
+
+
+_DEFAULTS: dict[str, object] = {"scene": "empty", "walkers": 1}
+"""Settings results written before they were recorded had."""
+
+
+def _check_same(folder: Path, before: dict[str, object], wanted: dict[str, object]) -> None:
+    if before != wanted:
+        raise ValueError(
+            f"{folder} holds an evaluation of {before}; --resume must ask the same, got {wanted}"
+        )
+
+
+class _Journal:
+    """Appends each run to the journal as it finishes (flushed, so a kill loses at most one)."""
+
+    def __init__(self, path: Path, settings: dict[str, object]) -> None:
+        import json
+
+        self.path = path
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fresh = not path.exists()
+        self._file = path.open("a", encoding="utf-8")
+        if fresh:
+            self._file.write(json.dumps({key: settings[key] for key in _SAME}) + "\n")
+            self._file.flush()
+
+    def add(self, row: dict[str, object], timing: dict[str, object]) -> None:
+        import json
+
+        self._file.write(json.dumps([row, timing]) + "\n")
+        self._file.flush()
+
+    def close(self, *, remove: bool = False) -> None:
+        if not self._file.closed:
+            self._file.close()
+        if remove:
+            self.path.unlink(missing_ok=True)
+
+    def __enter__(self) -> _Journal:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -15,7 +15,7 @@ depend on which.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import cast
 
 import numpy as np
@@ -95,9 +95,29 @@ def evaluate(
     base: str = "head-on",
     scene: str = "empty",
     walkers: int = 1,
+    done: Mapping[tuple[int, str], tuple[dict[str, object], dict[str, object]]] | None = None,
+    journal: Callable[[dict[str, object], dict[str, object]], None] | None = None,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> tuple[list[dict[str, object]], list[dict[str, object]]]:
     """Run every controller on every trial (in ``scene``, with ``walkers`` people).
+
+    Trial i is the same whatever the number of trials (the i-th child of the seed's
+    sequence), so the runs of a shorter evaluation with the same settings are runs of this one.
+
+    Args:
+        trials: Number of trials, in [1, 100000].
+        controllers: Names from :data:`control.CONTROLLERS`.
+        seed: The evaluation's seed.
+        workers: Local processes.
+        scheduler: A Dask scheduler's address, instead of local processes.
+        cache_dir: Where swing solutions are kept between runs and processes.
+        base: The scenario the trials vary.
+        scene: Its scene (a preset or a scene file).
+        walkers: The people in it, the head-on pedestrian among them.
+        done: Runs already made with these settings, (row, timing) by (trial, controller):
+            they are not run again (a resumed or extended evaluation).
+        journal: Called with each new run's (row, timing) as soon as it is made.
+        progress: Called with ("run", done, total) as runs finish.
 
     Returns:
         The outcome rows, sorted by (trial, controller) — the same for the same seed on any
@@ -119,14 +139,19 @@ def evaluate(
         for name in controllers
     ]
     results: dict[int, tuple[dict[str, object], dict[str, object]]] = {}
+    for index, (trial, name, *_) in enumerate(jobs):
+        if done is not None and (trial, name) in done:
+            results[index] = done[(trial, name)]
+    todo = [index for index in range(len(jobs)) if index not in results]
     if progress is not None:
-        progress("run", 0, len(jobs))
-    for done, (index, result) in enumerate(
-        map_jobs(_run, jobs, workers=workers, scheduler=scheduler), start=1
-    ):
-        results[index] = result
+        progress("run", len(results), len(jobs))
+    runs = map_jobs(_run, [jobs[i] for i in todo], workers=workers, scheduler=scheduler)
+    for count, (k, result) in enumerate(runs, start=len(results) + 1):
+        results[todo[k]] = result
+        if journal is not None:
+            journal(*result)
         if progress is not None:
-            progress("run", done, len(jobs))
+            progress("run", count, len(jobs))
     ordered = [results[i] for i in range(len(jobs))]  # jobs are by (trial, controller)
     return [row for row, _ in ordered], [timing for _, timing in ordered]
 
