@@ -6,12 +6,15 @@ folder (so the rename stays on one file system and is atomic), then is renamed o
 
 from __future__ import annotations
 
+import json
+import math
 import os
 import shutil
 import tempfile
 from pathlib import Path
+from typing import Any
 
-__all__ = ["replace_folder", "write_atomic"]
+__all__ = ["replace_folder", "strict_json", "write_atomic"]
 
 
 def _umask() -> int:
@@ -66,3 +69,22 @@ def replace_folder(new: Path, target: Path) -> None:
         shutil.rmtree(old, ignore_errors=True)
     else:
         new.rename(target)
+
+
+def strict_json(value: Any, *, indent: int | None = 2, sort_keys: bool = False) -> str:
+    """``value`` as strict JSON (RFC 8259): NaN and infinities become ``null``.
+
+    Python's ``json`` writes ``NaN`` and ``Infinity``, which strict parsers (browsers'
+    ``JSON.parse``, jq, Go, Rust) reject; a report's "no value" is ``null`` instead.
+    """
+    return json.dumps(_finite(value), indent=indent, sort_keys=sort_keys, allow_nan=False)
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {key: _finite(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(item) for item in value]
+    return value

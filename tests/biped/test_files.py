@@ -43,3 +43,16 @@ def test_replace_folder_swaps_the_whole_folder(tmp_path: Path) -> None:
     replace_folder(new, target)
     assert sorted(p.name for p in target.iterdir()) == ["new.stl"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["meshes"]
+
+
+def test_strict_json_writes_null_where_python_writes_nan() -> None:
+    import json
+    import math
+
+    from common.files import strict_json
+
+    value = {"a": math.nan, "b": [1.5, math.inf, -math.inf], "c": (True, None, "x", 2)}
+    text = strict_json(value)
+    assert "NaN" not in text and "Infinity" not in text
+    assert json.loads(text) == {"a": None, "b": [1.5, None, None], "c": [True, None, "x", 2]}
+    assert strict_json({"x": 0.1}, indent=None) == json.dumps({"x": 0.1})

@@ -8,6 +8,7 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
+from common.files import strict_json
 from validation.compare.evaluation import evaluate, sample_encounters, summarise_outcomes
 from validation.reports.evaluation import format_table, write_evaluation_report
 
@@ -82,7 +83,9 @@ def test_the_report_has_the_table_the_intervals_and_the_plots(
         assert (tmp_path / name).is_file(), name
     assert pq.read_table(tmp_path / "results.parquet").num_rows == 4
     stored = json.loads((tmp_path / "summary.json").read_text())["controllers"]
-    assert stored == json.loads(json.dumps(summary))
+    assert stored == json.loads(strict_json(summary))
+    # Strict JSON: what has no value (a median of no runs) is null, never NaN.
+    assert "NaN" not in (tmp_path / "summary.json").read_text()
     for name in CONTROLLERS:
         entry = summary[name]
         assert entry["runs"] == 2

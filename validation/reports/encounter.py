@@ -20,14 +20,13 @@
 from __future__ import annotations
 
 import html
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from biped.gait import SIDES
-from common.files import write_atomic
+from common.files import strict_json, write_atomic
 from common.planar import to_world
 from validation.reports.html import figure_png, image_tag, page
 from validation.run.outcome import INTIMATE_M, PERSONAL_M, EncounterOutcome, encounter_outcome
@@ -245,7 +244,7 @@ def write_encounter_report(
     folder.mkdir(parents=True, exist_ok=True)
     record.save(folder)
     outcome = encounter_outcome(record)
-    write_atomic(folder / "outcome.json", json.dumps(outcome.to_dict(), indent=2, allow_nan=True))
+    write_atomic(folder / "outcome.json", strict_json(outcome.to_dict()))
     plots = encounter_plots(record)
     for name, data in plots.items():
         write_atomic(folder / name, data)

@@ -7,7 +7,6 @@ this module draws and writes them.
 from __future__ import annotations
 
 import base64
-import json
 import math
 import os
 from dataclasses import asdict
@@ -18,7 +17,7 @@ import numpy as np
 
 from biped.gait import SIDES
 from biped.trajectory import GaitTrajectory
-from common.files import write_atomic
+from common.files import strict_json, write_atomic
 from validation.compare.estimator import (
     GOALS,
     ROBOT_AHEAD_M,
@@ -200,7 +199,7 @@ def write_estimator_report(
         metrics["crowd"] = crowd.metrics()
         for name, data in crowd.plots.items():
             write_atomic(folder / name, data)
-    write_atomic(folder / "metrics.json", json.dumps(metrics, indent=2, allow_nan=True))
+    write_atomic(folder / "metrics.json", strict_json(metrics))
     rows = []
     shown = [
         ("position_rmse_m", "position RMSE [m]"),

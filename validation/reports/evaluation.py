@@ -16,7 +16,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from common.files import write_atomic
+from common.files import strict_json, write_atomic
 from validation.compare.evaluation import RATES, summarise_outcomes
 from validation.reports.html import figure_png, image_tag, page
 from validation.run.outcome import clopper_pearson
@@ -104,7 +104,7 @@ def write_evaluation_report(
     summary = summarise_outcomes(rows)
     write_atomic(
         folder / "summary.json",
-        json.dumps({"settings": settings, "controllers": summary}, indent=2, allow_nan=True),
+        strict_json({"settings": settings, "controllers": summary}),
     )
     plots = evaluation_plots(rows)
     for name, data in plots.items():
