@@ -149,9 +149,11 @@ def test_view_refuses_a_target_that_is_neither(
         (["encounter", "--scene", "kitchen"], "scene must be one of corridor, empty, office"),
         (["encounter", "--scene", "office", "--walkers", "4"], "walkers"),
         (["evaluate", "--trials", "2", "--walkers", "0"], "walkers"),
+        (["encounter", "--noise", "-1"], "--noise must be in [0, 0.2] m"),
+        (["encounter", "--noise", "nan"], "--noise must be in [0, 0.2] m"),
     ],
 )
-def test_an_unknown_scene_or_too_many_walkers_is_one_line_and_no_file(
+def test_an_unknown_scene_too_many_walkers_or_a_bad_noise_is_one_line_and_no_file(
     argv: list[str], named: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main([*argv, "-o", str(tmp_path / "out")]) == 2

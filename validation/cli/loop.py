@@ -187,6 +187,7 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 def _run_encounter(args: argparse.Namespace) -> int:
     from biped.swing import SwingCache
+    from common.checks import check_in_range
     from control import make_controller
     from validation.reports.encounter import write_encounter_report
     from validation.run.scenario import scenario
@@ -203,6 +204,8 @@ def _run_encounter(args: argparse.Namespace) -> int:
             chosen, pedestrian=dataclasses.replace(chosen.pedestrian, **changes)
         )
     if args.noise is not None:
+        # A negative noise means "the preset's" inside a scenario; typed, it is a mistake.
+        check_in_range("--noise", args.noise, 0.0, 0.2, "m")
         chosen = dataclasses.replace(chosen, noise_sigma_m=args.noise)
     controller = make_controller(args.controller)
     # Swing solutions are kept in the output folder: a second run there skips the OCPs.
