@@ -162,6 +162,11 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
     scan_s = record.scenario.laser_spec().scan_time_s
     per_scan = record.wall_s / len(record.time_s)
     parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in record.timings.items())
+    office = scenario("head-on", scene="office", walkers=3)
+    run_encounter(office, "guidance", seed=0, cache=cache)  # the walkers' walks, once
+    room = run_encounter(office, "guidance", seed=0, cache=cache)
+    room_per_scan = room.wall_s / len(room.time_s)
+    room_parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in room.timings.items())
     return [
         BenchResult(
             "guidance controller, one step",
@@ -176,6 +181,13 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
             peer="real time (75 Hz)",
             peer_seconds=scan_s,
             note=f"{scan_s / per_scan:.1f}x real time (goal >= 20x); per scan: {parts}",
+        ),
+        BenchResult(
+            f"closed loop in the office with 3 walkers, one scan ({room.duration_s:.1f} s)",
+            room_per_scan,
+            peer="real time (75 Hz)",
+            peer_seconds=scan_s,
+            note=f"{scan_s / room_per_scan:.1f}x real time; per scan: {room_parts}",
         ),
     ]
 
