@@ -21,6 +21,10 @@ __all__ = ["BaseState", "DifferentialDrive", "DriveLimits", "DriveStep"]
 _STRAIGHT_EPSILON = 1e-9
 
 
+_SPAN_M = 1e3
+"""A robot's start lies within this of the world's origin [m] (scenes do too)."""
+
+
 @dataclass(frozen=True)
 class DriveLimits:
     """Limits of the base (defaults: the PowerBot in ARIA's parameter file).
@@ -52,7 +56,9 @@ class DriveLimits:
                 raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
 
     def check(self, state: BaseState) -> None:
-        """Refuse a state the base cannot be in: a pose not finite, a speed beyond the limits.
+        """Refuse a state the base cannot be in: a pose out of reach, a speed beyond the limits.
+
+        A position is out of reach beyond 1 km of the world's origin (where scenes lie).
 
         Raises:
             ValueError: Naming the field (``x_m``, ``y_m``, ``yaw_rad``, ``v_mps`` or
@@ -62,6 +68,10 @@ class DriveLimits:
             value = getattr(state, name)
             if not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value}")
+        for name in ("x_m", "y_m"):
+            value = getattr(state, name)
+            if not abs(value) <= _SPAN_M:
+                raise ValueError(f"{name} must be in [-{_SPAN_M:g}, {_SPAN_M:g}] m, got {value:g}")
         v = self.max_speed_mps
         if not abs(state.v_mps) <= v:
             raise ValueError(f"v_mps must be in [-{v:g}, {v:g}] m/s, got {state.v_mps:g}")

@@ -73,6 +73,7 @@ def test_bad_step_inputs_are_refused() -> None:
     [
         (BaseState(x_m=math.nan), "x_m must be a finite number"),
         (BaseState(yaw_rad=math.inf), "yaw_rad must be a finite number"),
+        (BaseState(x_m=1e9), "x_m must be in [-1000, 1000] m, got 1e+09"),
         (BaseState(v_mps=-2.5), "v_mps must be in [-2, 2] m/s, got -2.5"),
         (BaseState(omega_radps=math.radians(400)), "omega_radps must be in [-360, 360] deg/s"),
     ],

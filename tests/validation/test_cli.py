@@ -151,6 +151,7 @@ def test_view_refuses_a_target_that_is_neither(
         (["evaluate", "--trials", "2", "--walkers", "0"], "walkers"),
         (["encounter", "--noise", "-1"], "--noise must be in [0, 0.2] m"),
         (["encounter", "--noise", "nan"], "--noise must be in [0, 0.2] m"),
+        (["scan", "--robot-x", "1e9"], "--robot-x must be in [-1000, 1000] m"),
     ],
 )
 def test_an_unknown_scene_too_many_walkers_or_a_bad_noise_is_one_line_and_no_file(
