@@ -35,12 +35,13 @@ def obstacle_points(
     """The scan's returns within ``reach_m`` of the sensor that are no person's legs, (m, 2)."""
     check_in_range("keep_out_m", keep_out_m, 0.0, 5.0, "m")
     check_in_range("reach_m", reach_m, 0.0, 100.0, "m", open_low=True)
-    near = np.isfinite(scan.ranges) & (scan.ranges <= reach_m)
+    ranges = np.asarray(scan.ranges, dtype=float)
+    near = np.isfinite(ranges) & (ranges <= reach_m)  # a range is the distance to the sensor
     if not np.any(near):
         return np.zeros((0, 2))
-    points = scan.points_in_world()
-    sensor = np.array(scan.sensor_pose[:2])
-    points = points[np.hypot(*(points - sensor).T) <= reach_m]
+    x, y, yaw = scan.sensor_pose
+    angles = scan.angles[near] + yaw
+    points = np.column_stack([x + ranges[near] * np.cos(angles), y + ranges[near] * np.sin(angles)])
     legs = [leg.position for person in persons for leg in person.legs.values()]
     if legs and len(points):
         gap = np.hypot(*(points[:, None, :] - np.array(legs)[None]).transpose(2, 0, 1))
