@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/pedlab demo -o out/demo
+	$(BIN)/pedlab demo --force -o out/demo
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -105,6 +105,38 @@ def test_help_says_what_each_command_writes() -> None:
     assert "_meshes" in result.stdout
 
 
+def test_help_lists_the_valid_names_and_every_writer_takes_force(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from control import CONTROLLERS
+    from robot.laser import PRESETS
+    from validation.cli.arguments import CONTROLLER_NAMES, SCENARIO_NAMES, SPEC_NAMES
+    from validation.run.scenario import SCENARIOS
+
+    assert (
+        tuple(PRESETS),
+        tuple(CONTROLLERS),
+        tuple(SCENARIOS),
+    ) == (SPEC_NAMES, CONTROLLER_NAMES, SCENARIO_NAMES)
+
+    monkeypatch.setenv("COLUMNS", "10000")  # no wrapping inside "speed-only"
+
+    def help_of(*command: str) -> str:
+        with pytest.raises(SystemExit):
+            main([*command, "--help"])
+        return " ".join(capsys.readouterr().out.split())  # argparse wraps the lines
+
+    for command in (["scan"], ["report", "estimator"], ["dataset"]):
+        assert all(name in help_of(*command) for name in SPEC_NAMES), command
+    for command in ("encounter", "evaluate"):
+        text = help_of(command)
+        assert all(name in text for name in CONTROLLER_NAMES + SCENARIO_NAMES), command
+        assert "%%" not in text
+    for command in ("urdf", "view", "gait", "track", "scan", "report", "dataset", "demo"):
+        assert "--force" in help_of(command), command
+    assert "--force" in help_of("encounter") and "--force" in help_of("evaluate")
+
+
 def test_gait_writes_a_trajectory_and_an_animated_page(tmp_path: Path) -> None:
     result = _pedlab(
         "gait", "--steps", "4", "--step-length", "0.6", "--period", "1.1",
@@ -356,6 +388,16 @@ def test_encounter_prints_the_outcome_and_writes_the_report(
     assert not (folder / "replay.html").exists()
     assert main(["view", str(folder), "--html", str(tmp_path / "replay.html")]) == 0
     assert "<script" in (tmp_path / "replay.html").read_text()
+    # Again into the same folder: refused without --force; with it no replay of an earlier
+    # run is left beside the new one.
+    (folder / "replay.html").write_text("an earlier run's replay")
+    before = (folder / "outcome.json").read_bytes()
+    again = ["encounter", "--controller", "none", "--no-replay", "-o", str(folder)]
+    assert main(again) == 2
+    assert "exists; add --force" in capsys.readouterr().err
+    assert (folder / "outcome.json").read_bytes() == before
+    assert main([*again, "--force"]) == 0
+    assert not (folder / "replay.html").exists()
 
 
 @pytest.mark.parametrize(

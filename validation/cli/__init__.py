@@ -8,7 +8,9 @@ the value and the valid range, exit status 2, and no file written.
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
 from concurrent.futures.process import BrokenProcessPool
 
@@ -37,12 +39,37 @@ def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Runner]]:
     return parser, runners
 
 
+class _Terminated(BaseException):
+    """SIGTERM, raised where the command is, so that its clean-ups run as for Ctrl-C."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``pedlab`` with ``argv`` (default: the process's arguments); returns the exit status."""
     parser, runners = build_parser()
     args = parser.parse_args(argv)
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
     try:
-        return runners[args.command](args)
+        return _run(runners[args.command], args)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _run(runner: Runner, args: argparse.Namespace) -> int:
+    """The command, its errors as one line and an exit status."""
+    try:
+        return runner(args)
+    except KeyboardInterrupt:
+        print(f"pedlab {args.command}: stopped (Ctrl-C)", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print(f"pedlab {args.command}: stopped (SIGTERM)", file=sys.stderr)
+        return 143
     except (ValueError, BipedError, RobotError, ControlError, ValidationError) as err:
         print(f"pedlab {args.command}: error: {err}", file=sys.stderr)
         return 2

@@ -3,17 +3,27 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable, Iterator, Mapping
+import os
+import shutil
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
+from pathlib import Path
+from types import TracebackType
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from biped.model import HumanModel
 
 __all__ = [
+    "CONTROLLER_NAMES",
     "DEFAULT_HEIGHT_M",
     "DEFAULT_MASS_KG",
+    "SCENARIO_NAMES",
+    "SPEC_NAMES",
+    "Outputs",
     "Runner",
+    "add_force_argument",
+    "add_spec_argument",
     "add_subject_arguments",
     "named_options",
     "subject_model",
@@ -21,6 +31,20 @@ __all__ = [
 
 DEFAULT_HEIGHT_M = 1.75
 DEFAULT_MASS_KG = 70.0
+
+# The registries' names, for --help: importing the registries (the controllers, the scenarios
+# with the walker) would cost `pedlab --help` a second. tests/validation/test_cli.py holds
+# them equal to robot.laser.PRESETS, control.CONTROLLERS and validation.run.scenario.SCENARIOS.
+SPEC_NAMES = (
+    "sick-lms200-1deg",
+    "sick-lms200-0.5deg",
+    "sick-lms200-0.25deg",
+    "hokuyo-utm-30lx",
+    "hokuyo-urg-04lx",
+    "hokuyo-270deg-7.5hz",
+)
+CONTROLLER_NAMES = ("guidance", "immediate-turn", "speed-only", "potential-field", "none")
+SCENARIO_NAMES = ("head-on", "offset", "crossing", "slow", "fast", "noisy")
 
 Runner = Callable[[argparse.Namespace], int]
 """A command: its parsed arguments in, its exit status out."""
@@ -65,3 +89,100 @@ def named_options(options: Mapping[str, str]) -> Iterator[None]:
             if message.startswith(f"{field} "):
                 raise ValueError(option + message[len(field) :]) from err
         raise
+
+
+def add_force_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--force``: without it a command refuses to replace what is already there."""
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="replace outputs that exist (without it the command refuses them and writes nothing)",
+    )
+
+
+def _same(a: Path, b: Path) -> bool:
+    """Whether two paths name one file or folder (by its identity once both exist)."""
+    if a.exists() and b.exists():
+        return a.samefile(b)
+    return a.resolve() == b.resolve()
+
+
+class Outputs:
+    """What a command writes, checked before it works and removed if it fails.
+
+    Before any work: no output is an input or another output, and none exists unless
+    ``force`` (a folder counts as existing when it holds anything). While the ``with`` block
+    runs, a failure of any kind (an error, Ctrl-C, a signal turned into an exception) removes
+    the outputs that were not there before it began, so a failed command leaves nothing
+    half-made beside what was there before.
+
+    Args:
+        files: The files the command writes.
+        folders: The folders it writes into (created if missing).
+        inputs: The files or folders it reads.
+        force: Whether existing outputs may be replaced.
+
+    Raises:
+        ValueError: One line naming the output, before anything is written.
+    """
+
+    def __init__(
+        self,
+        files: Sequence[Path] = (),
+        *,
+        folders: Sequence[Path] = (),
+        inputs: Sequence[Path] = (),
+        force: bool = False,
+    ) -> None:
+        self.files = [Path(f) for f in files]
+        self.folders = [Path(f) for f in folders]
+        everything = self.files + self.folders
+        for k, output in enumerate(everything):
+            for source in inputs:
+                if _same(output, Path(source)):
+                    raise ValueError(f"the output {output} is the input {source}; choose another")
+            for other in everything[:k]:
+                if _same(output, other):
+                    raise ValueError(f"{output} is named for two outputs; give each its own")
+        for output in self.files:
+            if output.is_dir():
+                raise ValueError(f"the output {output} is a folder, not a file")
+        for output in everything:
+            ancestor = next(p for p in output.absolute().parents if p.exists())
+            if not ancestor.is_dir():
+                raise ValueError(f"cannot write {output}: {ancestor} is a file, not a folder")
+            if not os.access(ancestor, os.W_OK | os.X_OK):
+                raise ValueError(f"cannot write {output}: {ancestor} is not writable")
+        if not force:
+            for output in everything:
+                if output.is_file() or (output.is_dir() and any(output.iterdir())):
+                    raise ValueError(f"{output} exists; add --force to replace it")
+        self._existed = {path for path in everything if path.exists()}
+
+    def __enter__(self) -> Outputs:
+        return self
+
+    def __exit__(
+        self,
+        kind: type[BaseException] | None,
+        error: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        if kind is None:
+            return
+        for path in self.files + self.folders:
+            if path in self._existed:
+                continue
+            if path.is_dir():
+                shutil.rmtree(path, ignore_errors=True)
+            else:
+                path.unlink(missing_ok=True)
+
+
+def add_spec_argument(parser: argparse.ArgumentParser) -> None:
+    """Add ``--spec``, listing the laser presets."""
+    parser.add_argument(
+        "--spec",
+        default="sick-lms200-1deg",
+        help=f"laser preset: {', '.join(SPEC_NAMES)} (default %(default)s)",
+    )

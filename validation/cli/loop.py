@@ -10,7 +10,15 @@ import statistics
 from pathlib import Path
 from typing import Any, cast
 
-from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner
+from validation.cli.arguments import (
+    CONTROLLER_NAMES,
+    DEFAULT_HEIGHT_M,
+    DEFAULT_MASS_KG,
+    SCENARIO_NAMES,
+    Outputs,
+    Runner,
+    add_force_argument,
+)
 
 __all__ = ["register"]
 
@@ -40,6 +48,7 @@ def _add_demo(commands: Any) -> None:
         default=Path("out/demo"),
         help="folder to write (default %(default)s)",
     )
+    add_force_argument(demo)
 
 
 def _add_crowd(parser: Any) -> None:
@@ -72,10 +81,14 @@ def _add_encounter(commands: Any) -> None:
         "run.json (replay with `pedlab view DIR`) and replay.html (meshcat, offline).",
     )
     encounter.add_argument(
-        "--scenario", default="head-on", help="scenario name (default %(default)s)"
+        "--scenario",
+        default="head-on",
+        help=f"scenario: {', '.join(SCENARIO_NAMES)} (default %(default)s)",
     )
     encounter.add_argument(
-        "--controller", default="guidance", help="controller name (default %(default)s)"
+        "--controller",
+        default="guidance",
+        help=f"controller: {', '.join(CONTROLLER_NAMES)} (default %(default)s)",
     )
     encounter.add_argument("--seed", type=int, default=0, help="run seed (default %(default)s)")
     encounter.add_argument(
@@ -98,6 +111,7 @@ def _add_encounter(commands: Any) -> None:
         default=Path("out/encounter"),
         help="folder to write (default %(default)s)",
     )
+    add_force_argument(encounter)
 
 
 def _add_evaluate(commands: Any) -> None:
@@ -106,7 +120,7 @@ def _add_evaluate(commands: Any) -> None:
         help="compare the controllers by Monte Carlo on shared seeds",
         description="Sample --trials encounters (walker, offset, angle, p_comply, p_right, "
         "noise) and run every controller on each with the same pedestrian and sensor noise. "
-        "Prints the side-by-side table (rates with Clopper-Pearson 95 %% intervals) and writes "
+        "Prints the side-by-side table (rates with Clopper-Pearson 95 % intervals) and writes "
         "results.parquet (one row per run), summary.json, table.md, the sensitivity plots "
         "and report.html to the output folder. Runs on local processes, or on a Dask cluster "
         "with --scheduler; the same seed gives the same table either way.",
@@ -120,11 +134,13 @@ def _add_evaluate(commands: Any) -> None:
     evaluate.add_argument(
         "--controllers",
         default="all",
-        help="comma-separated names, or 'all' (default %(default)s)",
+        help=f"comma-separated, of {', '.join(CONTROLLER_NAMES)}; or 'all' (default %(default)s)",
     )
     evaluate.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
     evaluate.add_argument(
-        "--scenario", default="head-on", help="the scenario the trials vary (default %(default)s)"
+        "--scenario",
+        default="head-on",
+        help=f"the scenario the trials vary: {', '.join(SCENARIO_NAMES)} (default %(default)s)",
     )
     _add_crowd(evaluate)
     evaluate.add_argument(
@@ -163,6 +179,7 @@ def _run_demo(args: argparse.Namespace) -> int:
     from validation import viewer
     from validation.progress import ProgressBar
 
+    Outputs(folders=[args.output], force=args.force)
     human = HumanModel.for_subject(DEFAULT_HEIGHT_M, DEFAULT_MASS_KG)
     urdf = human.export_urdf(args.output / "human.urdf")
     page = viewer.write_human_page(human, args.output / "human.html")
@@ -181,7 +198,8 @@ def _run_demo(args: argparse.Namespace) -> int:
     # The main job: the seed's experiment in closed loop, with voluntary guidance.
     parser = argparse.ArgumentParser(prog="pedlab")
     _add_encounter(parser.add_subparsers(dest="command"))
-    encounter = parser.parse_args(["encounter", "-o", str(args.output / "encounter")])
+    # The demo's folder was checked above: its encounter replaces the last demo's.
+    encounter = parser.parse_args(["encounter", "--force", "-o", str(args.output / "encounter")])
     return _run_encounter(encounter)
 
 
@@ -208,10 +226,14 @@ def _run_encounter(args: argparse.Namespace) -> int:
         check_in_range("--noise", args.noise, 0.0, 0.2, "m")
         chosen = dataclasses.replace(chosen, noise_sigma_m=args.noise)
     controller = make_controller(args.controller)
-    # Swing solutions are kept in the output folder: a second run there skips the OCPs.
-    cache = SwingCache(args.output / "swing-cache")
-    record = run_encounter(chosen, controller, seed=args.seed, cache=cache)
-    outcome = write_encounter_report(record, args.output, replay=not args.no_replay)
+    outputs = Outputs(folders=[args.output], force=args.force)
+    with outputs:
+        # Swing solutions are kept in the output folder: a second run there skips the OCPs.
+        cache = SwingCache(args.output / "swing-cache")
+        record = run_encounter(chosen, controller, seed=args.seed, cache=cache)
+        if args.no_replay:  # no replay of an earlier run is left beside this one
+            (args.output / "replay.html").unlink(missing_ok=True)
+        outcome = write_encounter_report(record, args.output, replay=not args.no_replay)
     turn = (
         f"turn start {outcome.turn_start_s:.2f} s, {outcome.turn_after_true_landing_s * 1000:+.0f}"
         f" ms from the true landing, {outcome.turn_after_estimated_landing_scans:.0f} scans "

@@ -8,7 +8,13 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from validation.cli.arguments import Runner, add_subject_arguments, subject_model
+from validation.cli.arguments import (
+    Outputs,
+    Runner,
+    add_force_argument,
+    add_subject_arguments,
+    subject_model,
+)
 
 if TYPE_CHECKING:
     from meshcat import Visualizer
@@ -40,6 +46,7 @@ def _add_urdf(commands: Any) -> None:
         default=None,
         help="URDF file to write (default: human.urdf or powerbot.urdf)",
     )
+    add_force_argument(urdf)
 
 
 def _add_view(commands: Any) -> None:
@@ -57,6 +64,7 @@ def _add_view(commands: Any) -> None:
     )
     add_subject_arguments(view)
     view.add_argument("--html", type=Path, default=None, help="write this page instead of serving")
+    add_force_argument(view)
 
 
 def _add_gait(commands: Any) -> None:
@@ -92,13 +100,16 @@ def _add_gait(commands: Any) -> None:
         help="Parquet file to write (default %(default)s)",
     )
     gait.add_argument("--html", type=Path, default=None, help="also write an animated page")
+    add_force_argument(gait)
 
 
 def _run_urdf(args: argparse.Namespace) -> int:
     if args.model == "powerbot":
         from robot.model import PowerBot
 
-        path = PowerBot.export_urdf(args.output or Path("powerbot.urdf"))
+        target = args.output or Path("powerbot.urdf")
+        with Outputs([target], force=args.force):
+            path = PowerBot.export_urdf(target)
         robot = PowerBot.load()
         print(
             f"wrote {path} ({robot.mass_kg:.0f} kg, {robot.length_m:.3f} x {robot.width_m:.3f} m, "
@@ -106,7 +117,10 @@ def _run_urdf(args: argparse.Namespace) -> int:
         )
         return 0
     human = subject_model(args)
-    path = human.export_urdf(args.output or Path("human.urdf"))
+    target = args.output or Path("human.urdf")
+    meshes = target.parent / f"{target.stem}_meshes"
+    with Outputs([target], folders=[meshes], force=args.force):
+        path = human.export_urdf(target)
     print(
         f"wrote {path} ({human.total_mass_kg():.2f} kg, {human.height_m:.3f} m) "
         f"and {path.parent / (path.stem + '_meshes')}/"
@@ -179,7 +193,9 @@ def _show(
     from validation import viewer
 
     if args.html is not None:
-        print(f"wrote {write(args.html)}")
+        target = Path(args.target)
+        with Outputs([args.html], inputs=[target] if target.exists() else [], force=args.force):
+            print(f"wrote {write(args.html)}")
         return 0
     with viewer.open_visualizer(quiet=True) as vis:
         add(vis)
@@ -202,19 +218,23 @@ def _run_gait(args: argparse.Namespace) -> int:
     from validation.progress import ProgressBar
 
     gait = GaitParameters.from_step(args.step_length, args.period, step_width_m=args.width)
+    outputs = Outputs([args.output] + ([args.html] if args.html else []), force=args.force)
     from robot.model import PowerBot
 
     laser_height = PowerBot.load().laser_height_m
     walker = Walker(subject_model(args), gait, rate_hz=args.rate, section_height_m=laser_height)
     trajectory = walker.walk(walker.straight_plan(args.steps), progress=ProgressBar())
-    path = trajectory.save(args.output)
+    with outputs:  # the page failing takes the Parquet file with it
+        path = trajectory.save(args.output)
+        if args.html is not None:
+            from validation import viewer
+
+            page = viewer.write_gait_page(trajectory, args.html)
     strikes = len(trajectory.events_of("heel_strike"))
     print(
         f"wrote {path}: {len(trajectory.time_s)} samples, {trajectory.time_s[-1]:.2f} s, "
         f"{strikes} heel strikes, {gait.speed_mps:.2f} m/s"
     )
     if args.html is not None:
-        from validation import viewer
-
-        print(f"wrote {viewer.write_gait_page(trajectory, args.html)}")
+        print(f"wrote {page}")
     return 0

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any, cast
 
-from validation.cli.arguments import Runner
+from validation.cli.arguments import Outputs, Runner, add_force_argument, add_spec_argument
 
 __all__ = ["register"]
 
@@ -30,9 +30,7 @@ def _add_report(commands: Any) -> None:
     )
     report.add_argument("what", choices=["estimator"], help="which report")
     report.add_argument("--trials", type=int, default=50, help="walkers (default %(default)s)")
-    report.add_argument(
-        "--spec", default="sick-lms200-1deg", help="laser preset (default %(default)s)"
-    )
+    add_spec_argument(report)
     report.add_argument(
         "--noise", type=float, default=0.005, help="range noise sigma [m] (default %(default)s)"
     )
@@ -65,6 +63,7 @@ def _add_report(commands: Any) -> None:
         default=Path("out/report"),
         help="folder to write (default %(default)s)",
     )
+    add_force_argument(report)
 
 
 def _add_dataset(commands: Any) -> None:
@@ -89,9 +88,7 @@ def _add_dataset(commands: Any) -> None:
     dataset.add_argument(
         "--workers", type=int, default=1, help="local processes (default %(default)s)"
     )
-    dataset.add_argument(
-        "--spec", default="sick-lms200-1deg", help="laser preset (default %(default)s)"
-    )
+    add_spec_argument(dataset)
     dataset.add_argument(
         "--formats",
         default="parquet",
@@ -125,6 +122,7 @@ def _run_report(args: argparse.Namespace) -> int:
     from validation.reports.crowd import build_crowd_report
     from validation.reports.estimator import write_estimator_report
 
+    outputs = Outputs(folders=[args.output], force=args.force)
     trials = sample_trials(
         args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
     )
@@ -146,7 +144,8 @@ def _run_report(args: argparse.Namespace) -> int:
         crowd = build_crowd_report(
             args.scene, args.walkers, args.crowd_runs, crowd_specs, cache=cache, progress=progress
         )
-    metrics = write_estimator_report(args.output, trials, walks, runs, crowd=crowd)
+    with outputs:
+        metrics = write_estimator_report(args.output, trials, walks, runs, crowd=crowd)
     print(f"wrote {args.output / 'report.html'}, metrics.json and the plots")
     variants = cast("dict[str, dict[str, float]]", metrics["variants"])
     for name, values in variants.items():

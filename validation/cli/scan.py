@@ -6,7 +6,15 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG, Runner, named_options
+from validation.cli.arguments import (
+    DEFAULT_HEIGHT_M,
+    DEFAULT_MASS_KG,
+    Outputs,
+    Runner,
+    add_force_argument,
+    add_spec_argument,
+    named_options,
+)
 
 if TYPE_CHECKING:
     from robot.base import BaseState
@@ -64,9 +72,7 @@ def _add_scan(commands: Any) -> None:
         default=None,
         help="gait file from `pedlab gait` (default: a normal walk of 6 steps, made now)",
     )
-    scan.add_argument(
-        "--spec", default="sick-lms200-1deg", help="laser preset (default %(default)s)"
-    )
+    add_spec_argument(scan)
     scan.add_argument("--noise", type=float, default=None, help="range noise sigma [m]")
     scan.add_argument("--dropout", type=float, default=None, help="dropout probability")
     scan.add_argument(
@@ -89,6 +95,7 @@ def _add_scan(commands: Any) -> None:
         default=Path("scans.mcap"),
         help="MCAP file to write (default %(default)s)",
     )
+    add_force_argument(scan)
 
 
 def _run_scan(args: argparse.Namespace) -> int:
@@ -98,6 +105,7 @@ def _run_scan(args: argparse.Namespace) -> int:
     from robot.log import write_scans
     from robot.model import PowerBot
 
+    outputs = Outputs([args.output], inputs=[args.gait] if args.gait else [], force=args.force)
     changes = {}
     if args.noise is not None:
         changes["noise_sigma_m"] = args.noise
@@ -113,7 +121,8 @@ def _run_scan(args: argparse.Namespace) -> int:
     else:
         logged = _scan_crowd(args, spec, scene, start, rng)
     offset = PowerBot.load().transform_laser_to_base[:3, 3]
-    path = write_scans(args.output, logged, laser_in_base=tuple(offset))
+    with outputs:
+        path = write_scans(args.output, logged, laser_in_base=tuple(offset))
     print(f"wrote {path}: {len(logged)} scans of {spec.beams} beams at {spec.rate_hz:g} Hz")
     return 0
 

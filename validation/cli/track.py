@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from validation.cli.arguments import Runner
+from validation.cli.arguments import Outputs, Runner, add_force_argument
 
 __all__ = ["add_parser", "register", "run"]
 
@@ -95,6 +95,7 @@ def add_parser(commands: Any) -> None:
         default=Path("tracks.parquet"),
         help="Parquet file to write (default %(default)s)",
     )
+    add_force_argument(track)
 
 
 def _parameters(args: argparse.Namespace) -> Any:
@@ -121,10 +122,6 @@ def _parameters(args: argparse.Namespace) -> Any:
     return parameters
 
 
-def _same_file(a: Path, b: Path) -> bool:
-    return a.resolve() == b.resolve()
-
-
 def run(args: argparse.Namespace) -> int:
     """Run ``pedlab track``; returns the exit status."""
     from common.files import write_atomic
@@ -134,12 +131,11 @@ def run(args: argparse.Namespace) -> int:
     from validation.reports.tracks import tracks_figure, write_tracks
 
     params_path = args.output.with_name(args.output.stem + ".params.toml")
-    outputs = [args.output, params_path] + ([args.plot] if args.plot else [])
-    for output in outputs:
-        if args.log.exists() and _same_file(output, args.log):
-            raise ValueError(f"the output {output} is the input log; choose another -o or --plot")
-    if args.plot is not None and _same_file(args.plot, args.output):
-        raise ValueError(f"--plot {args.plot} is the tracks file; choose another name")
+    outputs = Outputs(
+        [args.output, params_path] + ([args.plot] if args.plot else []),
+        inputs=[args.log] + ([args.params] if args.params else []),
+        force=args.force,
+    )
     parameters = _parameters(args)
     log = read_log(
         args.log, topic=args.topic, fixed_frame=args.fixed_frame, sensor_frame=args.sensor_frame
@@ -176,10 +172,11 @@ def run(args: argparse.Namespace) -> int:
             log.scans, per_scan, title=f"{args.log.name} [{log.topic}, {log.rate_hz:.1f} Hz]"
         )
     estimates = [e for scan_estimates in per_scan for e in scan_estimates]
-    write_atomic(params_path, parameters.to_toml())
-    _, rows, landings = write_tracks(args.output, estimates, metadata)
-    if picture is not None:
-        write_atomic(args.plot, picture)
+    with outputs:
+        write_atomic(params_path, parameters.to_toml())
+        _, rows, landings = write_tracks(args.output, estimates, metadata)
+        if picture is not None:
+            write_atomic(args.plot, picture)
     persons = len({e.person_id for e in estimates})
     with_person = sum(1 for e in per_scan if e)
     plotted = f", {args.plot}" if args.plot is not None else ""

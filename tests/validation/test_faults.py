@@ -1,0 +1,183 @@
+"""The fault matrix of the commands' outputs: a careless user's mistakes lose nothing.
+
+Each case checks the exit status, the one-line message and the files left: none, or the
+previous ones intact (the same bytes).
+"""
+
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from biped.trajectory import GaitTrajectory
+from validation.cli import main
+from validation.cli.arguments import Outputs
+
+PREVIOUS = b"a user's file, not to be lost"
+
+
+def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], message: str) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert message in err, err
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes() for p in folder.rglob("*") if p.is_file()
+    }
+
+
+@pytest.fixture
+def gait_file(walk: GaitTrajectory, tmp_path: Path) -> Path:
+    return walk.save(tmp_path / "w.parquet")
+
+
+@pytest.fixture
+def scan_file(gait_file: Path, tmp_path: Path) -> Path:
+    path = tmp_path / "s.mcap"
+    assert main(["scan", "--gait", str(gait_file), "-o", str(path)]) == 0
+    return path
+
+
+def test_an_output_that_is_the_input_is_refused(
+    gait_file: Path, scan_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    capsys.readouterr()
+    before = _files(tmp_path)
+    for argv in (
+        ["track", str(scan_file), "-o", str(scan_file)],
+        ["track", str(scan_file), "--plot", str(scan_file)],
+        ["scan", "--gait", str(gait_file), "-o", str(gait_file), "--force"],
+        ["view", str(gait_file), "--html", str(gait_file), "--force"],
+    ):
+        _refused(argv, capsys, "is the input")
+    _refused(
+        ["gait", "-o", str(tmp_path / "g.parquet"), "--html", str(tmp_path / "g.parquet")],
+        capsys,
+        "named for two outputs",
+    )
+    assert _files(tmp_path) == before
+
+
+@pytest.mark.parametrize(
+    ("command", "existing"),
+    [
+        (["urdf", "powerbot", "-o", "{dir}/robot.urdf"], "robot.urdf"),
+        (["urdf", "human", "-o", "{dir}/h.urdf"], "h.urdf"),
+        (["urdf", "human", "-o", "{dir}/h.urdf"], "h_meshes/mine.stl"),  # a user's file inside
+        (["gait", "--steps", "2", "-o", "{dir}/g.parquet"], "g.parquet"),
+        (["scan", "--gait", "{gait}", "-o", "{dir}/out.mcap"], "out.mcap"),
+        (["track", "{scan}", "-o", "{dir}/t.parquet"], "t.parquet"),
+        (["track", "{scan}", "-o", "{dir}/t.parquet"], "t.params.toml"),
+        (["view", "{gait}", "--html", "{dir}/page.html"], "page.html"),
+        (["view", "office", "--html", "{dir}/page.html"], "page.html"),
+        (["report", "estimator", "--trials", "1", "-o", "{dir}/rep"], "rep/metrics.json"),
+        (["encounter", "-o", "{dir}/enc"], "enc/outcome.json"),
+        (["demo", "-o", "{dir}/demo"], "demo/gait.parquet"),
+    ],
+)
+def test_an_existing_output_is_kept_without_force(
+    command: list[str],
+    existing: str,
+    gait_file: Path,
+    scan_file: Path,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    folder = tmp_path / "out"
+    previous = folder / existing
+    previous.parent.mkdir(parents=True, exist_ok=True)
+    previous.write_bytes(PREVIOUS)
+    argv = [a.format(dir=folder, gait=gait_file, scan=scan_file) for a in command]
+    capsys.readouterr()
+    _refused(argv, capsys, "exists; add --force to replace it")
+    assert _files(folder) == {existing: PREVIOUS}  # nothing written, nothing lost
+
+
+def test_force_replaces_an_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "robot.urdf"
+    path.write_bytes(PREVIOUS)
+    assert main(["urdf", "powerbot", "-o", str(path), "--force"]) == 0
+    assert path.read_bytes() != PREVIOUS and b"<robot" in path.read_bytes()
+
+
+def test_an_output_that_cannot_be_written_stops_the_command_before_it_works(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    blocker = tmp_path / "a_file"
+    blocker.write_bytes(PREVIOUS)  # a folder path through a file: the page cannot be written
+    argv = ["gait", "--steps", "2", "-o", str(tmp_path / "ok.parquet")]
+    _refused([*argv, "--html", str(blocker / "page.html")], capsys, "is a file, not a folder")
+    assert _files(tmp_path) == {"a_file": PREVIOUS}  # no ok.parquet left behind
+
+
+@pytest.mark.parametrize("failure", [OSError("disk full"), KeyboardInterrupt()])
+def test_a_command_that_fails_midway_removes_what_it_made_and_keeps_what_was_there(
+    failure: BaseException, tmp_path: Path
+) -> None:
+    kept, made, folder = tmp_path / "kept.txt", tmp_path / "made.txt", tmp_path / "made"
+    kept.write_bytes(PREVIOUS)
+    with pytest.raises(type(failure)), Outputs([kept, made], folders=[folder], force=True):
+        kept.write_bytes(b"half of the new run")  # replaced with --force: not restorable
+        made.write_bytes(b"the first output")
+        (folder / "part").mkdir(parents=True)
+        raise failure
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["kept.txt"]
+
+
+def _children(pid: int) -> list[int]:
+    """The processes ``pid`` started (Linux /proc)."""
+    found = []
+    for task in Path(f"/proc/{pid}/task").glob("*/children"):
+        found += [int(c) for c in task.read_text().split()]
+    return found
+
+
+def _alive(pid: int) -> bool:
+    stat = Path(f"/proc/{pid}/stat")
+    try:
+        return stat.read_text().rsplit(")", 1)[1].split()[0] != "Z"  # a zombie is gone
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+@pytest.mark.parametrize("how", [signal.SIGKILL, signal.SIGTERM], ids=["SIGKILL", "SIGTERM"])
+def test_a_killed_evaluation_leaves_no_worker_and_resumes_to_the_same_rows(
+    how: signal.Signals, tmp_path: Path
+) -> None:
+    common = ["evaluate", "--trials", "3", "--controllers", "none,speed-only", "--workers", "2"]
+    script = str(Path(sys.executable).with_name("pedlab"))
+    whole, part = tmp_path / "whole", tmp_path / "part"
+    assert main([*common, "-o", str(whole)]) == 0
+    parent = subprocess.Popen(
+        [script, *common, "-o", str(part)], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE
+    )
+    journal = part / "journal.jsonl"
+    workers: list[int] = []
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and parent.poll() is None:
+        workers = workers if len(workers) >= 2 else _children(parent.pid)
+        if len(workers) >= 2 and journal.is_file() and journal.read_text().count("\n") >= 2:
+            break  # the header and one finished run
+        time.sleep(0.1)
+    assert parent.poll() is None and len(workers) >= 2, "the evaluation ended before the kill"
+    parent.send_signal(how)
+    status = parent.wait(timeout=30)
+    assert status == -how if how == signal.SIGKILL else status == 143
+    if how == signal.SIGTERM:
+        assert parent.stderr is not None
+        assert parent.stderr.read().decode().strip().splitlines()[-1].endswith("(SIGTERM)")
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not [w for w in workers if _alive(w)], "workers outlived their parent by 5 s"
+    assert main([*common, "--resume", "-o", str(part)]) == 0
+    assert (part / "results.parquet").read_bytes() == (whole / "results.parquet").read_bytes()
