@@ -172,8 +172,28 @@ def _open(path: Path) -> Any:
             f"{path}: not a laser log; expected a ROS 1 bag (.bag), a ROS 2 bag (a folder with "
             "metadata.yaml, .db3 or .mcap) or an MCAP file (.mcap)"
         )
+    for mcap_file in [path] if path.suffix == ".mcap" else sorted(path.glob("*.mcap")):
+        _check_mcap(mcap_file)
     # Bags without embedded message definitions (older rosbag2) use the standard types.
     return AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+
+
+def _check_mcap(path: Path) -> None:
+    """Read an MCAP file through once, checking its chunk and data section CRCs.
+
+    ``rosbags`` does not check them, so a flipped bit in a chunk would be read as data.
+
+    Raises:
+        LogError: Naming the file and what is wrong with it.
+    """
+    from mcap.reader import NonSeekingReader
+
+    try:
+        with path.open("rb") as stream:
+            for _ in NonSeekingReader(stream, validate_crcs=True).iter_messages():
+                pass
+    except Exception as err:  # the mcap reader raises several kinds for a damaged file
+        raise LogError(f"{path}: a damaged MCAP file ({type(err).__name__}: {err})") from err
 
 
 def laser_scan_topics(path: str | os.PathLike[str]) -> list[str]:

@@ -27,7 +27,7 @@ from typing import TypeVar
 
 from common.checks import check_in_range
 
-__all__ = ["map_jobs"]
+__all__ = ["check_scheduler", "map_jobs"]
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -58,6 +58,23 @@ def _exit_with_parent(parent_pid: int) -> None:
     threading.Thread(target=watch, name="parent-watch", daemon=True).start()
 
 
+def check_scheduler(scheduler: str | None) -> None:
+    """Refuse a scheduler that is no address (``tcp://host:port``) before any work.
+
+    Raises:
+        ValueError: Naming the value and the form expected.
+    """
+    if scheduler is None:
+        return
+    scheme, _, rest = scheduler.partition("://")
+    host, _, port = rest.rpartition(":")
+    if scheme not in ("tcp", "tls", "inproc", "ws", "wss") or not host or not port.isdigit():
+        raise ValueError(
+            f"--scheduler must be a Dask scheduler's address like tcp://host:8786, got "
+            f"{scheduler!r}"
+        )
+
+
 def map_jobs(
     function: Callable[[J], R],
     jobs: Sequence[J],
@@ -75,6 +92,7 @@ def map_jobs(
             run on that cluster and ``workers`` is ignored.
     """
     check_in_range("workers", workers, 1, 64)
+    check_scheduler(scheduler)
     if scheduler is not None:
         from distributed import Client
         from distributed import as_completed as dask_completed

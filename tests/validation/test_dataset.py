@@ -232,3 +232,65 @@ def test_a_crowd_sample_labels_every_beam_with_its_walker_leg_or_item(tmp_path: 
     every = np.concatenate(gaps)
     assert checked["leg"] > 100 and len(every) > 1000
     assert np.median(every) < sigma  # |N(0, σ)| has its median at 0.67 σ
+
+
+def test_verify_names_an_added_file_and_an_edited_sample_count(
+    dataset: Path, tmp_path: Path
+) -> None:
+    import shutil
+
+    copy = tmp_path / "edited"
+    shutil.copytree(dataset, copy)
+    (copy / "samples" / "000001" / "notes.txt").write_text("mine")
+    manifest = json.loads((copy / "manifest.json").read_text())
+    manifest["samples"] = COUNT + 1
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    problems = verify_dataset(copy)
+    assert len(problems) == 2, problems
+    assert any(p.startswith("samples/000001/notes.txt: not in the manifest") for p in problems)
+    assert any(f"says {COUNT + 1} samples" in p for p in problems)
+
+
+@pytest.mark.parametrize(("text", "named"), [("", "not a JSON manifest"), ("[]", "got list")])
+def test_a_broken_manifest_is_one_line_naming_the_file(
+    text: str, named: str, dataset: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import shutil
+
+    from validation.cli import main
+
+    copy = tmp_path / "broken"
+    shutil.copytree(dataset, copy)
+    (copy / "manifest.json").write_text(text)
+    assert main(["dataset", "verify", str(copy)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and named in err and "manifest.json" in err
+
+
+@pytest.mark.parametrize("argv", [["--seed", "-1"], ["--scheduler", "localhost"]])
+def test_a_run_refused_at_its_start_leaves_no_folder(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from validation.cli import main
+
+    folder = tmp_path / "ds"
+    assert main(["dataset", "-n", "1", *argv, "-o", str(folder)]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert not folder.exists()
+    assert main(["dataset", "-n", "1", "-o", str(folder)]) == 0  # and the next run is not refused
+
+
+def test_a_second_run_on_a_folder_being_written_is_refused(tmp_path: Path) -> None:
+    import fcntl
+
+    from validation.errors import DatasetError
+
+    folder = tmp_path / "busy"
+    folder.mkdir()
+    with open(folder / ".lock", "w") as held:  # as a running pedlab holds it
+        held.write("pedlab (pid 12345)\n")
+        held.flush()
+        fcntl.flock(held.fileno(), fcntl.LOCK_EX)
+        with pytest.raises(DatasetError, match=r"being written by pedlab \(pid 12345\)"):
+            generate_dataset(folder, 1, force=True)
+    assert sorted(p.name for p in folder.iterdir()) == [".lock"]  # nothing else written

@@ -181,3 +181,28 @@ def test_a_killed_evaluation_leaves_no_worker_and_resumes_to_the_same_rows(
     assert not [w for w in workers if _alive(w)], "workers outlived their parent by 5 s"
     assert main([*common, "--resume", "-o", str(part)]) == 0
     assert (part / "results.parquet").read_bytes() == (whole / "results.parquet").read_bytes()
+
+
+@pytest.mark.parametrize("where", [0.15, 0.3, 0.45])
+def test_a_flipped_bit_in_an_mcap_chunk_is_one_line_naming_the_file(
+    where: float, scan_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import io
+
+    from mcap.records import Chunk
+    from mcap.stream_reader import StreamReader
+
+    data = bytearray(scan_file.read_bytes())
+    stream = io.BytesIO(bytes(data))
+    chunks = []  # (start, end) of each chunk record: what the chunk CRC covers
+    start = 8  # after the magic
+    for record in StreamReader(stream, emit_chunks=True).records:
+        if isinstance(record, Chunk):
+            chunks.append((start, stream.tell()))
+        start = stream.tell()
+    (first, last), *_ = chunks
+    data[first + 40 + int(where * (last - first - 40))] ^= 0x10  # inside the compressed records
+    damaged = tmp_path / "damaged.mcap"
+    damaged.write_bytes(bytes(data))
+    _refused(["track", str(damaged), "-o", str(tmp_path / "t.parquet")], capsys, "damaged MCAP")
+    assert not (tmp_path / "t.parquet").exists()

@@ -17,19 +17,26 @@ with its walker, leg or scene item (:func:`generate_crowd_sample`).
 
 Every file goes through :func:`common.files.write_atomic`, so an interrupted run leaves whole
 files or none; a sample counts as done only when ``done.json`` exists and its hashes match.
+While a run writes a folder it holds a lock on ``.lock`` there (``flock``: released when the
+process ends, however it ends), and a second run on the same folder is refused. A run that
+fails before its first sample (a bad seed or scheduler address) leaves no folder it made.
+:func:`verify_dataset` also reports files the manifest does not list and a sample count that
+disagrees with them.
 Sample i draws from the i-th child of ``numpy.random.SeedSequence(seed)``, so the same seed
 gives the same bytes whatever the number of workers and the order they finish in.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.metadata
 import io
 import json
 import math
 import os
-from collections.abc import Callable, Iterable
+import shutil
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
@@ -38,7 +45,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from common.checks import check_in_range
+from common.checks import check_in_range, check_integer
 from common.files import write_atomic
 from validation.datasets.samples import (
     CrowdSampleParameters,
@@ -47,7 +54,7 @@ from validation.datasets.samples import (
     sample_parameters,
 )
 from validation.errors import DatasetError, DatasetExists, UnknownSchema
-from validation.parallel import map_jobs
+from validation.parallel import check_scheduler, map_jobs
 
 if TYPE_CHECKING:
     from biped.trajectory import GaitTrajectory
@@ -325,6 +332,40 @@ def _work(
     return parameters.index, records
 
 
+_LOCK = ".lock"
+
+
+@contextlib.contextmanager
+def _locked(root: Path) -> Iterator[None]:
+    """Hold the folder's lock while a run writes it (module docstring).
+
+    Raises:
+        DatasetError: If another process holds it.
+    """
+    import fcntl
+
+    root.mkdir(parents=True, exist_ok=True)
+    with open(root / _LOCK, "a+") as handle:
+        try:
+            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.seek(0)
+            holder = handle.read().strip() or "another process"
+            raise DatasetError(
+                f"{root} is being written by {holder}; wait for it to end or choose another folder"
+            ) from None
+        handle.seek(0)
+        handle.truncate()
+        handle.write(f"pedlab (pid {os.getpid()})\n")
+        handle.flush()
+        try:
+            yield
+        finally:
+            handle.seek(0)
+            handle.truncate()
+            fcntl.flock(handle.fileno(), fcntl.LOCK_UN)
+
+
 def _prepare_folder(
     root: Path, generation: dict[str, object], *, resume: bool, force: bool
 ) -> None:
@@ -343,8 +384,6 @@ def _prepare_folder(
             f"{root} already holds a dataset: add --resume to finish it or --force to replace it"
         )
     if force and not resume and samples_dir.exists():
-        import shutil
-
         shutil.rmtree(samples_dir)
         (root / "manifest.json").unlink(missing_ok=True)
         (root / "generation.json").unlink(missing_ok=True)
@@ -400,7 +439,45 @@ def generate_dataset(
         from validation.run.crowd import check_crowd_scene
 
         check_crowd_scene(scene, walkers)  # before any file is written
+    check_integer("seed", seed, 0, 2**63 - 1)
+    check_scheduler(scheduler)
     root = Path(folder)
+    if root.is_file():
+        raise IsADirectoryError(20, "the output is a file, not a folder", str(root))
+    made = not root.exists() or not any(root.iterdir())
+    try:
+        with _locked(root):
+            return _generate(
+                root, count, seed, workers, spec, formats, resume, force, scheduler, scene,
+                walkers, crowd, progress,
+            )  # fmt: skip
+    except BaseException:
+        if made and not _any_sample(root):
+            shutil.rmtree(root, ignore_errors=True)  # nothing of value was made
+        raise
+
+
+def _any_sample(root: Path) -> bool:
+    """Whether a sample of the folder was finished (its done.json written)."""
+    return any((root / "samples").glob("*/done.json"))
+
+
+def _generate(
+    root: Path,
+    count: int,
+    seed: int,
+    workers: int,
+    spec: str,
+    formats: tuple[str, ...],
+    resume: bool,
+    force: bool,
+    scheduler: str | None,
+    scene: str,
+    walkers: int,
+    crowd: bool,
+    progress: Callable[[str, int, int], None] | None,
+) -> dict[str, object]:
+    """:func:`generate_dataset` in its locked folder."""
     samples_dir = root / "samples"
     generation: dict[str, object] = {
         "n": count,
@@ -461,7 +538,15 @@ def _manifest(root: Path) -> dict[str, object]:
             f"{root} has no manifest.json: it is not a finished pedlab dataset "
             "(finish it with pedlab dataset --resume)"
         )
-    manifest = json.loads(path.read_text())
+    try:
+        manifest = json.loads(path.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as err:
+        raise DatasetError(f"{path}: not a JSON manifest ({err})") from err
+    if not isinstance(manifest, dict) or not isinstance(manifest.get("files"), dict):
+        raise DatasetError(
+            f"{path}: a manifest is a JSON object with its files, got {type(manifest).__name__}"
+            f" {str(manifest)[:40]}"
+        )
     version = manifest.get("schema_version")
     if version != DATASET_SCHEMA_VERSION:
         raise UnknownSchema(
@@ -499,6 +584,19 @@ def verify_dataset(folder: str | os.PathLike[str]) -> list[str]:
                 continue
             if rows != record["rows"]:
                 problems.append(f"{name}: {rows} rows, the manifest says {record['rows']}")
+    samples_dir = root / "samples"
+    on_disk = sorted(
+        p.relative_to(root).as_posix() for p in samples_dir.rglob("*") if p.is_file()
+    ) if samples_dir.is_dir() else []  # fmt: skip
+    for name in on_disk:
+        if name not in files and not name.endswith("/done.json"):
+            problems.append(f"{name}: not in the manifest (added after it was written)")
+    listed = {name.split("/")[1] for name in files if name.startswith("samples/")}
+    if manifest.get("samples") != len(listed):
+        problems.append(
+            f"manifest.json: says {manifest.get('samples')!r} samples, its files are of "
+            f"{len(listed)}"
+        )
     return problems
 
 
