@@ -24,7 +24,7 @@ from biped.gait import SIDES, GaitEvent, GaitParameters, stage_labels
 from biped.model import FREE_JOINTS, HumanModel
 from biped.section import LegSectioner
 from common.checks import check_in_range
-from common.files import write_atomic
+from common.files import pedlab_version, write_atomic
 from common.planar import to_world
 
 __all__ = ["SCHEMA_VERSION", "GaitTrajectory", "PlacedWalk"]
@@ -128,6 +128,7 @@ class GaitTrajectory:
         columns["double_support"] = self.double_support
         metadata = {
             "schema_version": SCHEMA_VERSION,
+            "pedlab_version": pedlab_version(),
             "gait": asdict(self.gait),
             "height_m": self.height_m,
             "mass_kg": self.mass_kg,

@@ -14,7 +14,7 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
-__all__ = ["replace_folder", "strict_json", "write_atomic"]
+__all__ = ["pedlab_version", "replace_folder", "strict_json", "write_atomic"]
 
 
 def _umask() -> int:
@@ -88,3 +88,13 @@ def _finite(value: Any) -> Any:
     if isinstance(value, list | tuple):
         return [_finite(item) for item in value]
     return value
+
+
+def pedlab_version() -> str:
+    """The installed pedlab's version, which every file pedlab writes records (or "unknown")."""
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version("pedlab")
+    except importlib.metadata.PackageNotFoundError:
+        return "unknown"

@@ -16,6 +16,7 @@ real robots' ROS 1 and ROS 2 bags too).
 from __future__ import annotations
 
 import io
+import json
 import math
 import os
 from collections.abc import Iterable
@@ -25,7 +26,7 @@ from pathlib import Path
 import numpy as np
 from mcap_ros2.writer import Writer
 
-from common.files import write_atomic
+from common.files import pedlab_version, write_atomic
 from robot.base import BaseState
 from robot.laser import Scan
 from robot.recording import read_log
@@ -204,6 +205,15 @@ def mcap_bytes(
             log_time=time_ns,
             publish_time=time_ns,
         )
+    # Where the file came from, for whoever opens it (Foxglove shows metadata records).
+    writer.add_metadata(
+        "pedlab",
+        {
+            "pedlab_version": pedlab_version(),
+            "frames": "odom -> base_footprint -> the scans' frame_id (tf, /tf_static)",
+            "laser_in_base_m": json.dumps(list(laser_in_base)),
+        },
+    )
     writer.finish()
     return buffer.getvalue()
 

@@ -137,6 +137,8 @@ def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
     assert not (part / "journal.jsonl").exists()
     assert (part / "results.parquet").read_bytes() == (whole / "results.parquet").read_bytes()
     assert (part / "summary.json").read_bytes() == (whole / "summary.json").read_bytes()
+    provenance = json.loads(pq.read_schema(whole / "results.parquet").metadata[b"pedlab"])
+    assert provenance["settings"]["seed"] == 3 and provenance["pedlab_version"]
     assert kept != (part / "results.parquet").read_bytes()
     # Another seed is not the same evaluation.
     assert main([*common[:-1], "4", "--trials", "3", "--resume", "-o", str(part)]) == 2

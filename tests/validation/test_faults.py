@@ -206,3 +206,25 @@ def test_a_flipped_bit_in_an_mcap_chunk_is_one_line_naming_the_file(
     damaged.write_bytes(bytes(data))
     _refused(["track", str(damaged), "-o", str(tmp_path / "t.parquet")], capsys, "damaged MCAP")
     assert not (tmp_path / "t.parquet").exists()
+
+
+def test_every_file_says_which_pedlab_wrote_it(
+    gait_file: Path, scan_file: Path, tmp_path: Path
+) -> None:
+    import json
+
+    import pyarrow.parquet as pq
+    from mcap.reader import make_reader
+
+    from common.files import pedlab_version
+
+    version = pedlab_version()
+    assert version not in ("", "unknown")
+    tracks = tmp_path / "t.parquet"
+    assert main(["track", str(scan_file), "-o", str(tracks)]) == 0
+    for parquet in (gait_file, tracks):
+        assert json.loads(pq.read_schema(parquet).metadata[b"pedlab"])["pedlab_version"] == version
+    with scan_file.open("rb") as stream:
+        (record,) = [m for m in make_reader(stream).iter_metadata() if m.name == "pedlab"]
+    assert record.metadata["pedlab_version"] == version
+    assert json.loads(record.metadata["laser_in_base_m"]) == pytest.approx([0.251, 0.0, 0.1])

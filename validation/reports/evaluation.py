@@ -16,7 +16,7 @@ from typing import Any, cast
 
 import numpy as np
 
-from common.files import strict_json, write_atomic
+from common.files import pedlab_version, strict_json, write_atomic
 from validation.compare.evaluation import RATES, summarise_outcomes
 from validation.reports.html import figure_png, image_tag, page
 from validation.run.outcome import clopper_pearson
@@ -96,6 +96,8 @@ def write_evaluation_report(
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pylist(rows)
+    provenance = {"pedlab_version": pedlab_version(), "settings": settings}
+    table = table.replace_schema_metadata({"pedlab": strict_json(provenance, sort_keys=True)})
     import io
 
     buffer = io.BytesIO()

@@ -20,7 +20,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from biped.gait import SIDES
-from common.files import write_atomic
+from common.files import pedlab_version, write_atomic
 from estimation.person import PedestrianEstimate
 from robot.laser import Scan
 
@@ -65,7 +65,11 @@ def tracks_table(
     columns["idle_time_s"] = np.array([e.stage.idle_time_s for e in rows])
     columns["retrodicted"] = np.array([e.retrodicted for e in rows], dtype=bool)
     table = pa.table(columns)
-    meta = {"schema_version": TRACKS_SCHEMA_VERSION, **(metadata or {})}
+    meta = {
+        "schema_version": TRACKS_SCHEMA_VERSION,
+        "pedlab_version": pedlab_version(),
+        **(metadata or {}),
+    }
     return table.replace_schema_metadata({"pedlab": json.dumps(meta, sort_keys=True)})
 
 

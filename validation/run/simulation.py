@@ -549,7 +549,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from common.files import write_atomic
+    from common.files import pedlab_version, write_atomic
 
     n = len(record.time_s)
     columns: dict[str, object] = {}
@@ -568,6 +568,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     pq.write_table(table, buffer)
     meta = {
         "schema_version": RECORD_SCHEMA_VERSION,
+        "pedlab_version": pedlab_version(),
         "scenario": record.scenario.to_dict(),
         "controller": record.controller,
         "seed": record.seed,
