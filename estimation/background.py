@@ -170,6 +170,24 @@ class StaticWorldModel:
         static = known & (self._score[where] >= self.parameters.threshold)
         return np.where(static, self._since[where], np.inf).min(axis=1)
 
+    def hit_since(self, points: np.ndarray) -> np.ndarray:
+        """Per point, since when the cells at and around it have been hit, shape (n,) [s].
+
+        The oldest time a cell there began to be hit and has not been clear since (its score
+        stayed at 0.05 or more): furniture the beams catch now and then, not often enough to
+        become static, has been hit for as long as it has been in view; a place a foot stood
+        in, for as long as the foot stood there. ``inf`` where no cell is hit.
+        """
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        if points.shape[0] == 0 or self._keys.size == 0:
+            return np.full(points.shape[0], np.inf)
+        index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
+        around = index[:, None, :] + _NEIGHBOURS[None, :, :]
+        keys = (around[..., 0] << 32) | around[..., 1]
+        where = np.minimum(np.searchsorted(self._keys, keys), self._keys.size - 1)
+        hit = (self._keys[where] == keys) & (self._score[where] >= 0.05)
+        return np.where(hit, self._since[where], np.inf).min(axis=1)
+
     def on_background(self, candidates: list[LegCandidate]) -> list[bool]:
         """For each candidate, whether it lies on background (module docstring)."""
         return [np.isfinite(t) for t in self.occupied_since(candidates)]

@@ -4,8 +4,13 @@ Candidates that no person took and that are not on background (:mod:`estimation.
 form **hypotheses**: a pair of candidates 0.05-0.8 m apart (two legs), or one cluster (far away
 the beams are too sparse to part the legs). Each hypothesis follows its midpoint from scan to
 scan by nearest neighbour within what a walker covers (``max_speed_mps`` × Δt plus a slack),
-and may miss scans. Over the last :attr:`InitiationParameters.window_s` it is confirmed as a
-person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike):
+each of a pair's legs within what a foot covers (``max_leg_speed_mps`` × Δt plus the slack: a
+chain of pairs must not hop from one walker's legs to a walker's beside it by way of a pair of
+one leg of each), never jumping across its travel by more than a step width
+(``max_lateral_jump_m``: a single cluster that hops from a walker's leg to a leg of the walker
+beside it travels on as straight), and may miss scans. Over the last
+:attr:`InitiationParameters.window_s` it is confirmed as a person when, all together (M-of-N,
+in seconds so that 7.5 Hz and 75 Hz are alike):
 
 - it was matched in at least :attr:`InitiationParameters.min_hit_fraction` of the scans,
   counted in 0.1 s bins (a bin is matched when one of its scans is);
@@ -17,9 +22,12 @@ person when, all together (M-of-N, in seconds so that 7.5 Hz and 75 Hz are alike
   scan after scan; hopping clutter stands, then jumps);
 - its legs alternated: the along-track distance between the two legs changed by at least
   :attr:`InitiationParameters.min_leg_swing_m` (a walker's legs overtake each other; a cart, a
-  door or a pair of chair legs pushed along do not). A single-cluster hypothesis shows no
-  alternation and must travel :attr:`InitiationParameters.single_travel_factor` times as far,
-  and stand, in at least :attr:`InitiationParameters.min_free_fraction` of its matched scans,
+  door or a pair of chair legs pushed along do not), and stayed within
+  :attr:`InitiationParameters.max_pair_lateral_m` of each other across the travel (a walker's
+  feet are a step width apart; a leg of each of two walkers side by side is not). A
+  single-cluster hypothesis shows no alternation and must travel
+  :attr:`InitiationParameters.single_travel_factor` times as far, and stand, in at least
+  :attr:`InitiationParameters.min_free_fraction` of its matched scans,
   where the world model saw empty space at another time
   (:meth:`~estimation.background.StaticWorldModel.seen_free`): fragments of a wall or of a row
   of chair legs that come and go one after another travel straight as a walker does, but
@@ -87,6 +95,13 @@ class InitiationParameters:
         single_travel_factor: A single cluster must travel this many times ``min_travel_m``.
         min_free_fraction: Share of a single cluster's matched scans in which it stood where
             empty space was seen [-], in [0, 1] (0: not asked).
+        max_long_hit_fraction: Most of a single cluster's returns that may lie where the
+            beams had been hitting for ``long_hit_s`` already when they were measured [-], in
+            [0, 1] (1: not asked): with the sensor moving (and its odometry drifting), a thin
+            chair leg is caught by a beam in some scans and missed in others, never hit often
+            enough to become background, and beams passing a centimetre beside it "see" its
+            place free; but it has been hit, now and then, all along.
+        long_hit_s: How long [s], in (0, 60].
         min_pair_free_fraction: The same for a pair's legs [-], in [0, 1] (0: not asked),
             once the stream has run ``pair_free_after_s``: a moving robot's view opens on
             furniture legs that were hidden, not yet background, which hop from one to the
@@ -99,6 +114,12 @@ class InitiationParameters:
             its first second's), furniture none.
         pair_distance_m: (closest, farthest) two legs of one person [m].
         jump_slack_m: Added to max_speed × Δt for the nearest-neighbour gate [m].
+        max_leg_speed_mps: No foot moves faster [m/s], in (0, 50]: a pair's legs each stay
+            within this speed × Δt plus ``jump_slack_m`` of the hypothesis' legs.
+        max_lateral_jump_m: Farthest a hypothesis' midpoint moves across its travel from one
+            match to the next, once it has travelled ``min_travel_m`` / 2 [m], in (0, 5].
+        max_pair_lateral_m: A pair's legs are at most this far apart across the travel, in
+            the median over the window [m], in (0, 5].
         exclusion_m: Candidates this near a tracked person's leg start nothing [m].
         warmup_s: No birth this soon after the first scan [s], in [0, 60]. About 1.5 s is
             the time a cell hit at every scan takes to become background; the default is 0:
@@ -115,10 +136,15 @@ class InitiationParameters:
     min_leg_swing_m: float = 0.1
     single_travel_factor: float = 1.5
     min_free_fraction: float = 0.5
+    max_long_hit_fraction: float = 0.3
+    long_hit_s: float = 1.5
     min_pair_free_fraction: float = 0.25
     pair_free_after_s: float = 1.0
     pair_distance_m: tuple[float, float] = (0.05, 0.8)
     jump_slack_m: float = 0.1
+    max_leg_speed_mps: float = 6.0
+    max_lateral_jump_m: float = 0.3
+    max_pair_lateral_m: float = 0.4
     exclusion_m: float = 0.5
     warmup_s: float = 0.0
 
@@ -132,9 +158,14 @@ class InitiationParameters:
         check_in_range("min_leg_swing_m", self.min_leg_swing_m, 0.0, 1.0, "m")
         check_in_range("single_travel_factor", self.single_travel_factor, 1.0, 10.0)
         check_in_range("min_free_fraction", self.min_free_fraction, 0.0, 1.0)
+        check_in_range("max_long_hit_fraction", self.max_long_hit_fraction, 0.0, 1.0)
+        check_in_range("long_hit_s", self.long_hit_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("min_pair_free_fraction", self.min_pair_free_fraction, 0.0, 1.0)
         check_in_range("pair_free_after_s", self.pair_free_after_s, 0.0, 60.0, "s")
         check_in_range("jump_slack_m", self.jump_slack_m, 0.0, 2.0, "m")
+        check_in_range("max_leg_speed_mps", self.max_leg_speed_mps, 0.0, 50.0, "m/s", open_low=True)
+        check_in_range("max_lateral_jump_m", self.max_lateral_jump_m, 0.0, 5.0, "m", open_low=True)
+        check_in_range("max_pair_lateral_m", self.max_pair_lateral_m, 0.0, 5.0, "m", open_low=True)
         check_in_range("exclusion_m", self.exclusion_m, 0.0, 5.0, "m")
         check_in_range("warmup_s", self.warmup_s, 0.0, 60.0, "s")
         check_interval("pair_distance_m", self.pair_distance_m, 0.0, 2.0, "m")
@@ -168,6 +199,7 @@ class Birth:
     sides_known: bool
     history: tuple[tuple[float, tuple[LegCandidate, ...]], ...] = ()
     current: tuple[np.ndarray, np.ndarray] | None = None
+    speed_mps: float = 0.0
 
 
 @dataclass
@@ -247,6 +279,7 @@ class PersonInitiator:
         time_s: float,
         candidates: list[LegCandidate],
         seen_free: Callable[..., np.ndarray] | None = None,
+        hit_since: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> list[Birth]:
         """Feed one scan's free foreground candidates; returns each person it confirms.
 
@@ -256,6 +289,9 @@ class PersonInitiator:
             seen_free: Whether empty space was seen at each of an (n, 2) array of points
                 (:meth:`~estimation.background.StaticWorldModel.seen_free`); ``None``: the
                 single-cluster free-space test is not asked.
+            hit_since: Since when the beams have been hitting at each of an (n, 2) array of
+                points (:meth:`~estimation.background.StaticWorldModel.hit_since`); ``None``:
+                the single-cluster long-hit test is not asked.
         """
         p = self.parameters
         if self._first_s is None:
@@ -265,6 +301,8 @@ class PersonInitiator:
             self._scan_times.popleft()
         pairs = self._pairs(candidates)
         mids = np.array([(a + b) / 2 for a, b, _, _ in pairs]).reshape(-1, 2)
+        first = np.array([a for a, _, _, _ in pairs]).reshape(-1, 2)
+        second = np.array([b for _, b, _, _ in pairs]).reshape(-1, 2)
         singles = np.array([single for _, _, single, _ in pairs], dtype=bool)
         used = np.zeros(len(pairs), dtype=bool)
         kept: list[_Hypothesis] = []
@@ -276,6 +314,15 @@ class PersonInitiator:
             if len(pairs):
                 distance = np.hypot(*(mids - hypothesis.midpoints[-1]).T)
                 distance[used | (singles != hypothesis.single)] = np.inf
+                if not hypothesis.single:
+                    reach = p.max_leg_speed_mps * elapsed + p.jump_slack_m
+                    distance[_leg_jump(first, second, hypothesis.pairs[-1]) > reach] = np.inf
+                travel = hypothesis.midpoints[-1] - hypothesis.midpoints[0]
+                length = float(np.hypot(*travel))
+                if length >= p.min_travel_m / 2:
+                    jump = mids - hypothesis.midpoints[-1]
+                    lateral = np.abs(travel[0] * jump[:, 1] - travel[1] * jump[:, 0]) / length
+                    distance[lateral > p.max_lateral_jump_m] = np.inf
                 k = int(np.argmin(distance))
                 if distance[k] <= gate:
                     used[k] = True
@@ -308,7 +355,7 @@ class PersonInitiator:
                 for leg in born_legs
             ):
                 continue
-            if self._walking(hypothesis, seen_free):
+            if self._walking(hypothesis, seen_free, hit_since):
                 taken |= set(hypothesis.members)
                 births.append(self._named_legs(hypothesis))
                 born_legs += list(hypothesis.pairs[-1])
@@ -320,6 +367,7 @@ class PersonInitiator:
         self,
         hypothesis: _Hypothesis,
         seen_free: Callable[..., np.ndarray] | None = None,
+        hit_since: Callable[[np.ndarray], np.ndarray] | None = None,
     ) -> bool:
         """Whether a hypothesis shows walking over the window (module docstring)."""
         p = self.parameters
@@ -348,11 +396,22 @@ class PersonInitiator:
         if float(np.mean(progress > 0.0)) < p.min_progress_fraction:
             return False
         if hypothesis.single:
+            returns = _returns(hypothesis)
+            if hit_since is not None and p.max_long_hit_fraction < 1.0:
+                found = zip(times, hypothesis.found, strict=True)
+                when = np.array([t for t, clusters in found for _ in clusters])
+                long_hit = when - hit_since(returns) >= p.long_hit_s
+                if float(np.mean(long_hit)) > p.max_long_hit_fraction:
+                    return False
             if seen_free is None or p.min_free_fraction == 0.0:
                 return True
-            return float(np.mean(seen_free(_returns(hypothesis)))) >= p.min_free_fraction
-        along = np.array([float(np.dot(a - b, direction)) for a, b in hypothesis.pairs])
+            return float(np.mean(seen_free(returns))) >= p.min_free_fraction
+        apart = np.array([a - b for a, b in hypothesis.pairs])
+        along = apart @ direction
         if float(along.max() - along.min()) < p.min_leg_swing_m:
+            return False
+        across = np.abs(direction[0] * apart[:, 1] - direction[1] * apart[:, 0])
+        if float(np.median(across)) > p.max_pair_lateral_m:
             return False
         if seen_free is None or p.min_pair_free_fraction == 0.0:
             return True
@@ -366,19 +425,34 @@ class PersonInitiator:
         mids = np.array(hypothesis.midpoints)
         travel = mids[-1] - mids[0]
         direction = travel / max(float(np.hypot(*travel)), 1e-12)
+        span = hypothesis.times[-1] - hypothesis.times[0]
+        speed = float(np.hypot(*travel)) / span if span > 0.0 else 0.0
         history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
         if hypothesis.single:  # one cluster, which may hop from leg to leg: legs side by side
             a = hypothesis.pairs[-1][0]
             across = _SINGLE_HALF_GAP_M * np.array([-direction[1], direction[0]])  # to the left
             first = hypothesis.pairs[0][0]
             legs_now = (a + across, a - across)
-            return Birth(first + across, first - across, direction, False, history, legs_now)
+            return Birth(first + across, first - across, direction, False, history, legs_now, speed)
         first_a, first_b = hypothesis.pairs[0]
         a, b = hypothesis.pairs[-1]
         middle = (a + b) / 2
         a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0
         left, right = (first_a, first_b) if a_is_left else (first_b, first_a)
-        return Birth(left.copy(), right.copy(), direction, True, history)
+        return Birth(left.copy(), right.copy(), direction, True, history, speed_mps=speed)
+
+
+def _leg_jump(
+    first: np.ndarray, second: np.ndarray, legs: tuple[np.ndarray, np.ndarray]
+) -> np.ndarray:
+    """Per pair (``first[k]``, ``second[k]``), how far one of ``legs`` must move to reach it.
+
+    The larger of the two legs' moves, under the pairing of the legs that makes it least [m].
+    """
+    a, b = legs
+    straight = np.maximum(np.hypot(*(first - a).T), np.hypot(*(second - b).T))
+    crossed = np.maximum(np.hypot(*(first - b).T), np.hypot(*(second - a).T))
+    return np.minimum(straight, crossed)
 
 
 def _returns(hypothesis: _Hypothesis) -> np.ndarray:

@@ -295,6 +295,47 @@ class LegFilter:
         P[2:, 2:] = velocity_sigma_mps**2 * _EYE2
         self.P = P
 
+    def _start_spread(self, direction: np.ndarray, speed_sigma_mps: float) -> np.ndarray:
+        """The spread of a leg that left its last measurement at an unknown speed along a line.
+
+        s ~ N(0, σ²) along ``direction``: J σ² Jᵀ with J = [d Δt; d], Δt since that measurement.
+        """
+        d = np.asarray(direction, dtype=float)
+        jacobian = np.concatenate([d * (self.time_s - self.updated_s), d])
+        return speed_sigma_mps**2 * np.outer(jacobian, jacobian)
+
+    def started_mahalanobis2(
+        self, measurement: np.ndarray, direction: np.ndarray, speed_sigma_mps: float
+    ) -> float:
+        """νᵀ S⁻¹ ν against the hypothesis that the leg began a swing along ``direction``.
+
+        A standing foot lifts off between two scans, before the stage machine knows its swing
+        began (the filter still holds it at rest): the leg left where it was last measured at
+        an unknown speed along ``direction`` (σ ``speed_sigma_mps``), so S spreads along it by
+        σ × the time since. Only a candidate ahead of that place fits (``inf`` otherwise).
+        """
+        innovation = np.asarray(measurement, dtype=float) - self.x_post[:2]
+        if float(innovation @ np.asarray(direction, dtype=float)) <= 0.0:
+            return float("inf")
+        spread = self._start_spread(direction, speed_sigma_mps)[:2, :2]
+        covariance = self.P[:2, :2] + spread + self.parameters.measurement_covariance
+        return _mahalanobis2(innovation, covariance)
+
+    def start(
+        self, direction: np.ndarray, speed_sigma_mps: float, velocity_sigma_mps: float
+    ) -> None:
+        """Take the started hypothesis before an update (:meth:`started_mahalanobis2`).
+
+        The leg restarts where last measured, moving along ``direction`` at an unknown speed;
+        the update then infers the speed from the measurement.
+        """
+        spread = self._start_spread(direction, speed_sigma_mps)
+        self.x = np.array([*self.x_post[:2], 0.0, 0.0])
+        P = np.zeros((4, 4))
+        P[:2, :2] = self.P[:2, :2]
+        P[2:, 2:] = velocity_sigma_mps**2 * _EYE2
+        self.P = P + spread
+
     def update_zero_velocity(self, sigma_mps: float) -> None:
         """A pseudo-measurement v = 0 with σ [m/s]: the seed's supporting foot is at rest.
 

@@ -7,7 +7,8 @@ Per scan the tracker calls, in order:
 2. :meth:`Person.costs` — the d² of every candidate for each leg, for the global assignment
    (:mod:`estimation.association`): candidates beyond the search radius of the body or beside
    its walking line, or farther from where a leg was last measured than a foot can move since,
-   are not its legs; a swinging leg may take one as having stopped (its heel strike); a
+   are not its legs; a swinging leg may take one as having stopped (its heel strike), and the
+   leg behind a walking person one ahead of it as having begun its swing (its toe-off); a
    candidate on background goes only to a leg that stood there before (:mod:`.background`);
 3. :meth:`Person.correct` — the legs that got a candidate are updated (the others stay
    predicted: hidden); a hidden leg impossibly far from the seen one restarts there; the legs'
@@ -31,7 +32,19 @@ from estimation.landing import Landing
 from estimation.legs import LegCandidate
 from estimation.stage import SIDES, StageEstimator, StageParameters, StageState
 
-__all__ = ["LegEstimate", "PedestrianEstimate", "Person", "PersonParameters"]
+__all__ = [
+    "MOVING",
+    "STARTED",
+    "STOPPED",
+    "LegEstimate",
+    "PedestrianEstimate",
+    "Person",
+    "PersonParameters",
+]
+
+MOVING, STOPPED, STARTED = 0, 1, 2
+"""How a leg takes a candidate (:meth:`Person.costs`): as predicted, as having stopped where it
+was last measured, or as having begun its swing from there."""
 
 T = TypeVar("T")
 
@@ -43,6 +56,7 @@ _TRAIL_S = 30.0  # how far back the person's trail of measured leg centres reach
 _TRAIL_STEP_S = 0.05  # a leg centre joins the trail at most this often, unless it moved
 _SIDE_MARGIN_M = 0.04  # how far across the walking line a leg must be to count as on a side
 _WALKING_MPS = 0.4  # faster than this the walking direction bounds the legs laterally
+_BORN_WALKING_S = 1.0  # a person born walking counts as walking this long
 
 
 @dataclass(frozen=True)
@@ -64,6 +78,13 @@ class PersonParameters:
         stop_hypothesis: Let a leg take a candidate outside its gate as having stopped
             (:func:`~estimation.association.leg_costs`).
         stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
+        start_hypothesis: Let the leg behind a walking person take a candidate ahead of it,
+            outside its gate, as having begun its swing (:meth:`LegFilter.started_mahalanobis2`):
+            a swing begins between two scans, while the stage machine still holds the foot at
+            rest; at 10 Hz the foot is then 0.2-0.4 m on at the next scan, out of the gate of a
+            leg at rest, and a neighbour's leg takes the place.
+        start_speed_sigma_mps: σ of the speed a started leg left at [m/s] (a swing peaks at
+            about 2.5 times the walking speed).
         guessed_leg_sigma_m: σ of the legs' first positions when a person is born from one
             cluster [m]: the leg behind it is somewhere within a step, and its gate must reach
             the candidate it shows up as (often the standing foot, seen all along).
@@ -76,10 +97,12 @@ class PersonParameters:
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
     stop_velocity_sigma_mps: float = 0.3
+    start_hypothesis: bool = True
+    start_speed_sigma_mps: float = 3.0
     guessed_leg_sigma_m: float = 0.2
 
     def __post_init__(self) -> None:
-        for name in ("zero_velocity_sigma_mps", "stop_velocity_sigma_mps"):
+        for name in ("zero_velocity_sigma_mps", "stop_velocity_sigma_mps", "start_speed_sigma_mps"):
             value = getattr(self, name)
             if not (0.0 < value <= 10.0):
                 raise ValueError(f"{name} must be in (0, 10] m/s, got {value!r} m/s")
@@ -161,6 +184,8 @@ class Person:
         parameters: The two-leg model.
         association: The gates this person's legs take candidates by.
         direction: The walking direction at birth (default: 90° clockwise from right to left).
+        speed_mps: The walking speed at birth [m/s] (default 0: unknown until it walks); faster
+            than 0.4 m/s, the person counts as walking for its first second.
         sides_known: ``False`` when the legs' names are a guess (born from one cluster): they
             are then named by the walking direction at the first scan both legs are measured
             apart, instead of after the left one stayed right of the walking line for a while.
@@ -175,6 +200,7 @@ class Person:
         association: AssociationParameters | None = None,
         *,
         direction: np.ndarray | None = None,
+        speed_mps: float = 0.0,
         sides_known: bool = True,
     ) -> None:
         self.person_id = person_id
@@ -197,10 +223,18 @@ class Person:
         )
         self.sides_known = sides_known
         self._smoothed_velocity = np.zeros(2)
+        # Born walking (its evidence travelled), it is taken as walking for a while, before
+        # its own legs' velocities show it: the gates that need a walking direction hold at
+        # once. Its direction still comes from its legs (a single cluster's travel can be 25°
+        # off, and its legs named wrong by it).
+        self._walking_until_s = (
+            float(time_s) + _BORN_WALKING_S if speed_mps > _WALKING_MPS else -np.inf
+        )
         self._smoothed_s = float(time_s)
         self._wrong_side = 0
         self._previous: StageState | None = None
         self._stoppable: set[str] = set()
+        self._startable: set[str] = set()
         self.estimate: PedestrianEstimate | None = None
         # Per leg: where it has stood since when (its measurements within hold_m of there).
         self._anchors = {
@@ -273,15 +307,23 @@ class Person:
         self._previous = previous
         self._body = self.body_position
         # A foot lands ahead of the other one: only a leg last seen there may stop.
-        self._stoppable = {
+        ahead = {
             side
             for side, other in SIDE_PAIRS
-            if p.stop_hypothesis
-            and float(
-                np.dot(self.legs[side].x_post[:2] - self.legs[other].position, self.direction)
-            )
+            if float(np.dot(self.legs[side].x_post[:2] - self.legs[other].position, self.direction))
             > 0.0
         }
+        self._stoppable = ahead if p.stop_hypothesis else set()
+        # The leg behind a walking person is the next to swing.
+        walking = self._walking(time_s)
+        self._startable = set(SIDES) - ahead if p.start_hypothesis and walking else set()
+
+    def _walking(self, time_s: float) -> bool:
+        """Whether the person walks: its smoothed velocity, or just born walking."""
+        return (
+            float(np.hypot(*self._smoothed_velocity)) > _WALKING_MPS
+            or time_s <= self._walking_until_s
+        )
 
     def may_take(self, side: str, candidate: LegCandidate, background_since_s: float) -> bool:
         """Whether a leg may take a candidate at all (search radius, background hold).
@@ -297,7 +339,7 @@ class Person:
         offset = candidate.position - self._body
         if float(np.hypot(*offset)) > association.search_radius_m:
             return False
-        if float(np.hypot(*self._smoothed_velocity)) > _WALKING_MPS:
+        if self._walking(self.legs[side].time_s):
             lateral = abs(self.direction[0] * offset[1] - self.direction[1] * offset[0])
             if lateral > association.max_lateral_m:
                 return False
@@ -337,29 +379,38 @@ class Person:
     def costs(
         self, candidates: list[LegCandidate], background: list[float]
     ) -> tuple[np.ndarray, np.ndarray]:
-        """d² of each candidate for the left and the right leg (step 2), and the stop flags.
+        """d² of each candidate for the left and the right leg (step 2), and how it came.
 
         ``background`` gives, per candidate, when its background began (``inf``: none).
 
         Returns:
-            (cost, halted), each of shape (2, len(candidates)); a candidate the leg may not
-            take costs ``inf``.
+            (cost, mode), each of shape (2, len(candidates)); a candidate the leg may not
+            take costs ``inf``; ``mode`` is :data:`MOVING`, :data:`STOPPED` (the leg takes it
+            as having stopped) or :data:`STARTED` (as having begun its swing).
         """
+        gate = self.association.gate
         cost = np.full((2, len(candidates)), np.inf)
-        halted = np.zeros((2, len(candidates)), dtype=bool)
+        mode = np.full((2, len(candidates)), MOVING, dtype=np.int8)
         for row, side in enumerate(SIDES):
             allowed = [j for j, c in enumerate(candidates) if self.may_take(side, c, background[j])]
             if not allowed:
                 continue
-            c, h = leg_costs(
-                self.legs[side],
-                [candidates[j] for j in allowed],
-                self.association.gate,
-                side in self._stoppable,
-            )
+            leg = self.legs[side]
+            c, h = leg_costs(leg, [candidates[j] for j in allowed], gate, side in self._stoppable)
             cost[row, allowed] = c
-            halted[row, allowed] = h
-        return cost, halted
+            mode[row, allowed] = np.where(h, STOPPED, MOVING)
+            if side not in self._startable:
+                continue
+            for j, value in zip(allowed, c, strict=True):
+                if value > gate:
+                    started = leg.started_mahalanobis2(
+                        candidates[j].position,
+                        self.direction,
+                        self.parameters.start_speed_sigma_mps,
+                    )
+                    if started < value:
+                        cost[row, j], mode[row, j] = started, STARTED
+        return cost, mode
 
     def correct(
         self,
@@ -368,10 +419,12 @@ class Person:
         assignment: dict[str, int | None],
         stopped: set[str],
         background: list[bool] | None = None,
+        started: set[str] | frozenset[str] = frozenset(),
     ) -> PedestrianEstimate:
         """Update with the assigned candidates (step 3) and return the estimate.
 
-        ``background`` says which candidates lie on background (default: none).
+        ``stopped`` and ``started`` name the legs that take theirs as having stopped or begun
+        a swing; ``background`` says which candidates lie on background (default: none).
         """
         p = self.parameters
         legs = self.legs
@@ -388,6 +441,8 @@ class Person:
                 observed[side] = candidates[index].position
             if side in stopped:
                 legs[side].stop(p.stop_velocity_sigma_mps)
+            elif side in started:
+                legs[side].start(self.direction, p.start_speed_sigma_mps, p.stop_velocity_sigma_mps)
             where = candidates[index].position
             self.on_background[side] = bool(background[index]) if background else False
             legs[side].update(where)

@@ -8,11 +8,14 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
 3. **prediction** — every person's two legs (:meth:`Person.predict`);
 4. **association** — candidates to the legs of all persons at once, χ²-gated, least total d²
    (:func:`~estimation.association.assign`); then a leg hidden for 3 scans or more may take the
-   nearest free candidate within :attr:`AssociationParameters.reacquire_m`;
+   nearest free candidate within :attr:`AssociationParameters.reacquire_m`; a swinging leg may
+   take a candidate as having stopped (its heel strike), the standing leg behind one ahead of
+   it as having begun its swing (its toe-off: :attr:`TrackerParameters.start_hypothesis`);
 5. **update** — each person's filters, stage machine and landings (:meth:`Person.correct`);
 6. **initiation** — new persons from walking evidence among the free foreground candidates
    (:mod:`estimation.initiation`; a single cluster must also stand where the world model saw
-   empty space, :meth:`StaticWorldModel.seen_free`); a new person born from two clusters
+   empty space, :meth:`StaticWorldModel.seen_free`, and not where its beams had long been
+   hitting, :meth:`StaticWorldModel.hit_since`); a new person born from two clusters
    starts where its evidence window started and is replayed through the window's candidates
    (its filters, stage and landings have seen the walk so far, as a batch initialisation
    would), then associated and updated at this scan; its estimates at the replayed scans
@@ -43,7 +46,14 @@ from estimation.errors import TimestampError
 from estimation.initiation import Birth, InitiationParameters, PersonInitiator
 from estimation.kalman import FilterParameters
 from estimation.legs import DetectorParameters, LegCandidate, detect_legs
-from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
+from estimation.person import (
+    STARTED,
+    STOPPED,
+    LegEstimate,
+    PedestrianEstimate,
+    Person,
+    PersonParameters,
+)
 from estimation.stage import SIDES, StageParameters
 from robot.laser import Scan
 
@@ -77,6 +87,9 @@ class TrackerParameters:
         max_leg_separation_m: Two feet of one walker are never farther apart [m].
         stop_hypothesis: Let a leg take a candidate outside its gate as having stopped.
         stop_velocity_sigma_mps: σ of the velocity of a leg restarted at rest [m/s].
+        start_hypothesis: Let the leg behind a walking person take a candidate ahead of it
+            as having begun its swing.
+        start_speed_sigma_mps: σ of the speed a started leg left at [m/s].
         guessed_leg_sigma_m: σ of the first leg positions of a person born from one cluster
             [m].
     """
@@ -93,6 +106,8 @@ class TrackerParameters:
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
     stop_velocity_sigma_mps: float = 0.3
+    start_hypothesis: bool = True
+    start_speed_sigma_mps: float = 3.0
     guessed_leg_sigma_m: float = 0.2
 
     def __post_init__(self) -> None:
@@ -109,6 +124,8 @@ class TrackerParameters:
             max_leg_separation_m=self.max_leg_separation_m,
             stop_hypothesis=self.stop_hypothesis,
             stop_velocity_sigma_mps=self.stop_velocity_sigma_mps,
+            start_hypothesis=self.start_hypothesis,
+            start_speed_sigma_mps=self.start_speed_sigma_mps,
             guessed_leg_sigma_m=self.guessed_leg_sigma_m,
         )
 
@@ -185,7 +202,9 @@ class MultiPersonTracker:
             for j, c in enumerate(candidates)
             if j not in taken and not self.background[j] and not self._near_a_person(c)
         ]
-        births = self._initiator.update(t, [candidates[j] for j in free], self.world.seen_free)
+        births = self._initiator.update(
+            t, [candidates[j] for j in free], self.world.seen_free, self.world.hit_since
+        )
         for birth in births:
             person = self._born(birth, t)
             person.predict(t)
@@ -231,6 +250,7 @@ class MultiPersonTracker:
             self._person_parameters,
             self.parameters.association,
             direction=birth.direction,
+            speed_mps=birth.speed_mps,
             sides_known=birth.sides_known,
         )
 
@@ -261,7 +281,7 @@ class MultiPersonTracker:
             return []
         rows = [person.costs(candidates, background) for person in persons]
         cost = np.vstack([c for c, _ in rows]).reshape(2 * len(persons), len(candidates))
-        halted = np.vstack([h for _, h in rows]).reshape(cost.shape)
+        mode = np.vstack([m for _, m in rows]).reshape(cost.shape)
         if taken:
             cost[:, sorted(taken)] = np.inf
         best = assign(cost, association.gate)
@@ -269,13 +289,17 @@ class MultiPersonTracker:
         estimates = []
         for k, person in enumerate(persons):
             assignment = {side: best[2 * k + r] for r, side in enumerate(SIDES)}
-            stopped = {
-                side
+            how = {
+                side: int(mode[2 * k + r, assignment[side]])
                 for r, side in enumerate(SIDES)
-                if assignment[side] is not None and halted[2 * k + r, assignment[side]]
+                if assignment[side] is not None
             }
+            stopped = {side for side, m in how.items() if m == STOPPED}
+            started = {side for side, m in how.items() if m == STARTED}
             stopped |= self._reacquire(person, candidates, background, assignment, taken)
-            estimates.append(person.correct(time_s, candidates, assignment, stopped, on_background))
+            estimates.append(
+                person.correct(time_s, candidates, assignment, stopped, on_background, started)
+            )
         return estimates
 
     def _reacquire(

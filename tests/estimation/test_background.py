@@ -165,3 +165,27 @@ def test_a_place_is_seen_free_only_when_beams_passed_it_for_long_enough() -> Non
     still = StaticWorldModel(BackgroundParameters(free_min_s=0.4))
     still.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, clutter=wall))
     assert still.seen_free(point)[0]
+
+
+def test_a_thin_leg_caught_now_and_then_has_been_hit_all_along_and_a_footprint_not() -> None:
+    """hit_since: a chair tube caught by one scan in five since t = 0 (never static) has been
+    hit since its first second; the place a foot stood 0.6 s in, since the foot came."""
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    model = StaticWorldModel()
+    rng = np.random.default_rng(0)
+    tube = Clutter(circles=np.array([[3.0, 0.0, 0.014]]))  # on the 0° beam
+    foot_at, foot = np.array([3.0, -1.0]), Clutter(circles=np.array([[3.0, -1.0, 0.05]]))
+    for k in range(60):
+        t = k / 10.0
+        shown = [c for c, on in ((tube, k % 5 == 0), (foot, 3.0 <= t < 3.6)) if on]
+        circles = np.vstack([c.circles for c in shown]) if shown else np.zeros((0, 3))
+        model.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=t,
+                                  clutter=Clutter(circles=circles)))  # fmt: skip
+    assert not model.is_static(np.array([[2.986, 0.0]]))[0]  # too rarely hit to be background
+    since = model.hit_since(np.array([[2.986, 0.0], foot_at - (0.05, 0.0), [3.0, 2.0]]))
+    # Hit since its hits lifted its cell's score to 0.05 (the third hit); the footprint since
+    # the foot came (its third scan).
+    assert since[0] <= 1.0
+    assert since[1] == pytest.approx(3.1, abs=0.15)
+    assert since[2] == np.inf

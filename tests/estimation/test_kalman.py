@@ -161,3 +161,42 @@ def test_a_constant_input_moves_the_prediction_by_half_a_t_squared() -> None:
         leg.predict(k * DT, u)
     np.testing.assert_allclose(leg.position, 0.5 * u * 1.0**2, atol=1e-9)
     np.testing.assert_allclose(leg.velocity, u * 1.0, atol=1e-9)
+
+
+def test_a_started_leg_is_the_filter_of_a_foot_leaving_at_an_unknown_speed() -> None:
+    """The start hypothesis against filterpy fed the prior it stands for.
+
+    A foot at rest lifts off between two 10 Hz scans and is 0.3 m on at the next: the prior
+    is "from where last measured, at speed s ~ N(0, σ²) along the walking direction", i.e.
+    P = diag(P_pos, σ_v² I) + σ² J Jᵀ with J = [d Δt; d].
+    """
+    parameters = FilterParameters()
+    leg = LegFilter(np.array([1.0, 2.0]), 0.0, parameters)
+    leg.update_zero_velocity(0.05)  # a standing foot (the supporting leg's update)
+    dt, sigma, direction = 0.1, 3.0, np.array([0.6, 0.8])
+    leg.predict(dt)
+    ahead = np.array([1.0, 2.0]) + 0.3 * direction + np.array([0.01, -0.0075])
+    assert leg.mahalanobis2(ahead) > 9.21  # out of the gate of the leg at rest
+    jacobian = np.concatenate([direction * dt, direction])
+    prior = np.zeros((4, 4))
+    prior[:2, :2] = leg.P[:2, :2]
+    prior[2:, 2:] = 0.3**2 * np.eye(2)
+    prior += sigma**2 * np.outer(jacobian, jacobian)
+    reference = KalmanFilter(dim_x=4, dim_z=2)
+    reference.x = np.array([1.0, 2.0, 0.0, 0.0])
+    reference.P = prior
+    reference.H = np.array([[1, 0, 0, 0], [0, 1, 0, 0]], float)
+    reference.R = parameters.measurement_sigma_m**2 * np.eye(2)
+    innovation = ahead - reference.x[:2]
+    S = reference.H @ prior @ reference.H.T + reference.R
+    expected = float(innovation @ np.linalg.solve(S, innovation))
+    assert leg.started_mahalanobis2(ahead, direction, sigma) == pytest.approx(expected, rel=1e-12)
+    assert expected < 9.21  # inside the gate under the hypothesis
+    behind = np.array([1.0, 2.0]) - 0.3 * direction
+    assert leg.started_mahalanobis2(behind, direction, sigma) == np.inf  # feet swing forward
+    leg.start(direction, sigma, 0.3)
+    leg.update(ahead)
+    reference.update(ahead)
+    np.testing.assert_allclose(leg.x, reference.x, atol=REFERENCE_AGREEMENT)
+    np.testing.assert_allclose(leg.P, reference.P, atol=REFERENCE_AGREEMENT)
+    assert float(leg.velocity @ direction) > 2.0  # the swing's speed, learnt from one scan

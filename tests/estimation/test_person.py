@@ -8,7 +8,7 @@ import pytest
 import estimation.person as person_module
 from estimation.association import assign
 from estimation.legs import LegCandidate
-from estimation.person import Person
+from estimation.person import STARTED, Person, PersonParameters
 
 RATE_HZ = 75.0
 
@@ -159,3 +159,35 @@ def test_a_walking_person_takes_no_leg_from_beside_its_walking_line() -> None:
     wide = person_module.AssociationParameters(max_lateral_m=10.0)
     person.association = wide
     assert person.may_take("left", beside, float("inf"))
+
+
+@pytest.mark.parametrize("start_hypothesis", [True, False])
+def test_the_leg_behind_a_walker_takes_its_lifted_foot_at_10_hz(start_hypothesis: bool) -> None:
+    # Walking towards +x at 1.3 m/s: the left foot stands behind, the right one has just
+    # landed ahead. At the next 10 Hz scan the left foot has swung 0.3 m on, out of the gate
+    # of a foot at rest; a leg of a walker beside (0.6 m to the left) stands still.
+    parameters = PersonParameters(start_hypothesis=start_hypothesis)
+    person = Person(
+        1,
+        (np.array([0.0, 0.1]), np.array([0.6, -0.1])),
+        0.0,
+        parameters,
+        direction=np.array([1.0, 0.0]),
+        speed_mps=1.3,
+    )
+    person.legs["left"].update_zero_velocity(0.05)  # it has stood: the supporting leg's update
+    lifted, beside = _candidate(0.3, 0.1), _candidate(0.1, 0.7)
+    person.predict(0.1)
+    assert person.legs["left"].mahalanobis2(lifted.position) > person.association.gate
+    candidates = [_candidate(0.6, -0.1), lifted, beside]
+    cost, mode = person.costs(candidates, [float("inf")] * 3)
+    best = assign(cost, person.association.gate)
+    assert best[1] == 0  # the right foot stands
+    assert np.isinf(cost[0, 2])  # the neighbour's leg is beside the walking line
+    if not start_hypothesis:
+        assert best[0] is None  # the lifted foot is lost
+        return
+    assert best[0] == 1 and mode[0, 1] == STARTED
+    person.correct(0.1, candidates, {"left": 1, "right": 0}, set(), None, {"left"})
+    np.testing.assert_allclose(person.legs["left"].position, [0.3, 0.1], atol=0.01)
+    assert person.legs["left"].velocity[0] > 1.5  # swinging forward
