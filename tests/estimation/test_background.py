@@ -168,8 +168,11 @@ def test_a_place_is_seen_free_only_when_beams_passed_it_for_long_enough() -> Non
 
 
 def test_a_thin_leg_caught_now_and_then_has_been_hit_all_along_and_a_footprint_not() -> None:
-    """hit_since: a chair tube caught by one scan in five since t = 0 (never static) has been
-    hit since its first second; the place a foot stood 0.6 s in, since the foot came."""
+    """hit_since: how long the beams have been hitting a place.
+
+    A chair tube caught by one scan in five since t = 0 (never static) has been hit since its
+    first second; the place a foot stood 0.6 s in, since the foot came.
+    """
     spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
     scanner = LaserScanner(spec)
     model = StaticWorldModel()
