@@ -380,7 +380,8 @@ def test_encounter_prints_the_outcome_and_writes_the_report(
     assert status == 0
     out = capsys.readouterr().out
     assert out.startswith("none in head-on (seed 0): ")
-    assert "minimum separation" in out and "real time" in out
+    assert "minimum separation" in out and "real time" in out and "nan" not in out
+    assert "outcome.json" in out and "run.parquet" in out and "report.html" in out
     outcome = json.loads((folder / "outcome.json").read_text())
     assert outcome["controller"] == "none" and outcome["outcome"] in OUTCOMES
     html = (folder / "report.html").read_text()

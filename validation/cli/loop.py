@@ -241,14 +241,20 @@ def _run_encounter(args: argparse.Namespace) -> int:
         if math.isfinite(outcome.turn_start_s)
         else "no turn"
     )
+    goal = (
+        f"time to goal {outcome.time_to_goal_s:.2f} s"
+        if math.isfinite(outcome.time_to_goal_s)
+        else "the goal not reached"
+    )
     print(
         f"{record.controller} in {chosen.name} (seed {args.seed}): {outcome.outcome}"
         f" ({record.end}); minimum separation {outcome.min_separation_m:.2f} m, "
-        f"{outcome.intimate_s:.2f} s intimate, {outcome.personal_s:.2f} s personal; time to "
-        f"goal {outcome.time_to_goal_s:.2f} s; {turn}; {outcome.dances} dances; "
+        f"{outcome.intimate_s:.2f} s intimate, {outcome.personal_s:.2f} s personal; {goal}; "
+        f"{turn}; {outcome.dances} dances; "
         f"{record.duration_s:.1f} s simulated at {record.real_time_factor:.1f}x real time"
     )
-    print(f"wrote {args.output / 'report.html'}")
+    written = sorted(p.name for p in args.output.iterdir() if p.is_file())
+    print(f"wrote {args.output}: {', '.join(written)} (and swing-cache/, the swings solved)")
     return 0
 
 

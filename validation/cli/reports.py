@@ -7,7 +7,13 @@ import sys
 from pathlib import Path
 from typing import Any, cast
 
-from validation.cli.arguments import Outputs, Runner, add_force_argument, add_spec_argument
+from validation.cli.arguments import (
+    Outputs,
+    Runner,
+    add_force_argument,
+    add_spec_argument,
+    named_options,
+)
 
 __all__ = ["register"]
 
@@ -123,9 +129,10 @@ def _run_report(args: argparse.Namespace) -> int:
     from validation.reports.estimator import write_estimator_report
 
     outputs = Outputs(folders=[args.output], force=args.force)
-    trials = sample_trials(
-        args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
-    )
+    with named_options({"noise_sigma_m": "--noise", "trials": "--trials"}):
+        trials = sample_trials(
+            args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
+        )
     crowd_specs = [s.strip() for s in args.crowd_specs.split(",") if s.strip()]
     with_crowd = args.scene != "empty" or args.walkers != 1
     if with_crowd:  # the checks, before any walk is made
