@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
+import signal
+import threading
 import time
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,6 +216,32 @@ class SwingSolution:
         )
 
 
+@contextlib.contextmanager
+def _interrupts() -> Iterator[list[bool]]:
+    """Note a Ctrl-C that arrives while IPOPT runs (the list is non-empty then).
+
+    CasADi checks for signals inside the solver and turns the KeyboardInterrupt into
+    ``NonIpopt_Exception_Thrown``; without this note the walk would be blamed. Only where
+    Ctrl-C raises KeyboardInterrupt as usual (the main thread, Python's own handler).
+    """
+    noted: list[bool] = []
+    if threading.current_thread() is not threading.main_thread() or (
+        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
+    ):
+        yield noted
+        return
+
+    def note(signum: int, frame: object) -> None:
+        noted.append(True)
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGINT, note)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def solve_swing(problem: SwingProblem, *, accept_acceptable: bool = False) -> SwingSolution:
     """Solve a built problem.
 
@@ -223,12 +253,15 @@ def solve_swing(problem: SwingProblem, *, accept_acceptable: bool = False) -> Sw
         GaitInfeasible: When IPOPT ends otherwise; carries the status and the spec.
     """
     start = time.perf_counter()
-    try:
-        solution = problem.opti.solve()
-        stats = problem.opti.stats()
-    except RuntimeError as err:
-        stats = problem.opti.stats()
-        raise GaitInfeasible(str(stats.get("return_status", "unknown")), problem.spec) from err
+    with _interrupts() as interrupted:
+        try:
+            solution = problem.opti.solve()
+            stats = problem.opti.stats()
+        except RuntimeError as err:
+            if interrupted:  # Ctrl-C inside IPOPT: the user's, not the walk's failure
+                raise KeyboardInterrupt from None
+            stats = problem.opti.stats()
+            raise GaitInfeasible(str(stats.get("return_status", "unknown")), problem.spec) from err
     elapsed = time.perf_counter() - start
     status = str(stats.get("return_status", "unknown"))
     if status != _SUCCESS and not (accept_acceptable and status == _ACCEPTABLE):

@@ -228,3 +228,27 @@ def test_every_file_says_which_pedlab_wrote_it(
         (record,) = [m for m in make_reader(stream).iter_metadata() if m.name == "pedlab"]
     assert record.metadata["pedlab_version"] == version
     assert json.loads(record.metadata["laser_in_base_m"]) == pytest.approx([0.251, 0.0, 0.1])
+
+
+def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
+    tmp_path: Path,
+) -> None:
+    # Uncached swings (an unusual step) keep IPOPT busy for a second or more; CasADi turns
+    # a Ctrl-C inside it into "NonIpopt_Exception_Thrown", which used to be reported as an
+    # impossible walk. Wherever the signal lands, the command stops as for Ctrl-C.
+    script = str(Path(sys.executable).with_name("pedlab"))
+    output = tmp_path / "g.parquet"
+    argv = [script, "gait", "--steps", "8", "--step-length", "0.62", "--period", "1.04"]
+    process = subprocess.Popen(
+        [*argv, "-o", str(output)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,  # its own group, with Ctrl-C's default handling
+    )
+    time.sleep(1.5)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 130, err
+    assert err.strip().splitlines()[-1] == "pedlab gait: stopped (Ctrl-C)"
+    assert not output.exists()
