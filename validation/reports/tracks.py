@@ -26,9 +26,10 @@ from robot.laser import Scan
 
 __all__ = ["TRACKS_SCHEMA_VERSION", "tracks_figure", "tracks_table", "write_tracks"]
 
-TRACKS_SCHEMA_VERSION = 3
+TRACKS_SCHEMA_VERSION = 4
 """Version of the tracks table: 2 added ``person_id`` (one row per person per scan), 3
-``retrodicted`` (rows a person got after the fact, from the scans of its walking evidence)."""
+``retrodicted`` (rows a person got after the fact, from the scans of its walking evidence), 4
+null instead of an empty string in ``idling`` and ``landing_side`` where there is none."""
 
 
 def tracks_table(
@@ -37,8 +38,8 @@ def tracks_table(
     """The estimates as a table, one row per person per scan.
 
     Columns: ``t_s``; ``person_id``; per leg ``<side>_{x,y}_m``, ``<side>_v{x,y}_mps``,
-    ``<side>_hidden``; ``stage``, ``seed_stage``, ``idling`` (``left``/``right``/empty);
-    ``landing_side`` (empty when none at this scan) and ``landing_t_s``; ``next_landing_t_s``;
+    ``<side>_hidden``; ``stage``, ``seed_stage``, ``idling`` (``left``/``right``/null);
+    ``landing_side`` (null when none at this scan) and ``landing_t_s``; ``next_landing_t_s``;
     ``stride_m``, ``idle_time_s``; ``retrodicted``. ``metadata`` goes to the file under the key
     ``pedlab``.
     """
@@ -55,8 +56,10 @@ def tracks_table(
         columns[f"{side}_hidden"] = np.array([e.legs[side].hidden for e in rows], dtype=bool)
     columns["stage"] = np.array([e.stage.stage for e in rows], dtype=np.int8)
     columns["seed_stage"] = np.array([e.stage.seed_stage for e in rows], dtype=np.int8)
-    columns["idling"] = [e.stage.idling or "" for e in rows]
-    columns["landing_side"] = [e.stage.landing.side if e.stage.landing else "" for e in rows]
+    columns["idling"] = pa.array([e.stage.idling for e in rows], type=pa.string())
+    columns["landing_side"] = pa.array(
+        [e.stage.landing.side if e.stage.landing else None for e in rows], type=pa.string()
+    )
     columns["landing_t_s"] = np.array(
         [e.stage.landing.time_s if e.stage.landing else np.nan for e in rows]
     )
