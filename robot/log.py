@@ -101,16 +101,15 @@ class LoggedScan:
     base: BaseState | None
 
 
-def _stamp(seconds: float) -> dict[str, int]:
-    nanoseconds = round(seconds * 1e9)
+def _stamp(nanoseconds: int) -> dict[str, int]:
     return {"sec": nanoseconds // 1_000_000_000, "nanosec": nanoseconds % 1_000_000_000}
 
 
 def _transform(
-    parent: str, child: str, stamp_s: float, xyz: tuple[float, float, float], yaw: float
+    parent: str, child: str, stamp_ns: int, xyz: tuple[float, float, float], yaw: float
 ) -> dict[str, object]:
     return {
-        "header": {"stamp": _stamp(stamp_s), "frame_id": parent},
+        "header": {"stamp": _stamp(stamp_ns), "frame_id": parent},
         "child_frame_id": child,
         "transform": {
             "translation": {"x": xyz[0], "y": xyz[1], "z": xyz[2]},
@@ -124,6 +123,7 @@ def write_scans(
     scans: Iterable[LoggedScan],
     *,
     laser_in_base: tuple[float, float, float] | None = None,
+    start_ns: int = 0,
 ) -> Path:
     """Write scans and robot poses to an MCAP file (temporary name, then rename).
 
@@ -132,12 +132,17 @@ def write_scans(
         scans: The scans in time order, each with the base pose.
         laser_in_base: The laser's position in ``base_footprint`` [m] for ``/tf_static``;
             by default the PowerBot URDF's.
+        start_ns: Added to every stamp [ns since the Unix epoch]: 0 keeps the simulation's
+            clock (stamps from 0 s, 1970 to a viewer that shows dates).
     """
-    return write_atomic(path, mcap_bytes(scans, laser_in_base=laser_in_base))
+    return write_atomic(path, mcap_bytes(scans, laser_in_base=laser_in_base, start_ns=start_ns))
 
 
 def mcap_bytes(
-    scans: Iterable[LoggedScan], *, laser_in_base: tuple[float, float, float] | None = None
+    scans: Iterable[LoggedScan],
+    *,
+    laser_in_base: tuple[float, float, float] | None = None,
+    start_ns: int = 0,
 ) -> bytes:
     """The MCAP file :func:`write_scans` writes, as bytes."""
     if laser_in_base is None:
@@ -152,16 +157,14 @@ def mcap_bytes(
     first = True
     for logged in scans:
         scan = logged.scan
-        time_ns = round(scan.stamp_s * 1e9)
+        time_ns = int(start_ns) + round(scan.stamp_s * 1e9)
         if first:
             writer.write_message(
                 "/tf_static",
                 tf_schema,
                 {
                     "transforms": [
-                        _transform(
-                            "base_footprint", scan.frame_id, scan.stamp_s, laser_in_base, 0.0
-                        )
+                        _transform("base_footprint", scan.frame_id, time_ns, laser_in_base, 0.0)
                     ]
                 },
                 log_time=time_ns,
@@ -178,7 +181,7 @@ def mcap_bytes(
                         _transform(
                             "odom",
                             "base_footprint",
-                            scan.stamp_s,
+                            time_ns,
                             (base.x_m, base.y_m, 0.0),
                             base.yaw_rad,
                         )
@@ -191,7 +194,7 @@ def mcap_bytes(
             "/scan",
             scan_schema,
             {
-                "header": {"stamp": _stamp(scan.stamp_s), "frame_id": scan.frame_id},
+                "header": {"stamp": _stamp(time_ns), "frame_id": scan.frame_id},
                 "angle_min": scan.angle_min,
                 "angle_max": scan.angle_max,
                 "angle_increment": scan.angle_increment,

@@ -252,3 +252,28 @@ def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
     assert process.returncode == 130, err
     assert err.strip().splitlines()[-1] == "pedlab gait: stopped (Ctrl-C)"
     assert not output.exists()
+
+
+@pytest.mark.parametrize(
+    ("given", "epoch_s"), [("2026-12-16T12:00:00Z", 1797422400.0), ("1797422400.5", 1797422400.5)]
+)
+def test_scan_stamps_start_at_the_wall_clock_time_asked(
+    given: str, epoch_s: float, gait_file: Path, tmp_path: Path
+) -> None:
+    from robot.log import read_scans
+
+    path = tmp_path / "s.mcap"
+    assert main(["scan", "--gait", str(gait_file), "--start-time", given, "-o", str(path)]) == 0
+    scans = read_scans(path)
+    assert scans[0].scan.stamp_s == pytest.approx(epoch_s, abs=1e-6)
+    assert scans[1].scan.stamp_s - scans[0].scan.stamp_s == pytest.approx(1 / 75, abs=1e-6)
+    assert main(["track", str(path), "-o", str(tmp_path / "t.parquet")]) == 0
+
+
+@pytest.mark.parametrize("given", ["yesterday", "-5", "1e12", "nan"])
+def test_a_start_time_that_is_no_time_is_one_line(
+    given: str, gait_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["scan", "--gait", str(gait_file), "--start-time", given, "-o", str(tmp_path / "s.mcap")]
+    _refused(argv, capsys, "--start-time must be")
+    assert not (tmp_path / "s.mcap").exists()

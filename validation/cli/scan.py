@@ -89,6 +89,13 @@ def _add_scan(commands: Any) -> None:
     scan.add_argument("--robot-turn-rate", type=float, default=0.0, help="turn rate [deg/s]")
     scan.add_argument("--seed", type=int, default=0, help="noise seed (default %(default)s)")
     scan.add_argument(
+        "--start-time",
+        default=None,
+        help="stamp the first scan at this wall-clock time: ISO 8601 (2026-12-16T12:00:00Z; "
+        "UTC without a zone) or seconds since the Unix epoch (default: the simulation's clock, "
+        "from 0 s)",
+    )
+    scan.add_argument(
         "-o",
         "--output",
         type=Path,
@@ -106,6 +113,7 @@ def _run_scan(args: argparse.Namespace) -> int:
     from robot.model import PowerBot
 
     outputs = Outputs([args.output], inputs=[args.gait] if args.gait else [], force=args.force)
+    _start_ns(args.start_time)  # a bad time fails before any work
     changes = {}
     if args.noise is not None:
         changes["noise_sigma_m"] = args.noise
@@ -122,9 +130,41 @@ def _run_scan(args: argparse.Namespace) -> int:
         logged = _scan_crowd(args, spec, scene, start, rng)
     offset = PowerBot.load().transform_laser_to_base[:3, 3]
     with outputs:
-        path = write_scans(args.output, logged, laser_in_base=tuple(offset))
+        path = write_scans(
+            args.output, logged, laser_in_base=tuple(offset), start_ns=_start_ns(args.start_time)
+        )
     print(f"wrote {path}: {len(logged)} scans of {spec.beams} beams at {spec.rate_hz:g} Hz")
     return 0
+
+
+def _start_ns(text: str | None) -> int:
+    """``--start-time`` as nanoseconds since the Unix epoch (0 when not given).
+
+    Raises:
+        ValueError: Naming the value and the forms accepted, for a time that is neither, or
+            outside what a ROS stamp holds (1970 to 2038).
+    """
+    import datetime
+    import math
+
+    if text is None:
+        return 0
+    try:
+        seconds = float(text)
+    except ValueError:
+        try:
+            when = datetime.datetime.fromisoformat(text.replace("Z", "+00:00"))
+        except ValueError:
+            raise ValueError(
+                f"--start-time must be an ISO 8601 time (2026-12-16T12:00:00Z) or seconds "
+                f"since the Unix epoch, got {text!r}"
+            ) from None
+        if when.tzinfo is None:
+            when = when.replace(tzinfo=datetime.UTC)
+        seconds = when.timestamp()
+    if not (math.isfinite(seconds) and 0.0 <= seconds < 2**31 - 3600):
+        raise ValueError(f"--start-time must be within 1970-2038 (a ROS stamp), got {text!r}")
+    return round(seconds * 1e9)
 
 
 def _scene(name: str) -> Scene:
