@@ -105,6 +105,27 @@ def test_help_says_what_each_command_writes() -> None:
     assert "_meshes" in result.stdout
 
 
+def test_every_option_that_has_a_default_says_it() -> None:
+    import argparse
+
+    from validation.cli import build_parser
+
+    parser, _ = build_parser()
+    (commands,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    silent = [
+        f"{name} {action.option_strings[-1]}"
+        for name, command in commands.choices.items()
+        for action in command._actions
+        if action.option_strings
+        and not isinstance(action, argparse._HelpAction | argparse._StoreTrueAction)
+        and "default" not in (action.help or "")
+        and not (action.default is None and "write" in (action.help or ""))  # optional outputs
+        and "address" not in (action.help or "")  # a scheduler: none unless given
+        and "TOML" not in (action.help or "")  # --params: none unless given
+    ]
+    assert not silent, f"options whose help does not say their default: {silent}"
+
+
 def test_help_lists_the_valid_names_and_every_writer_takes_force(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:

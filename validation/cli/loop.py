@@ -92,10 +92,16 @@ def _add_encounter(commands: Any) -> None:
     )
     encounter.add_argument("--seed", type=int, default=0, help="run seed (default %(default)s)")
     encounter.add_argument(
-        "--p-comply", type=float, default=None, help="the pedestrian's compliance, in [0, 1]"
+        "--p-comply",
+        type=float,
+        default=None,
+        help="the pedestrian's compliance, in [0, 1] (default: the scenario's)",
     )
     encounter.add_argument(
-        "--p-right", type=float, default=None, help="its preference for the right, in [0, 1]"
+        "--p-right",
+        type=float,
+        default=None,
+        help="its preference for the right, in [0, 1] (default: the scenario's)",
     )
     encounter.add_argument(
         "--noise", type=float, default=None, help="range noise sigma [m] (default: the preset's)"

@@ -73,8 +73,18 @@ def _add_scan(commands: Any) -> None:
         help="gait file from `pedlab gait` (default: a normal walk of 6 steps, made now)",
     )
     add_spec_argument(scan)
-    scan.add_argument("--noise", type=float, default=None, help="range noise sigma [m]")
-    scan.add_argument("--dropout", type=float, default=None, help="dropout probability")
+    scan.add_argument(
+        "--noise",
+        type=float,
+        default=None,
+        help="range noise sigma, in [0, 1] m (default: the preset's)",
+    )
+    scan.add_argument(
+        "--dropout",
+        type=float,
+        default=None,
+        help="probability a beam returns nothing, in [0, 1) (default: the preset's)",
+    )
     scan.add_argument(
         "--robot-x", type=float, default=None, help="start x [m] (default 5, crowds 0)"
     )
@@ -85,8 +95,12 @@ def _add_scan(commands: Any) -> None:
         default=None,
         help="start heading [deg] (default 180, facing the walker; crowds 0)",
     )
-    scan.add_argument("--robot-speed", type=float, default=0.0, help="forward speed [m/s]")
-    scan.add_argument("--robot-turn-rate", type=float, default=0.0, help="turn rate [deg/s]")
+    scan.add_argument(
+        "--robot-speed", type=float, default=0.0, help="forward speed [m/s] (default 0: standing)"
+    )
+    scan.add_argument(
+        "--robot-turn-rate", type=float, default=0.0, help="turn rate [deg/s] (default 0)"
+    )
     scan.add_argument("--seed", type=int, default=0, help="noise seed (default %(default)s)")
     scan.add_argument(
         "--start-time",
