@@ -382,11 +382,14 @@ def test_scan_and_track_work_with_no_arguments(tmp_path: Path) -> None:
     track = _pedlab("track", cwd=tmp_path)
     assert track.returncode == 0, track.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "scans.gait.parquet",  # the walk made for the scan: its ground truth
         "scans.mcap",
         "tracks.params.toml",
         "tracks.parquet",
     ]
     assert "landings" in track.stdout
+    truth = GaitTrajectory.load(tmp_path / "scans.gait.parquet")
+    assert len(truth.events_of("heel_strike")) >= 6
     from estimation.tracker import TrackerParameters
 
     written = (tmp_path / "tracks.params.toml").read_text()

@@ -17,6 +17,7 @@ from validation.cli.arguments import (
 )
 
 if TYPE_CHECKING:
+    from biped.trajectory import GaitTrajectory
     from robot.base import BaseState
     from robot.laser import LaserSpec
     from robot.log import LoggedScan
@@ -126,7 +127,14 @@ def _run_scan(args: argparse.Namespace) -> int:
     from robot.log import write_scans
     from robot.model import PowerBot
 
-    outputs = Outputs([args.output], inputs=[args.gait] if args.gait else [], force=args.force)
+    # Without --gait the walk made here is the scans' ground truth: it is written beside them.
+    made_walk = args.output.with_name(args.output.stem + ".gait.parquet")
+    walk_made_here = args.gait is None and args.walkers == 1
+    outputs = Outputs(
+        [args.output] + ([made_walk] if walk_made_here else []),
+        inputs=[args.gait] if args.gait else [],
+        force=args.force,
+    )
     _start_ns(args.start_time)  # a bad time fails before any work
     changes = {}
     if args.noise is not None:
@@ -138,8 +146,9 @@ def _run_scan(args: argparse.Namespace) -> int:
     scene = _scene(args.scene)
     start = _start(args)
     rng = np.random.default_rng(args.seed)
+    walk = None
     if args.walkers == 1:
-        logged = _scan_one(args, spec, scene, start, rng)
+        walk, logged = _scan_one(args, spec, scene, start, rng)
     else:
         logged = _scan_crowd(args, spec, scene, start, rng)
     offset = PowerBot.load().transform_laser_to_base[:3, 3]
@@ -147,7 +156,11 @@ def _run_scan(args: argparse.Namespace) -> int:
         path = write_scans(
             args.output, logged, laser_in_base=tuple(offset), start_ns=_start_ns(args.start_time)
         )
+        if walk_made_here and walk is not None:
+            walk.save(made_walk)
     print(f"wrote {path}: {len(logged)} scans of {spec.beams} beams at {spec.rate_hz:g} Hz")
+    if walk_made_here:
+        print(f"wrote {made_walk}: the walk scanned (its ground truth, as `pedlab gait` writes)")
     return 0
 
 
@@ -212,7 +225,7 @@ def _start(args: argparse.Namespace) -> BaseState:
 
 def _scan_one(
     args: argparse.Namespace, spec: LaserSpec, scene: Scene, start: BaseState, rng: Any
-) -> list[LoggedScan]:
+) -> tuple[GaitTrajectory, list[LoggedScan]]:
     """The gait file's walk (or a normal one) scanned, with the scene."""
     from biped.trajectory import GaitTrajectory
     from robot.model import PowerBot
@@ -244,7 +257,7 @@ def _scan_one(
     hidden = by_stage(rear_leg_hidden_fraction(scans))
     print(f"rear leg hidden (both feet in the scan plane): {hidden}")
     print(f"a foot above the scan plane: {by_stage(out_of_plane_fraction(scans))}")
-    return [s.logged for s in scans]
+    return walk, [s.logged for s in scans]
 
 
 def _scan_crowd(
