@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
+
 import numpy as np
 import pytest
 
@@ -10,6 +14,20 @@ from biped.model import HumanModel
 from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
+
+
+_CACHE: list[str] = []
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """The commands' swing cache in a folder of the session's own, not the user's."""
+    _CACHE.append(tempfile.mkdtemp(prefix="pedlab-swings-"))
+    os.environ["PEDLAB_CACHE_DIR"] = _CACHE[0]
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    for folder in _CACHE:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

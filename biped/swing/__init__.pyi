@@ -1,4 +1,4 @@
-from biped.swing.cache import SwingCache
+from biped.swing.cache import SwingCache, default_cache_folder
 from biped.swing.model import SegmentParameters, planar_swing_model
 from biped.swing.problem import SwingProblem, SwingSpec, build_swing_problem
 from biped.swing.solution import SwingSolution, SwingVerification, solve_swing
@@ -11,6 +11,7 @@ __all__ = [
     "SwingSpec",
     "SwingVerification",
     "build_swing_problem",
+    "default_cache_folder",
     "planar_swing_model",
     "solve_swing",
 ]

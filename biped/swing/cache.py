@@ -19,7 +19,27 @@ from biped.swing.problem import (
 from biped.swing.solution import SwingSolution, solve_swing
 from common.files import write_atomic
 
-__all__ = ["FORMULATION_VERSION", "SwingCache"]
+__all__ = ["CACHE_ENVIRONMENT", "FORMULATION_VERSION", "SwingCache", "default_cache_folder"]
+
+CACHE_ENVIRONMENT = "PEDLAB_CACHE_DIR"
+"""The environment variable that names where the commands keep solved swings."""
+
+
+def default_cache_folder() -> Path:
+    """Where the ``pedlab`` commands keep solved swings, shared by all their runs.
+
+    ``$PEDLAB_CACHE_DIR`` if set, else ``$XDG_CACHE_HOME/pedlab/swings`` (by default
+    ``~/.cache/pedlab/swings``). Each solution is one ``.npz`` named by the digest of what it
+    solves, written atomically: any number of processes may share the folder, and deleting it
+    only costs the solves again.
+    """
+    import os
+
+    chosen = os.environ.get(CACHE_ENVIRONMENT)
+    if chosen:
+        return Path(chosen)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "pedlab" / "swings"
 
 
 FORMULATION_VERSION = 1

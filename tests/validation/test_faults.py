@@ -277,3 +277,20 @@ def test_a_start_time_that_is_no_time_is_one_line(
     argv = ["scan", "--gait", str(gait_file), "--start-time", given, "-o", str(tmp_path / "s.mcap")]
     _refused(argv, capsys, "--start-time must be")
     assert not (tmp_path / "s.mcap").exists()
+
+
+def test_solved_swings_live_in_one_folder_not_in_the_outputs(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from biped.swing import default_cache_folder
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("PEDLAB_CACHE_DIR", str(cache))
+    assert default_cache_folder() == cache
+    folder = tmp_path / "enc"
+    assert main(["encounter", "--controller", "none", "--no-replay", "-o", str(folder)]) == 0
+    assert not (folder / "swing-cache").exists()
+    assert list(cache.glob("*.npz"))
+    monkeypatch.delenv("PEDLAB_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert default_cache_folder() == tmp_path / "xdg" / "pedlab" / "swings"

@@ -210,7 +210,7 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 
 def _run_encounter(args: argparse.Namespace) -> int:
-    from biped.swing import SwingCache
+    from biped.swing import SwingCache, default_cache_folder
     from common.checks import check_in_range
     from control import make_controller
     from validation.reports.encounter import write_encounter_report
@@ -234,8 +234,8 @@ def _run_encounter(args: argparse.Namespace) -> int:
     controller = make_controller(args.controller)
     outputs = Outputs(folders=[args.output], force=args.force)
     with outputs:
-        # Swing solutions are kept in the output folder: a second run there skips the OCPs.
-        cache = SwingCache(args.output / "swing-cache")
+        # Solved swings are kept for every later run (biped.swing.default_cache_folder).
+        cache = SwingCache(default_cache_folder())
         record = run_encounter(chosen, controller, seed=args.seed, cache=cache)
         if args.no_replay:  # no replay of an earlier run is left beside this one
             (args.output / "replay.html").unlink(missing_ok=True)
@@ -260,11 +260,12 @@ def _run_encounter(args: argparse.Namespace) -> int:
         f"{record.duration_s:.1f} s simulated at {record.real_time_factor:.1f}x real time"
     )
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())
-    print(f"wrote {args.output}: {', '.join(written)} (and swing-cache/, the swings solved)")
+    print(f"wrote {args.output}: {', '.join(written)}")
     return 0
 
 
 def _run_evaluate(args: argparse.Namespace) -> int:
+    from biped.swing import default_cache_folder
     from control import CONTROLLERS
     from validation.compare.evaluation import evaluate
     from validation.progress import ProgressBar
@@ -284,7 +285,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     done = _earlier_runs(args.output, settings, resume=args.resume, force=args.force)
     if done:
         print(f"{len(done)} runs kept from {args.output}")
-    cache = args.output / "swing-cache"
+    cache = default_cache_folder()
     with _Journal(args.output / JOURNAL, settings) as journal:
         rows, timings = evaluate(
             args.trials,

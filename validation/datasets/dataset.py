@@ -504,7 +504,9 @@ def _generate(
             records[p.index] = done
         else:
             todo.append(p)
-    cache = root / "swing-cache"
+    from biped.swing import default_cache_folder
+
+    cache = default_cache_folder()  # shared by every run (biped.swing.default_cache_folder)
     jobs = [(p, str(samples_dir / f"{p.index:06d}"), formats, str(cache)) for p in todo]
     finished = len(records)
     if progress is not None:
