@@ -15,7 +15,6 @@ from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
 
-
 _CACHE: list[str] = []
 
 
