@@ -101,6 +101,17 @@ class LoggedScan:
     base: BaseState | None
 
 
+_FOREVER = "\n    sec: 2147483647\n    nsec: 4294967295"
+LATCHED_QOS = (
+    "- history: 1\n  depth: 1\n  reliability: 1\n  durability: 1\n"
+    f"  deadline:{_FOREVER}\n  lifespan:{_FOREVER}\n  liveliness: 1\n"
+    f"  liveliness_lease_duration:{_FOREVER}\n  avoid_ros_namespace_conventions: false\n"
+)
+"""The QoS rosbag2 records for a latched topic (reliable, transient local, depth 1), as its
+``offered_qos_profiles`` YAML: players and Foxglove then hand ``/tf_static`` to late
+subscribers, as ROS does."""
+
+
 def _stamp(nanoseconds: int) -> dict[str, int]:
     return {"sec": nanoseconds // 1_000_000_000, "nanosec": nanoseconds % 1_000_000_000}
 
@@ -154,6 +165,16 @@ def mcap_bytes(
     writer = Writer(buffer)
     scan_schema = writer.register_msgdef("sensor_msgs/msg/LaserScan", LASER_SCAN_MSGDEF)
     tf_schema = writer.register_msgdef("tf2_msgs/msg/TFMessage", TF_MESSAGE_MSGDEF)
+    # /tf_static is latched: its channel carries the QoS. mcap_ros2's Writer registers a
+    # channel without metadata on its first message, so it is registered here first
+    # (its private fields, of the pinned mcap-ros2-support).
+    static_id = writer._writer.register_channel(
+        topic="/tf_static",
+        message_encoding="cdr",
+        schema_id=tf_schema.id,
+        metadata={"offered_qos_profiles": LATCHED_QOS},
+    )
+    writer._channel_ids["/tf_static"] = static_id
     first = True
     for logged in scans:
         scan = logged.scan

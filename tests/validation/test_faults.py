@@ -228,6 +228,12 @@ def test_every_file_says_which_pedlab_wrote_it(
         (record,) = [m for m in make_reader(stream).iter_metadata() if m.name == "pedlab"]
     assert record.metadata["pedlab_version"] == version
     assert json.loads(record.metadata["laser_in_base_m"]) == pytest.approx([0.251, 0.0, 0.1])
+    with scan_file.open("rb") as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    qos = {c.topic: c.metadata.get("offered_qos_profiles", "") for c in summary.channels.values()}
+    assert "durability: 1" in qos["/tf_static"]  # latched: transient local
+    assert qos["/scan"] == ""
 
 
 def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(

@@ -306,7 +306,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     print(format_table(summary), end="")
     factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
-    print(f"wrote {args.output / 'report.html'}")
+    written = sorted(p.name for p in args.output.iterdir() if p.is_file())
+    print(f"wrote {args.output}: {', '.join(written)}")
     return 0
 
 

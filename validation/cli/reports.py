@@ -153,7 +153,8 @@ def _run_report(args: argparse.Namespace) -> int:
         )
     with outputs:
         metrics = write_estimator_report(args.output, trials, walks, runs, crowd=crowd)
-    print(f"wrote {args.output / 'report.html'}, metrics.json and the plots")
+    written = sorted(p.name for p in args.output.iterdir() if p.is_file())
+    print(f"wrote {args.output}: {', '.join(written)}")
     variants = cast("dict[str, dict[str, float]]", metrics["variants"])
     for name, values in variants.items():
         print(
