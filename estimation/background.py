@@ -158,17 +158,7 @@ class StaticWorldModel:
 
     def _static_since(self, points: np.ndarray) -> np.ndarray:
         """Per point, when the oldest static cell at or next to it began (``inf``: none)."""
-        points = np.asarray(points, dtype=float).reshape(-1, 2)
-        if points.shape[0] == 0 or self._keys.size == 0:
-            return np.full(points.shape[0], np.inf)
-        index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
-        around = index[:, None, :] + _NEIGHBOURS[None, :, :]
-        keys = (around[..., 0] << 32) | around[..., 1]
-        where = np.searchsorted(self._keys, keys)
-        where = np.minimum(where, self._keys.size - 1)
-        known = self._keys[where] == keys
-        static = known & (self._score[where] >= self.parameters.threshold)
-        return np.where(static, self._since[where], np.inf).min(axis=1)
+        return self._since_scored(points, self.parameters.threshold)
 
     def hit_since(self, points: np.ndarray) -> np.ndarray:
         """Per point, since when the cells at and around it have been hit, shape (n,) [s].
@@ -178,6 +168,13 @@ class StaticWorldModel:
         become static, has been hit for as long as it has been in view; a place a foot stood
         in, for as long as the foot stood there. ``inf`` where no cell is hit.
         """
+        return self._since_scored(points, 0.05)
+
+    def _since_scored(self, points: np.ndarray, score: float) -> np.ndarray:
+        """Per point, the oldest start of the cells at and around it scoring ``score`` or more.
+
+        ``inf`` where there is none.
+        """
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if points.shape[0] == 0 or self._keys.size == 0:
             return np.full(points.shape[0], np.inf)
@@ -185,8 +182,8 @@ class StaticWorldModel:
         around = index[:, None, :] + _NEIGHBOURS[None, :, :]
         keys = (around[..., 0] << 32) | around[..., 1]
         where = np.minimum(np.searchsorted(self._keys, keys), self._keys.size - 1)
-        hit = (self._keys[where] == keys) & (self._score[where] >= 0.05)
-        return np.where(hit, self._since[where], np.inf).min(axis=1)
+        scored = (self._keys[where] == keys) & (self._score[where] >= score)
+        return np.where(scored, self._since[where], np.inf).min(axis=1)
 
     def on_background(self, candidates: list[LegCandidate]) -> list[bool]:
         """For each candidate, whether it lies on background (module docstring)."""
