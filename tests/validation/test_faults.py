@@ -300,3 +300,31 @@ def test_solved_swings_live_in_one_folder_not_in_the_outputs(
     monkeypatch.delenv("PEDLAB_CACHE_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert default_cache_folder() == tmp_path / "xdg" / "pedlab" / "swings"
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+def test_a_killed_dataset_run_leaves_no_worker_and_resumes(tmp_path: Path) -> None:
+    from validation.datasets.dataset import verify_dataset
+
+    script = str(Path(sys.executable).with_name("pedlab"))
+    folder = tmp_path / "ds"
+    common = ["dataset", "-n", "4", "--workers", "2", "-o", str(folder)]
+    parent = subprocess.Popen(
+        [script, *common], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
+    workers: list[int] = []
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and parent.poll() is None:
+        workers = workers if len(workers) >= 2 else _children(parent.pid)
+        if len(workers) >= 2 and any(folder.glob("samples/*/done.json")):
+            break  # a sample finished: the workers are busy with the next ones
+        time.sleep(0.1)
+    assert parent.poll() is None and len(workers) >= 2, "the dataset ended before the kill"
+    parent.kill()
+    parent.wait(timeout=30)
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not [w for w in workers if _alive(w)], "workers outlived their parent by 5 s"
+    assert main([*common, "--resume"]) == 0
+    assert verify_dataset(folder) == []
