@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -145,6 +146,20 @@ def test_a_run_saves_and_loads(encounter: EncounterRecord, tmp_path: Path) -> No
     assert loaded.control_events == encounter.control_events
     assert loaded.estimated_landings == encounter.estimated_landings
     assert loaded.scenario == encounter.scenario and loaded.end == encounter.end
+    assert loaded.wall_s == encounter.wall_s and loaded.timings == encounter.timings
+
+
+def test_two_equal_runs_save_equal_files_but_for_their_wall_clock(
+    swing_cache: SwingCache, tmp_path: Path
+) -> None:
+    a = run_encounter(SHORT, "guidance", seed=3, cache=swing_cache)
+    b = run_encounter(SHORT, "guidance", seed=3, cache=swing_cache)
+    a.save(tmp_path / "a")
+    b.save(tmp_path / "b")
+    for name in ("run.parquet", "run.json"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    clock = json.loads((tmp_path / "a" / "timing.json").read_text())
+    assert clock["wall_s"] == a.wall_s > 0
 
 
 def test_a_record_of_another_schema_is_refused(encounter: EncounterRecord, tmp_path: Path) -> None:

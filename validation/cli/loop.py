@@ -78,7 +78,8 @@ def _add_encounter(commands: Any) -> None:
         "ahead, the pedestrian starting there, face to face) with voluntary guidance. Prints "
         "the outcome and writes to the output folder report.html (top view, a Fig. 9-style "
         "plot, separation, the pedestrian's decisions), the PNGs, outcome.json, run.parquet + "
-        "run.json (replay with `pedlab view DIR`) and replay.html (meshcat, offline).",
+        "run.json (replay with `pedlab view DIR`), timing.json (the wall clock) and replay.html "
+        "(meshcat, offline).",
     )
     encounter.add_argument(
         "--scenario",

@@ -26,11 +26,13 @@ reports and the replay.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -185,7 +187,9 @@ class EncounterRecord:
     def save(self, folder: str | Path) -> tuple[Path, Path]:
         """Write ``run.parquet`` (one row per scan) and ``run.json`` (the rest) to ``folder``.
 
-        Each file is written to a temporary name, then renamed.
+        What differs between two equal runs — the wall-clock times — goes to ``timing.json``
+        beside them, so that equal runs give equal ``run.parquet`` and ``run.json``. Each file
+        is written to a temporary name, then renamed.
         """
         return _save_record(self, Path(folder))
 
@@ -515,8 +519,9 @@ def _estimate_of(
     return best if float(np.hypot(*(best.body_position - truth))) <= ESTIMATE_OF_M else None
 
 
-RECORD_SCHEMA_VERSION = 3
-"""Version of the files :meth:`EncounterRecord.save` writes."""
+RECORD_SCHEMA_VERSION = 4
+"""Version of the files :meth:`EncounterRecord.save` writes (4: the wall-clock times moved
+from run.json to timing.json)."""
 
 _COLUMNS = {
     "robot": ("robot_x_m", "robot_y_m", "robot_yaw_rad", "robot_v_mps", "robot_omega_radps"),
@@ -573,8 +578,6 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         "controller": record.controller,
         "seed": record.seed,
         "end": record.end,
-        "wall_s": record.wall_s,
-        "timings": record.timings,
         "goal_xy": record.goal_xy.tolist(),
         "footprint_m": record.footprint_m.tolist(),
         "estimated_landings": [list(landing) for landing in record.estimated_landings],
@@ -588,6 +591,8 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     run = write_atomic(folder / "run.parquet", buffer.getvalue())
     info = write_atomic(folder / "run.json", json.dumps(meta, indent=2, allow_nan=True))
+    clock = {"wall_s": record.wall_s, "timings": record.timings}
+    write_atomic(folder / "timing.json", json.dumps(clock, indent=2, allow_nan=True))
     return run, info
 
 
@@ -603,6 +608,10 @@ def load_record(folder: str | Path) -> EncounterRecord:
     import pyarrow.parquet as pq
 
     folder = Path(folder)
+    clock: dict[str, Any] = {"wall_s": math.nan, "timings": {}}
+    if (folder / "timing.json").is_file():  # the wall clock, absent in a copied record
+        with contextlib.suppress(json.JSONDecodeError):
+            clock = json.loads((folder / "timing.json").read_text())
     try:
         meta = json.loads((folder / "run.json").read_text())
     except json.JSONDecodeError as err:
@@ -640,8 +649,8 @@ def load_record(folder: str | Path) -> EncounterRecord:
             footprint_m=np.array(meta["footprint_m"]),
             goal_xy=np.array(meta["goal_xy"]),
             end=str(meta["end"]),
-            wall_s=float(meta["wall_s"]),
-            timings={k: float(v) for k, v in meta["timings"].items()},
+            wall_s=float(clock.get("wall_s", math.nan)),
+            timings={k: float(v) for k, v in dict(clock.get("timings", {})).items()},
             others=list(meta["others"]),
             scene=Scene.from_text(meta["scene"], folder / "run.json"),
             **arrays,
