@@ -135,6 +135,7 @@ def write_scans(
     *,
     laser_in_base: tuple[float, float, float] | None = None,
     start_ns: int = 0,
+    metadata: dict[str, str] | None = None,
 ) -> Path:
     """Write scans and robot poses to an MCAP file (temporary name, then rename).
 
@@ -145,8 +146,13 @@ def write_scans(
             by default the PowerBot URDF's.
         start_ns: Added to every stamp [ns since the Unix epoch]: 0 keeps the simulation's
             clock (stamps from 0 s, 1970 to a viewer that shows dates).
+        metadata: More entries for the file's ``pedlab`` metadata record (e.g. the laser
+            spec).
     """
-    return write_atomic(path, mcap_bytes(scans, laser_in_base=laser_in_base, start_ns=start_ns))
+    return write_atomic(
+        path,
+        mcap_bytes(scans, laser_in_base=laser_in_base, start_ns=start_ns, metadata=metadata),
+    )
 
 
 def mcap_bytes(
@@ -154,6 +160,7 @@ def mcap_bytes(
     *,
     laser_in_base: tuple[float, float, float] | None = None,
     start_ns: int = 0,
+    metadata: dict[str, str] | None = None,
 ) -> bytes:
     """The MCAP file :func:`write_scans` writes, as bytes."""
     if laser_in_base is None:
@@ -236,6 +243,7 @@ def mcap_bytes(
             "pedlab_version": pedlab_version(),
             "frames": "odom -> base_footprint -> the scans' frame_id (tf, /tf_static)",
             "laser_in_base_m": json.dumps(list(laser_in_base)),
+            **(metadata or {}),
         },
     )
     writer.finish()

@@ -224,10 +224,15 @@ def test_every_file_says_which_pedlab_wrote_it(
     assert main(["track", str(scan_file), "-o", str(tracks)]) == 0
     for parquet in (gait_file, tracks):
         assert json.loads(pq.read_schema(parquet).metadata[b"pedlab"])["pedlab_version"] == version
+    from estimation.tracker import TrackerParameters
+
+    meta = json.loads(pq.read_schema(tracks).metadata[b"pedlab"])
+    assert TrackerParameters.from_toml(meta["parameters"]) == TrackerParameters()
     with scan_file.open("rb") as stream:
         (record,) = [m for m in make_reader(stream).iter_metadata() if m.name == "pedlab"]
     assert record.metadata["pedlab_version"] == version
     assert json.loads(record.metadata["laser_in_base_m"]) == pytest.approx([0.251, 0.0, 0.1])
+    assert json.loads(record.metadata["laser_spec"])["rate_hz"] == 75.0
     with scan_file.open("rb") as stream:
         summary = make_reader(stream).get_summary()
     assert summary is not None

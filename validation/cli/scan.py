@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -154,7 +156,16 @@ def _run_scan(args: argparse.Namespace) -> int:
     offset = PowerBot.load().transform_laser_to_base[:3, 3]
     with outputs:
         path = write_scans(
-            args.output, logged, laser_in_base=tuple(offset), start_ns=_start_ns(args.start_time)
+            args.output,
+            logged,
+            laser_in_base=tuple(offset),
+            start_ns=_start_ns(args.start_time),
+            metadata={
+                "laser_spec": json.dumps(dataclasses.asdict(spec), sort_keys=True),
+                "scene": scene.name,
+                "walkers": str(args.walkers),
+                "seed": str(args.seed),
+            },
         )
         if walk_made_here and walk is not None:
             walk.save(made_walk)

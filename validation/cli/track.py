@@ -165,6 +165,7 @@ def run(args: argparse.Namespace) -> int:
         "scans": len(log.scans),
         "rows": "every tracked person" if args.unseen else "persons with a leg measured",
         "retrodicted": bool(args.retrodict),
+        "parameters": parameters.to_toml(),
     }
     picture = None
     if args.plot is not None:
