@@ -186,28 +186,30 @@ def _run_demo(args: argparse.Namespace) -> int:
     from validation import viewer
     from validation.progress import ProgressBar
 
-    Outputs(folders=[args.output], force=args.force)
-    human = HumanModel.for_subject(DEFAULT_HEIGHT_M, DEFAULT_MASS_KG)
-    urdf = human.export_urdf(args.output / "human.urdf")
-    page = viewer.write_human_page(human, args.output / "human.html")
-    print(f"wrote {urdf}, {urdf.parent / 'human_meshes'}/ and {page}")
-    from robot.model import PowerBot
+    with Outputs(folders=[args.output], force=args.force):  # a failed demo leaves none
+        human = HumanModel.for_subject(DEFAULT_HEIGHT_M, DEFAULT_MASS_KG)
+        urdf = human.export_urdf(args.output / "human.urdf")
+        page = viewer.write_human_page(human, args.output / "human.html")
+        print(f"wrote {urdf}, {urdf.parent / 'human_meshes'}/ and {page}")
+        from robot.model import PowerBot
 
-    walker = Walker(
-        human,
-        GaitParameters.normal(height_m=DEFAULT_HEIGHT_M),
-        section_height_m=PowerBot.load().laser_height_m,
-    )
-    walk = walker.walk(8, progress=ProgressBar())
-    gait = walk.save(args.output / "gait.parquet")
-    gait_page = viewer.write_gait_page(walk, args.output / "gait.html")
-    print(f"wrote {gait} ({walk.time_s[-1]:.1f} s of walking) and {gait_page}")
-    # The main job: the seed's experiment in closed loop, with voluntary guidance.
-    parser = argparse.ArgumentParser(prog="pedlab")
-    _add_encounter(parser.add_subparsers(dest="command"))
-    # The demo's folder was checked above: its encounter replaces the last demo's.
-    encounter = parser.parse_args(["encounter", "--force", "-o", str(args.output / "encounter")])
-    return _run_encounter(encounter)
+        walker = Walker(
+            human,
+            GaitParameters.normal(height_m=DEFAULT_HEIGHT_M),
+            section_height_m=PowerBot.load().laser_height_m,
+        )
+        walk = walker.walk(8, progress=ProgressBar())
+        gait = walk.save(args.output / "gait.parquet")
+        gait_page = viewer.write_gait_page(walk, args.output / "gait.html")
+        print(f"wrote {gait} ({walk.time_s[-1]:.1f} s of walking) and {gait_page}")
+        # The main job: the seed's experiment in closed loop, with voluntary guidance.
+        parser = argparse.ArgumentParser(prog="pedlab")
+        _add_encounter(parser.add_subparsers(dest="command"))
+        # The demo's folder is checked: its encounter replaces the last demo's.
+        encounter = parser.parse_args(
+            ["encounter", "--force", "-o", str(args.output / "encounter")]
+        )
+        return _run_encounter(encounter)
 
 
 def _run_encounter(args: argparse.Namespace) -> int:
