@@ -333,3 +333,34 @@ def test_a_killed_dataset_run_leaves_no_worker_and_resumes(tmp_path: Path) -> No
     assert not [w for w in workers if _alive(w)], "workers outlived their parent by 5 s"
     assert main([*common, "--resume"]) == 0
     assert verify_dataset(folder) == []
+
+
+def test_ctrl_c_of_a_dataset_run_on_two_workers_is_one_line_and_keeps_finished_samples(
+    tmp_path: Path,
+) -> None:
+    import os
+
+    from validation.datasets.dataset import verify_dataset
+
+    script = str(Path(sys.executable).with_name("pedlab"))
+    folder = tmp_path / "ds"
+    common = ["dataset", "-n", "4", "--workers", "2", "-o", str(folder)]
+    process = subprocess.Popen(
+        [script, *common],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and process.poll() is None:
+        if any(folder.glob("samples/*/done.json")):
+            break
+        time.sleep(0.1)
+    assert process.poll() is None, "the dataset ended before Ctrl-C"
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal sends it: to the whole group
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130
+    assert err.strip().splitlines()[-1] == "pedlab dataset: stopped (Ctrl-C)"
+    assert main([*common, "--resume"]) == 0
+    assert verify_dataset(folder) == []
