@@ -521,7 +521,7 @@ def _estimate_of(
 
 RECORD_SCHEMA_VERSION = 4
 """Version of the files :meth:`EncounterRecord.save` writes (4: the wall-clock times moved
-from run.json to timing.json)."""
+from run.json to timing.json, and the time column is ``t_s`` as in every pedlab table)."""
 
 _COLUMNS = {
     "robot": ("robot_x_m", "robot_y_m", "robot_yaw_rad", "robot_v_mps", "robot_omega_radps"),
@@ -531,7 +531,7 @@ _COLUMNS = {
 """Arrays stored one column per component, the unit in each name."""
 
 _ARRAYS = (
-    ("time_s", "time_s"),
+    ("time_s", "t_s"),  # every pedlab table names its time column t_s
     ("q", "q"),
     ("ranges", "ranges_m"),
     ("section_centroid", "section_centroid_m"),
