@@ -444,17 +444,60 @@ def generate_dataset(
     root = Path(folder)
     if root.is_file():
         raise IsADirectoryError(20, "the output is a file, not a folder", str(root))
-    made = not root.exists() or not any(root.iterdir())
-    try:
-        with _locked(root):
-            return _generate(
-                root, count, seed, workers, spec, formats, resume, force, scheduler, scene,
-                walkers, crowd, progress,
-            )  # fmt: skip
-    except BaseException:
-        if made and not _any_sample(root):
-            shutil.rmtree(root, ignore_errors=True)  # nothing of value was made
-        raise
+    with _writing(root):
+        samples_dir = root / "samples"
+        generation: dict[str, object] = {
+            "n": count,
+            "seed": seed,
+            "spec": spec,
+            "formats": list(formats),
+        }
+        if crowd:
+            generation.update(scene=scene, walkers=walkers)
+        _prepare_folder(root, generation, resume=resume, force=force)
+        children = np.random.SeedSequence(seed).spawn(count)
+        parameters: list[SampleParameters | CrowdSampleParameters] = [
+            sample_crowd_parameters(i, np.random.default_rng(child), spec, scene, walkers)
+            if crowd
+            else sample_parameters(i, np.random.default_rng(child), spec)
+            for i, child in enumerate(children)
+        ]
+        records: dict[int, dict[str, dict[str, object]]] = {}
+        todo = []
+        for p in parameters:
+            folder_i = samples_dir / f"{p.index:06d}"
+            done = _sample_done(folder_i) if resume else None
+            if done is not None:
+                records[p.index] = done
+            else:
+                todo.append(p)
+        from biped.swing import default_cache_folder
+
+        cache = default_cache_folder()  # shared by every run (biped.swing.default_cache_folder)
+        jobs = [(p, str(samples_dir / f"{p.index:06d}"), formats, str(cache)) for p in todo]
+        finished = len(records)
+        if progress is not None:
+            progress("sample", finished, count)
+        for _, (index, record) in map_jobs(_work, jobs, workers=workers, scheduler=scheduler):
+            records[index] = record
+            finished += 1
+            if progress is not None:
+                progress("sample", finished, count)
+        files = {
+            f"samples/{index:06d}/{name}": record
+            for index in sorted(records)
+            for name, record in sorted(records[index].items())
+        }
+        manifest: dict[str, object] = {
+            "schema_version": DATASET_SCHEMA_VERSION,
+            "pedlab_version": importlib.metadata.version("pedlab"),
+            "seed": seed,
+            "generation": generation,
+            "samples": count,
+            "files": files,
+        }
+        write_atomic(root / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True))
+        return manifest
 
 
 def _any_sample(root: Path) -> bool:
@@ -462,75 +505,21 @@ def _any_sample(root: Path) -> bool:
     return any((root / "samples").glob("*/done.json"))
 
 
-def _generate(
-    root: Path,
-    count: int,
-    seed: int,
-    workers: int,
-    spec: str,
-    formats: tuple[str, ...],
-    resume: bool,
-    force: bool,
-    scheduler: str | None,
-    scene: str,
-    walkers: int,
-    crowd: bool,
-    progress: Callable[[str, int, int], None] | None,
-) -> dict[str, object]:
-    """:func:`generate_dataset` in its locked folder."""
-    samples_dir = root / "samples"
-    generation: dict[str, object] = {
-        "n": count,
-        "seed": seed,
-        "spec": spec,
-        "formats": list(formats),
-    }
-    if crowd:
-        generation.update(scene=scene, walkers=walkers)
-    _prepare_folder(root, generation, resume=resume, force=force)
-    children = np.random.SeedSequence(seed).spawn(count)
-    parameters: list[SampleParameters | CrowdSampleParameters] = [
-        sample_crowd_parameters(i, np.random.default_rng(child), spec, scene, walkers)
-        if crowd
-        else sample_parameters(i, np.random.default_rng(child), spec)
-        for i, child in enumerate(children)
-    ]
-    records: dict[int, dict[str, dict[str, object]]] = {}
-    todo = []
-    for p in parameters:
-        folder_i = samples_dir / f"{p.index:06d}"
-        done = _sample_done(folder_i) if resume else None
-        if done is not None:
-            records[p.index] = done
-        else:
-            todo.append(p)
-    from biped.swing import default_cache_folder
+@contextlib.contextmanager
+def _writing(root: Path) -> Iterator[None]:
+    """A run's hold on its folder while it writes it.
 
-    cache = default_cache_folder()  # shared by every run (biped.swing.default_cache_folder)
-    jobs = [(p, str(samples_dir / f"{p.index:06d}"), formats, str(cache)) for p in todo]
-    finished = len(records)
-    if progress is not None:
-        progress("sample", finished, count)
-    for _, (index, record) in map_jobs(_work, jobs, workers=workers, scheduler=scheduler):
-        records[index] = record
-        finished += 1
-        if progress is not None:
-            progress("sample", finished, count)
-    files = {
-        f"samples/{index:06d}/{name}": record
-        for index in sorted(records)
-        for name, record in sorted(records[index].items())
-    }
-    manifest: dict[str, object] = {
-        "schema_version": DATASET_SCHEMA_VERSION,
-        "pedlab_version": importlib.metadata.version("pedlab"),
-        "seed": seed,
-        "generation": generation,
-        "samples": count,
-        "files": files,
-    }
-    write_atomic(root / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True))
-    return manifest
+    Locked (:func:`_locked`), and removed if the run fails before its first sample in a folder
+    it made: nothing of value is in it.
+    """
+    made = not root.exists() or not any(root.iterdir())
+    try:
+        with _locked(root):
+            yield
+    except BaseException:
+        if made and not _any_sample(root):
+            shutil.rmtree(root, ignore_errors=True)
+        raise
 
 
 def _manifest(root: Path) -> dict[str, object]:
