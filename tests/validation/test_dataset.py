@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import signal
@@ -232,6 +233,16 @@ def test_a_crowd_sample_labels_every_beam_with_its_walker_leg_or_item(tmp_path: 
     every = np.concatenate(gaps)
     assert checked["leg"] > 100 and len(every) > 1000
     assert np.median(every) < sigma  # |N(0, σ)| has its median at 0.67 σ
+    # The file says what it is: every list column what its entries are, and its provenance.
+    schema = sample.scans.schema
+    lists = [f for f in schema if str(f.type).startswith("list")]
+    assert len(lists) == 10 and all(b"entries" in (f.metadata or {}) for f in lists)
+    assert b"walker j" in schema.field("walker_x_m").metadata[b"entries"]
+    provenance = json.loads(schema.metadata[b"pedlab"])
+    assert provenance["laser"] == dataclasses.asdict(
+        LaserSpec.preset("hokuyo-urg-04lx", noise_sigma_m=sigma, dropout_probability=0.0)
+    ) | {"dropout_probability": sample.parameters.dropout_probability}
+    assert provenance["pedlab_version"] and "odom" in provenance["frames"]["sensor_*, base_*"]
 
 
 def test_verify_names_an_added_file_and_an_edited_sample_count(

@@ -210,6 +210,33 @@ def test_an_office_run_records_the_scene_and_every_walker(
     np.testing.assert_array_equal(again.others_q, record.others_q[: len(again.others_q)])
 
 
+def test_a_run_file_names_every_entry_and_says_where_it_came_from(
+    office_encounter: EncounterRecord, tmp_path: Path
+) -> None:
+    import pyarrow.parquet as pq
+
+    record = office_encounter
+    record.save(tmp_path)
+    table = pq.read_table(tmp_path / "run.parquet")
+    # One list column, the beams (as a LaserScan holds them); every other entry has its name.
+    lists = [f.name for f in table.schema if str(f.type).startswith("list")]
+    assert lists == ["ranges_m"]
+    assert b"angle_increment_rad" in table.schema.field("ranges_m").metadata[b"entries"]
+    nq = record.q.shape[1]
+    # The pedestrian's q in the columns of a gait file; walker 3's right foot, its own columns.
+    np.testing.assert_array_equal(table.column("q_trunk_qw").to_numpy(), record.q[:, 6])
+    np.testing.assert_array_equal(
+        table.column("walker_3_section_right_y_m").to_numpy(), record.others_centroid[:, 1, 1, 1]
+    )
+    np.testing.assert_array_equal(
+        table.column("estimate_left_hidden").to_numpy(), record.estimate_hidden[:, 0]
+    )
+    provenance = json.loads(table.schema.metadata[b"pedlab"])
+    assert provenance["pedlab_version"] and provenance["frame"] == "world"
+    assert provenance["laser"] == dataclasses.asdict(record.scenario.laser_spec())
+    assert table.num_columns == 5 + 1 + 1 + 5 + 2 + 3 + nq + 4 + 4 + 2 + 2 * (nq + 4)
+
+
 def test_a_robot_that_drives_into_furniture_stops_there(
     swing_cache: SwingCache, tmp_path: Path
 ) -> None:

@@ -122,6 +122,50 @@ def _scans_table(scans: list[WalkScan]) -> pa.Table:
     )
 
 
+_ENTRIES = {
+    "ranges_m": (
+        "beam k at angle_min_rad + k * angle_increment_rad; REP-117: +inf nothing in range, "
+        "-inf closer than range_min, NaN a dropout"
+    ),
+    "intensities": "beam k, as ranges_m",
+    "beam_label": "beam k: -1 nothing, 0 left leg, 1 right leg, 2 furniture, 3 wall",
+    "beam_person": "beam k: the walker hit (entry j of the walker_* lists), -1 none",
+    "beam_item": "beam k: the scene item hit (its index in scene.toml), -1 none",
+    "walker_x_m": "walker j (walker_{j:02d}.parquet), world frame",
+    "walker_y_m": "walker j (walker_{j:02d}.parquet), world frame",
+    "walker_present": "walker j: in the scene at this scan",
+    "beams_on_left": "walker j: beams on its left leg",
+    "beams_on_right": "walker j: beams on its right leg",
+}
+"""What the entries of each list column of a scans table are."""
+
+
+def _described(table: pa.Table, spec: LaserSpec) -> pa.Table:
+    """``table`` with its provenance and what the entries of each list column are.
+
+    The provenance (pedlab version, frames, the laser) goes to the file's ``pedlab`` metadata.
+    """
+    from common.files import pedlab_version
+
+    fields = [
+        field.with_metadata({"entries": _ENTRIES[field.name]})
+        if pa.types.is_list(field.type)
+        else field
+        for field in table.schema
+    ]
+    provenance = {
+        "schema_version": DATASET_SCHEMA_VERSION,
+        "pedlab_version": pedlab_version(),
+        "frames": {
+            "sensor_*, base_*": "odom: where the robot believes it is (its odometry)",
+            "true_base_*, walker_*": "world",
+        },
+        "laser": asdict(spec),
+    }
+    schema = pa.schema(fields, metadata={"pedlab": json.dumps(provenance, sort_keys=True)})
+    return table.cast(schema)
+
+
 def _parquet_bytes(table: pa.Table) -> bytes:
     buffer = io.BytesIO()
     pq.write_table(table, buffer, compression="zstd")
@@ -168,7 +212,9 @@ def generate_sample(
     )
     files = _SampleFiles(folder, p)
     files.put("gait.parquet", _parquet_bytes(walk.to_table()), len(walk.time_s))
-    return files.finish(formats, lambda: _scans_table(scans), [s.logged for s in scans], robot)
+    return files.finish(
+        formats, lambda: _scans_table(scans), [s.logged for s in scans], robot, spec
+    )
 
 
 def _laser(preset: str, noise_sigma_m: float, dropout_probability: float) -> LaserSpec:
@@ -200,12 +246,13 @@ class _SampleFiles:
         table: Callable[[], pa.Table],
         logged: list[LoggedScan],
         robot: PowerBot,
+        spec: LaserSpec,
     ) -> dict[str, dict[str, object]]:
         """The scans in the formats asked, then ``done.json``; returns the records."""
         from robot.log import mcap_bytes
 
         if "parquet" in formats:
-            self.put("scans.parquet", _parquet_bytes(table()), len(logged))
+            self.put("scans.parquet", _parquet_bytes(_described(table(), spec)), len(logged))
         if "mcap" in formats:
             offset = robot.transform_laser_to_base[:3, 3]
             mount = (float(offset[0]), float(offset[1]), float(offset[2]))
@@ -300,7 +347,11 @@ def generate_crowd_sample(
         table = placed.walk.to_table()
         files.put(f"walker_{k:02d}.parquet", _parquet_bytes(table), len(placed.walk.time_s))
     return files.finish(
-        formats, lambda: _crowd_scans_table(scans, scene.kinds), [s.logged for s in scans], robot
+        formats,
+        lambda: _crowd_scans_table(scans, scene.kinds),
+        [s.logged for s in scans],
+        robot,
+        spec,
     )
 
 

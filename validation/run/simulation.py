@@ -39,7 +39,7 @@ import numpy as np
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
 from biped.gait import SIDES
 from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
-from biped.trajectory import PlacedWalk
+from biped.trajectory import Q_COLUMNS, PlacedWalk
 from common.planar import to_frame, to_world
 from control import Command, ControlEvent, Controller, Situation, make_controller
 from control.obstacles import obstacle_points
@@ -519,31 +519,39 @@ def _estimate_of(
     return best if float(np.hypot(*(best.body_position - truth))) <= ESTIMATE_OF_M else None
 
 
-RECORD_SCHEMA_VERSION = 4
-"""Version of the files :meth:`EncounterRecord.save` writes (4: the wall-clock times moved
-from run.json to timing.json, and the time column is ``t_s`` as in every pedlab table)."""
+RECORD_SCHEMA_VERSION = 5
+"""Version of the files :meth:`EncounterRecord.save` writes (5: every array's entries are
+named columns — ``q_*`` as in a gait file, ``section_<side>_<axis>_m``, ``walker_<k>_*`` for
+the other walkers — and the Parquet file carries its provenance; 4: the wall-clock times moved
+to timing.json, the time column is ``t_s``)."""
 
 _COLUMNS = {
     "robot": ("robot_x_m", "robot_y_m", "robot_yaw_rad", "robot_v_mps", "robot_omega_radps"),
     "command": ("command_v_mps", "command_omega_radps"),
     "laser_pose": ("laser_x_m", "laser_y_m", "laser_yaw_rad"),
+    "q": Q_COLUMNS,
+    "section_centroid": tuple(f"section_{s}_{a}_m" for s in SIDES for a in "xy"),
+    "estimate_position": tuple(f"estimate_{s}_{a}_m" for s in SIDES for a in "xy"),
+    "estimate_hidden": tuple(f"estimate_{s}_hidden" for s in SIDES),
 }
-"""Arrays stored one column per component, the unit in each name."""
+"""Arrays stored one column per entry (in C order of the entry's shape), the unit in each
+name."""
 
-_ARRAYS = (
+_SCALARS = (
     ("time_s", "t_s"),  # every pedlab table names its time column t_s
-    ("q", "q"),
-    ("ranges", "ranges_m"),
-    ("section_centroid", "section_centroid_m"),
-    ("estimate_position", "estimate_position_m"),
-    ("estimate_hidden", "estimate_hidden"),
     ("estimate_stage", "estimate_stage"),
     ("separation_m", "separation_m"),
-    ("others_q", "others_q"),
-    ("others_centroid", "others_centroid_m"),
     ("others_separation_m", "others_separation_m"),
     ("scene_separation_m", "scene_separation_m"),
 )
+
+
+def _others_columns(walkers: int) -> dict[str, tuple[str, ...]]:
+    """The other walkers' columns, ``walker_2_*`` on (walker 1 is the pedestrian)."""
+    q = tuple(f"walker_{k + 2}_{name}" for k in range(walkers) for name in Q_COLUMNS)
+    legs = _COLUMNS["section_centroid"]
+    sections = tuple(f"walker_{k + 2}_{name}" for k in range(walkers) for name in legs)
+    return {"others_q": q, "others_centroid": sections}
 
 
 def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
@@ -558,17 +566,33 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
 
     n = len(record.time_s)
     columns: dict[str, object] = {}
-    for attribute, name in _ARRAYS:
-        values = np.asarray(getattr(record, attribute))
-        columns[name] = (
-            pa.array(values) if values.ndim == 1 else pa.array(list(values.reshape(n, -1)))
-        )
-    for attribute, names in _COLUMNS.items():
-        values = np.asarray(getattr(record, attribute), dtype=float).reshape(n, len(names))
+    for attribute, name in _SCALARS:
+        columns[name] = pa.array(np.asarray(getattr(record, attribute)))
+    beams = pa.field(
+        "ranges_m",
+        pa.list_(pa.float32()),
+        metadata={"entries": "beam k at angle_min_rad + k * angle_increment_rad (run.json)"},
+    )
+    columns["ranges_m"] = pa.array(list(np.asarray(record.ranges, dtype=np.float32)), beams.type)
+    named = {**_COLUMNS, **_others_columns(len(record.others))}
+    for attribute, names in named.items():
+        values = np.asarray(getattr(record, attribute)).reshape(n, len(names))
         for index, name in enumerate(names):
             columns[name] = pa.array(values[:, index])
     columns["mode"] = pa.array(record.mode, type=pa.string())
-    table = pa.table(columns)
+    spec = record.scenario.laser_spec()
+    provenance = {
+        "schema_version": RECORD_SCHEMA_VERSION,
+        "pedlab_version": pedlab_version(),
+        "frame": "world",
+        "laser": dataclasses.asdict(spec),
+        "controller": record.controller,
+        "seed": record.seed,
+    }
+    table = pa.table(columns).replace_schema_metadata(
+        {"pedlab": json.dumps(provenance, sort_keys=True)}
+    )
+    table = table.cast(table.schema.set(table.schema.get_field_index("ranges_m"), beams))
     buffer = io.BytesIO()
     pq.write_table(table, buffer)
     meta = {
@@ -580,13 +604,13 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         "end": record.end,
         "goal_xy": record.goal_xy.tolist(),
         "footprint_m": record.footprint_m.tolist(),
+        "laser": provenance["laser"],
         "estimated_landings": [list(landing) for landing in record.estimated_landings],
         "events": [dataclasses.asdict(e) for e in record.events],
         "decisions": [dataclasses.asdict(d) for d in record.decisions],
         "control_events": [dataclasses.asdict(e) for e in record.control_events],
         "others": record.others,
         "scene": record.scene.to_toml(),
-        "shapes": {name: list(np.asarray(getattr(record, a)).shape) for a, name in _ARRAYS},
     }
     folder.mkdir(parents=True, exist_ok=True)
     run = write_atomic(folder / "run.parquet", buffer.getvalue())
@@ -626,14 +650,21 @@ def load_record(folder: str | Path) -> EncounterRecord:
         )
     try:
         table = pq.read_table(folder / "run.parquet")
-        arrays = {}
-        for attribute, name in _ARRAYS:
-            column = table.column(name).to_pylist()
-            arrays[attribute] = np.array(column).reshape(meta["shapes"][name])
-        for attribute, names in _COLUMNS.items():
-            arrays[attribute] = np.column_stack(
-                [np.asarray(table.column(name).to_pylist(), dtype=float) for name in names]
-            ).reshape(len(arrays["time_s"]), len(names))
+        n = table.num_rows
+        arrays: dict[str, np.ndarray] = {}
+        for attribute, name in _SCALARS:
+            arrays[attribute] = table.column(name).to_numpy()
+        beams = table.column("ranges_m").to_pylist()
+        arrays["ranges"] = np.array(beams, dtype=np.float32).reshape(n, -1)
+        walkers = len(meta["others"])
+        shapes = {
+            "section_centroid": (2, 2), "estimate_position": (2, 2), "estimate_hidden": (2,),
+            "others_q": (walkers, len(Q_COLUMNS)), "others_centroid": (walkers, 2, 2),
+        }  # fmt: skip
+        for attribute, names in {**_COLUMNS, **_others_columns(walkers)}.items():
+            stacked = [table.column(name).to_numpy() for name in names]
+            entries = np.column_stack(stacked) if stacked else np.zeros((n, 0))
+            arrays[attribute] = entries.reshape((n, *shapes.get(attribute, (len(names),))))
         return EncounterRecord(
             scenario=Scenario.from_dict(meta["scenario"]),
             controller=meta["controller"],
