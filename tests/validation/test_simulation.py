@@ -149,6 +149,24 @@ def test_a_run_saves_and_loads(encounter: EncounterRecord, tmp_path: Path) -> No
     assert loaded.wall_s == encounter.wall_s and loaded.timings == encounter.timings
 
 
+def test_a_record_is_strict_json_and_its_nulls_load_as_nan(
+    encounter: EncounterRecord, tmp_path: Path
+) -> None:
+    first = dataclasses.replace(encounter.decisions[0], cue_mps=float("nan"), offset_m=np.inf)
+    record = dataclasses.replace(
+        encounter, decisions=[first, *encounter.decisions[1:]], wall_s=float("nan")
+    )
+    record.save(tmp_path)
+    for name in ("run.json", "timing.json"):
+        json.loads(
+            (tmp_path / name).read_text(),
+            parse_constant=lambda c: pytest.fail(f"{name} holds {c}"),  # strict parsers refuse
+        )
+    loaded = load_record(tmp_path)
+    assert np.isnan(loaded.decisions[0].cue_mps) and np.isnan(loaded.decisions[0].offset_m)
+    assert loaded.decisions[1:] == encounter.decisions[1:] and np.isnan(loaded.wall_s)
+
+
 def test_two_equal_runs_save_equal_files_but_for_their_wall_clock(
     swing_cache: SwingCache, tmp_path: Path
 ) -> None:

@@ -46,7 +46,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from common.checks import check_in_range, check_integer
-from common.files import write_atomic
+from common.files import strict_json, write_atomic
 from validation.datasets.samples import (
     CrowdSampleParameters,
     SampleParameters,
@@ -232,9 +232,7 @@ class _SampleFiles:
         folder.mkdir(parents=True, exist_ok=True)
         self.folder = folder
         self.written: dict[str, dict[str, object]] = {}
-        self.put(
-            "params.json", json.dumps(asdict(parameters), indent=2, sort_keys=True).encode(), 1
-        )
+        self.put("params.json", strict_json(asdict(parameters), sort_keys=True).encode(), 1)
 
     def put(self, name: str, data: bytes, rows: int) -> None:
         write_atomic(self.folder / name, data)
@@ -257,7 +255,7 @@ class _SampleFiles:
             offset = robot.transform_laser_to_base[:3, 3]
             mount = (float(offset[0]), float(offset[1]), float(offset[2]))
             self.put("scans.mcap", mcap_bytes(logged, laser_in_base=mount), len(logged))
-        write_atomic(self.folder / "done.json", json.dumps(self.written, indent=2, sort_keys=True))
+        write_atomic(self.folder / "done.json", strict_json(self.written, sort_keys=True))
         return self.written
 
 
@@ -342,7 +340,7 @@ def generate_crowd_sample(
         }
         for route, placed in zip(routes, walks, strict=False)
     ]
-    files.put("walkers.json", json.dumps(placements, indent=2).encode(), len(walks))
+    files.put("walkers.json", strict_json(placements).encode(), len(walks))
     for k, placed in enumerate(walks):
         table = placed.walk.to_table()
         files.put(f"walker_{k:02d}.parquet", _parquet_bytes(table), len(placed.walk.time_s))
@@ -446,7 +444,7 @@ def _prepare_folder(
             raise DatasetError(
                 f"{root} was started with {before}; --resume must ask the same, got {generation}"
             )
-    write_atomic(started, json.dumps(generation, indent=2, sort_keys=True))
+    write_atomic(started, strict_json(generation, sort_keys=True))
 
 
 def generate_dataset(
@@ -547,7 +545,7 @@ def generate_dataset(
             "samples": count,
             "files": files,
         }
-        write_atomic(root / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True))
+        write_atomic(root / "manifest.json", strict_json(manifest, sort_keys=True))
         return manifest
 
 

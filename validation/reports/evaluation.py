@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import html
 import itertools
-import json
 import math
 import os
 from pathlib import Path
@@ -113,7 +112,7 @@ def write_evaluation_report(
         write_atomic(folder / name, data)
     write_atomic(folder / "table.md", format_table(summary))
     if timings is not None:
-        write_atomic(folder / "timings.json", json.dumps(timings, indent=2))
+        write_atomic(folder / "timings.json", strict_json(timings))
     header = (
         "<tr><th>controller</th><th>runs</th><th>success</th><th>collision</th>"
         "<th>furniture</th><th>blocking</th><th>timeout</th><th>same-way dodge (from motion)</th>"

@@ -32,7 +32,7 @@ import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar, cast
 
 import numpy as np
 
@@ -519,10 +519,13 @@ def _estimate_of(
     return best if float(np.hypot(*(best.body_position - truth))) <= ESTIMATE_OF_M else None
 
 
+_Event = TypeVar("_Event", GaitEvent, PedestrianDecision, ControlEvent)
+
 RECORD_SCHEMA_VERSION = 5
 """Version of the files :meth:`EncounterRecord.save` writes (5: every array's entries are
 named columns — ``q_*`` as in a gait file, ``section_<side>_<axis>_m``, ``walker_<k>_*`` for
-the other walkers — and the Parquet file carries its provenance; 4: the wall-clock times moved
+the other walkers —, the Parquet file carries its provenance, and the JSON files are strict,
+``null`` for NaN; 4: the wall-clock times moved
 to timing.json, the time column is ``t_s``)."""
 
 _COLUMNS = {
@@ -562,7 +565,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from common.files import pedlab_version, write_atomic
+    from common.files import pedlab_version, strict_json, write_atomic
 
     n = len(record.time_s)
     columns: dict[str, object] = {}
@@ -614,10 +617,24 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     }
     folder.mkdir(parents=True, exist_ok=True)
     run = write_atomic(folder / "run.parquet", buffer.getvalue())
-    info = write_atomic(folder / "run.json", json.dumps(meta, indent=2, allow_nan=True))
+    info = write_atomic(folder / "run.json", strict_json(meta))
     clock = {"wall_s": record.wall_s, "timings": record.timings}
-    write_atomic(folder / "timing.json", json.dumps(clock, indent=2, allow_nan=True))
+    write_atomic(folder / "timing.json", strict_json(clock))
     return run, info
+
+
+def _number(value: object) -> float:
+    """A float of a strict JSON file, where ``null`` stood for NaN or an infinity."""
+    return math.nan if value is None else float(cast(float, value))
+
+
+def _from_json(kind: type[_Event], values: dict[str, Any]) -> _Event:
+    """A record's event from its strict JSON: a ``null`` float field is NaN again."""
+    import dataclasses
+
+    floats = {f.name for f in dataclasses.fields(kind) if f.type in ("float", float)}
+    read: dict[str, Any] = {k: _number(v) if k in floats else v for k, v in values.items()}
+    return kind(**read)
 
 
 def load_record(folder: str | Path) -> EncounterRecord:
@@ -674,14 +691,14 @@ def load_record(folder: str | Path) -> EncounterRecord:
                 for t, side, reported in meta["estimated_landings"]
             ],
             mode=[str(m) for m in table.column("mode").to_pylist()],
-            events=[GaitEvent(**e) for e in meta["events"]],
-            decisions=[PedestrianDecision(**d) for d in meta["decisions"]],
-            control_events=[ControlEvent(**e) for e in meta["control_events"]],
+            events=[_from_json(GaitEvent, e) for e in meta["events"]],
+            decisions=[_from_json(PedestrianDecision, d) for d in meta["decisions"]],
+            control_events=[_from_json(ControlEvent, e) for e in meta["control_events"]],
             footprint_m=np.array(meta["footprint_m"]),
             goal_xy=np.array(meta["goal_xy"]),
             end=str(meta["end"]),
-            wall_s=float(clock.get("wall_s", math.nan)),
-            timings={k: float(v) for k, v in dict(clock.get("timings", {})).items()},
+            wall_s=_number(clock.get("wall_s")),
+            timings={k: _number(v) for k, v in dict(clock.get("timings", {})).items()},
             others=list(meta["others"]),
             scene=Scene.from_text(meta["scene"], folder / "run.json"),
             **arrays,
