@@ -25,7 +25,7 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from typing import TypeVar
 
-from common.checks import check_in_range
+from common.checks import check_integer
 
 __all__ = ["check_scheduler", "map_jobs"]
 
@@ -91,7 +91,7 @@ def map_jobs(
         scheduler: A Dask scheduler's address (``tcp://host:port``); when given, the jobs
             run on that cluster and ``workers`` is ignored.
     """
-    check_in_range("workers", workers, 1, 64)
+    check_integer("workers", workers, 1, 64)
     check_scheduler(scheduler)
     if scheduler is not None:
         from distributed import Client

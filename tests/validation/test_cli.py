@@ -314,11 +314,11 @@ def test_report_refuses_bad_trials_and_specs_before_any_walk(
     assert not (tmp_path / "r").exists()
 
 
-def test_gait_step_length_error_names_the_step_length(
+def test_gait_step_length_error_names_the_option(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["gait", "--step-length", "3", "-o", str(tmp_path / "g.parquet")]) == 2
-    assert "step_length_m must be in (0, 2.5] m" in capsys.readouterr().err
+    assert "--step-length must be in (0, 2.5] m, got 3 m" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("rule", ["speed", "footprint"])
@@ -430,7 +430,7 @@ def test_encounter_prints_the_outcome_and_writes_the_report(
     [
         (["--controller", "magic"], "guidance"),
         (["--scenario", "moon"], "head-on"),
-        (["--p-comply", "1.5"], "p_comply"),
+        (["--p-comply", "1.5"], "--p-comply must be in [0, 1], got 1.5"),
     ],
 )
 def test_encounter_refuses_unknown_names_and_values_in_one_line(

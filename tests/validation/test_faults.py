@@ -21,11 +21,13 @@ from validation.cli.arguments import Outputs
 PREVIOUS = b"a user's file, not to be lost"
 
 
-def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], message: str) -> None:
+def _refused(argv: list[str], capsys: pytest.CaptureFixture[str], message: str) -> str:
+    """Run ``argv``, check it exits 2 with one line holding ``message``; returns the line."""
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err
     assert message in err, err
+    return err
 
 
 def _files(folder: Path) -> dict[str, bytes]:
@@ -364,3 +366,74 @@ def test_ctrl_c_of_a_dataset_run_on_two_workers_is_one_line_and_keeps_finished_s
     assert err.strip().splitlines()[-1] == "pedlab dataset: stopped (Ctrl-C)"
     assert main([*common, "--resume"]) == 0
     assert verify_dataset(folder) == []
+
+
+def _help_of(command: list[str], option: str) -> str:
+    """The help line of ``option`` in ``pedlab COMMAND --help``, its defaults filled in."""
+    import argparse
+
+    from validation.cli import build_parser
+
+    parser, _ = build_parser()
+    for word in command[:1]:
+        (sub,) = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+        parser = sub.choices[word]
+    (action,) = [a for a in parser._actions if option in a.option_strings]
+    return str(action.help) % {"default": action.default}
+
+
+@pytest.mark.parametrize(
+    ("command", "option", "value"),
+    [
+        (["gait"], "--steps", "1"),
+        (["gait"], "--step-length", "5"),
+        (["gait"], "--period", "9"),
+        (["gait"], "--width", "1"),
+        (["gait"], "--rate", "5"),
+        (["gait"], "--height", "3"),
+        (["urdf", "human"], "--mass", "500"),
+        (["scan"], "--walkers", "9"),
+        (["scan"], "--noise", "5"),
+        (["scan"], "--dropout", "1"),
+        (["scan"], "--robot-x", "2000"),
+        (["scan"], "--robot-yaw", "400"),
+        (["scan"], "--robot-speed", "9"),
+        (["scan"], "--robot-turn-rate", "999"),
+        (["scan"], "--seed", "-1"),
+        (["encounter"], "--p-comply", "2"),
+        (["encounter"], "--p-right", "-1"),
+        (["encounter"], "--noise", "1"),
+        (["encounter"], "--walkers", "4"),
+        (["encounter"], "--seed", "-1"),
+        (["evaluate"], "--trials", "0"),
+        (["evaluate"], "--walkers", "0"),
+        (["evaluate"], "--workers", "0"),
+        (["evaluate"], "--seed", "-1"),
+        (["report", "estimator"], "--trials", "0"),
+        (["report", "estimator"], "--walkers", "9"),
+        (["report", "estimator"], "--crowd-runs", "0"),
+        (["report", "estimator"], "--noise", "5"),
+        (["report", "estimator"], "--seed", "-1"),
+        (["dataset"], "-n", "0"),
+        (["dataset"], "--workers", "0"),
+        (["dataset"], "--walkers", "9"),
+        (["dataset"], "--seed", "-1"),
+    ],
+)
+def test_a_value_out_of_range_names_its_option_and_the_range_its_help_gives(
+    command: list[str],
+    option: str,
+    value: str,
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import re
+
+    output = tmp_path / "out"
+    capsys.readouterr()
+    argv = [*command, f"{option}={value}", "-o", str(output)]
+    message = _refused(argv, capsys, f"error: {option} must be")
+    assert not output.exists()
+    # The range the message gives is the one --help states.
+    (valid,) = re.findall(r"must be (?:an integer )?in ([\[(][^\]\)]*[\])])", message)
+    assert valid in _help_of(command, option), (valid, _help_of(command, option))

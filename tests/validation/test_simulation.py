@@ -157,11 +157,10 @@ def test_a_record_is_strict_json_and_its_nulls_load_as_nan(
         encounter, decisions=[first, *encounter.decisions[1:]], wall_s=float("nan")
     )
     record.save(tmp_path)
-    for name in ("run.json", "timing.json"):
-        json.loads(
-            (tmp_path / name).read_text(),
-            parse_constant=lambda c: pytest.fail(f"{name} holds {c}"),  # strict parsers refuse
-        )
+    for name in ("run.json", "timing.json"):  # NaN and Infinity, which strict parsers refuse
+        text = (tmp_path / name).read_text()
+        assert "NaN" not in text and "Infinity" not in text, name
+        json.loads(text)
     loaded = load_record(tmp_path)
     assert np.isnan(loaded.decisions[0].cue_mps) and np.isnan(loaded.decisions[0].offset_m)
     assert loaded.decisions[1:] == encounter.decisions[1:] and np.isnan(loaded.wall_s)

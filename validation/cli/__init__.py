@@ -18,7 +18,7 @@ from biped.errors import BipedError
 from control.errors import ControlError
 from robot.errors import RobotError
 from validation.cli import bench, loop, models, reports, scan, track
-from validation.cli.arguments import Runner
+from validation.cli.arguments import Runner, check_seed, command_options, named_options
 from validation.errors import ValidationError
 
 __all__ = ["build_parser", "main"]
@@ -63,7 +63,9 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _run(runner: Runner, args: argparse.Namespace) -> int:
     """The command, its errors as one line and an exit status."""
     try:
-        return runner(args)
+        check_seed(args)
+        with named_options(command_options(args)):
+            return runner(args)
     except KeyboardInterrupt:
         print(f"pedlab {args.command}: stopped (Ctrl-C)", file=sys.stderr)
         return 130

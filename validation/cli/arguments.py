@@ -19,12 +19,15 @@ __all__ = [
     "DEFAULT_HEIGHT_M",
     "DEFAULT_MASS_KG",
     "SCENARIO_NAMES",
+    "SEED_RANGE",
     "SPEC_NAMES",
     "Outputs",
     "Runner",
     "add_force_argument",
     "add_spec_argument",
     "add_subject_arguments",
+    "check_seed",
+    "command_options",
     "named_options",
     "subject_model",
 ]
@@ -89,6 +92,51 @@ def named_options(options: Mapping[str, str]) -> Iterator[None]:
             if message.startswith(f"{field} "):
                 raise ValueError(option + message[len(field) :]) from err
         raise
+
+
+FIELD_OPTIONS = {
+    "height": "--height",
+    "mass": "--mass",
+    "steps": "--steps",
+    "step_length_m": "--step-length",
+    "period_s": "--period",
+    "step_width_m": "--width",
+    "rate_hz": "--rate",
+    "p_comply": "--p-comply",
+    "p_right": "--p-right",
+    "noise_sigma_m": "--noise",
+    "trials": "--trials",
+    "walkers": "--walkers",
+    "workers": "--workers",
+    "n": "-n",
+    "seed": "--seed",
+}
+"""The option that sets each field the domain's checks name (``step_length_m must be …``)."""
+
+
+def command_options(args: argparse.Namespace) -> dict[str, str]:
+    """:data:`FIELD_OPTIONS` for the options this command has.
+
+    (``--rate`` only where it is one: another command's ``rate_hz`` is its laser's, which no
+    option sets.)
+    """
+    given = vars(args)
+    return {
+        field: option
+        for field, option in FIELD_OPTIONS.items()
+        if option.lstrip("-").replace("-", "_") in given
+    }
+
+
+SEED_RANGE = "[0, 2^63)"
+"""The seeds numpy takes (a non-negative integer; below 2^63 to fit the files' int64)."""
+
+
+def check_seed(args: argparse.Namespace) -> None:
+    """Refuse a ``--seed`` numpy would not take, naming the option and the range."""
+    seed = getattr(args, "seed", 0)
+    if seed is not None and not 0 <= seed < 2**63:
+        raise ValueError(f"--seed must be an integer in {SEED_RANGE}, got {seed}")
 
 
 def add_force_argument(parser: argparse.ArgumentParser) -> None:

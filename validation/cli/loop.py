@@ -15,6 +15,7 @@ from validation.cli.arguments import (
     DEFAULT_HEIGHT_M,
     DEFAULT_MASS_KG,
     SCENARIO_NAMES,
+    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
@@ -63,8 +64,8 @@ def _add_crowd(parser: Any) -> None:
         "--walkers",
         type=int,
         default=1,
-        help="people in the scene, the head-on pedestrian among them; the others walk the "
-        "scene's routes (default %(default)s; office and corridor have two more)",
+        help="people in the scene, in [1, 3]: the head-on pedestrian and up to two walking the "
+        "scene's routes (default %(default)s)",
     )
 
 
@@ -91,7 +92,9 @@ def _add_encounter(commands: Any) -> None:
         default="guidance",
         help=f"controller: {', '.join(CONTROLLER_NAMES)} (default %(default)s)",
     )
-    encounter.add_argument("--seed", type=int, default=0, help="run seed (default %(default)s)")
+    encounter.add_argument(
+        "--seed", type=int, default=0, help=f"run seed, in {SEED_RANGE} (default %(default)s)"
+    )
     encounter.add_argument(
         "--p-comply",
         type=float,
@@ -105,7 +108,10 @@ def _add_encounter(commands: Any) -> None:
         help="its preference for the right, in [0, 1] (default: the scenario's)",
     )
     encounter.add_argument(
-        "--noise", type=float, default=None, help="range noise sigma [m] (default: the preset's)"
+        "--noise",
+        type=float,
+        default=None,
+        help="range noise sigma, in [0, 0.2] m (default: the preset's)",
     )
     _add_crowd(encounter)
     encounter.add_argument(
@@ -136,14 +142,16 @@ def _add_evaluate(commands: Any) -> None:
         "--trials",
         type=int,
         default=300,
-        help="trials (default %(default)s: 1500 runs, about 25 min on two cores)",
+        help="trials, in [1, 100000] (default %(default)s: 1500 runs, about 30 min on two cores)",
     )
     evaluate.add_argument(
         "--controllers",
         default="all",
         help=f"comma-separated, of {', '.join(CONTROLLER_NAMES)}; or 'all' (default %(default)s)",
     )
-    evaluate.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
+    evaluate.add_argument(
+        "--seed", type=int, default=0, help=f"seed, in {SEED_RANGE} (default %(default)s)"
+    )
     evaluate.add_argument(
         "--scenario",
         default="head-on",
@@ -154,7 +162,7 @@ def _add_evaluate(commands: Any) -> None:
         "--workers",
         type=int,
         default=max(1, min(4, os.cpu_count() or 1)),
-        help="local processes (default %(default)s: this machine's cores, at most 4)",
+        help="local processes, in [1, 64] (default %(default)s: this machine's cores, at most 4)",
     )
     evaluate.add_argument(
         "--scheduler",
@@ -270,13 +278,14 @@ def _run_encounter(args: argparse.Namespace) -> int:
 def _run_evaluate(args: argparse.Namespace) -> int:
     from biped.swing import default_cache_folder
     from control import CONTROLLERS
-    from validation.compare.evaluation import evaluate
+    from validation.compare.evaluation import check_evaluation, evaluate
     from validation.progress import ProgressBar
     from validation.reports.evaluation import format_table, write_evaluation_report
     from validation.run.scenario import scenario
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
-    scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here
+    scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here,
+    check_evaluation(args.trials, names, args.workers, args.scheduler)  # before any file
     settings: dict[str, object] = {
         "trials": args.trials,
         "controllers": names,

@@ -79,18 +79,26 @@ def _add_gait(commands: Any) -> None:
         "--step-length",
         type=float,
         default=0.7,
-        help="step length, heel to opposite heel [m] (default %(default)s)",
+        help="step length, heel to opposite heel, in (0, 2.5] m (default %(default)s)",
     )
     gait.add_argument(
-        "--period", type=float, default=1.1, help="gait cycle, two steps [s] (default %(default)s)"
+        "--period",
+        type=float,
+        default=1.1,
+        help="gait cycle, two steps, in [0.6, 3] s (default %(default)s)",
     )
-    gait.add_argument("--steps", type=int, default=10, help="number of steps (default %(default)s)")
     gait.add_argument(
-        "--width", type=float, default=0.1, help="step width [m] (default %(default)s)"
+        "--steps", type=int, default=10, help="number of steps, in [2, 200] (default %(default)s)"
+    )
+    gait.add_argument(
+        "--width", type=float, default=0.1, help="step width, in [0, 0.4] m (default %(default)s)"
     )
     add_subject_arguments(gait)
     gait.add_argument(
-        "--rate", type=float, default=100.0, help="samples per second (default %(default)s)"
+        "--rate",
+        type=float,
+        default=100.0,
+        help="samples per second, in [50, 1000] Hz (default %(default)s)",
     )
     gait.add_argument(
         "-o",

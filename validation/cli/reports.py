@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any, cast
 
 from validation.cli.arguments import (
+    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
@@ -35,12 +36,19 @@ def _add_report(commands: Any) -> None:
         "the plots (PNG) and metrics.json to the output folder.",
     )
     report.add_argument("what", choices=["estimator"], help="which report")
-    report.add_argument("--trials", type=int, default=50, help="walkers (default %(default)s)")
+    report.add_argument(
+        "--trials", type=int, default=50, help="walkers, in [1, 10000] (default %(default)s)"
+    )
     add_spec_argument(report)
     report.add_argument(
-        "--noise", type=float, default=0.005, help="range noise sigma [m] (default %(default)s)"
+        "--noise",
+        type=float,
+        default=0.005,
+        help="range noise sigma, in [0, 1] m (default %(default)s)",
     )
-    report.add_argument("--seed", type=int, default=0, help="sampling seed (default %(default)s)")
+    report.add_argument(
+        "--seed", type=int, default=0, help=f"sampling seed, in {SEED_RANGE} (default %(default)s)"
+    )
     report.add_argument(
         "--scene",
         default="empty",
@@ -51,11 +59,14 @@ def _add_report(commands: Any) -> None:
         "--walkers",
         type=int,
         default=1,
-        help="walkers at once; more than 1, or a scene, adds the multi-object section "
-        "(default %(default)s)",
+        help="walkers at once, in [1, 5]; more than 1, or a scene, adds the multi-object "
+        "section (default %(default)s)",
     )
     report.add_argument(
-        "--crowd-runs", type=int, default=4, help="crowd runs per scanner (default %(default)s)"
+        "--crowd-runs",
+        type=int,
+        default=4,
+        help="crowd runs per scanner, in [1, 1000] (default %(default)s)",
     )
     report.add_argument(
         "--crowd-specs",
@@ -82,7 +93,9 @@ def _add_dataset(commands: Any) -> None:
     )
     dataset.add_argument("mode", nargs="?", choices=["verify"], help="verify instead of generating")
     dataset.add_argument("target", nargs="?", type=Path, help="with verify: the dataset folder")
-    dataset.add_argument("-n", type=int, default=20, help="samples (default %(default)s)")
+    dataset.add_argument(
+        "-n", type=int, default=20, help="samples, in [1, 1000000] (default %(default)s)"
+    )
     dataset.add_argument(
         "-o",
         "--output",
@@ -90,9 +103,11 @@ def _add_dataset(commands: Any) -> None:
         default=Path("out/dataset"),
         help="folder to write (default %(default)s)",
     )
-    dataset.add_argument("--seed", type=int, default=0, help="seed (default %(default)s)")
     dataset.add_argument(
-        "--workers", type=int, default=1, help="local processes (default %(default)s)"
+        "--seed", type=int, default=0, help=f"seed, in {SEED_RANGE} (default %(default)s)"
+    )
+    dataset.add_argument(
+        "--workers", type=int, default=1, help="local processes, in [1, 64] (default %(default)s)"
     )
     add_spec_argument(dataset)
     dataset.add_argument(
@@ -113,7 +128,10 @@ def _add_dataset(commands: Any) -> None:
         "office or a scene file (default %(default)s)",
     )
     dataset.add_argument(
-        "--walkers", type=int, default=1, help="walkers in a crowd sample (default %(default)s)"
+        "--walkers",
+        type=int,
+        default=1,
+        help="walkers in a crowd sample, in [1, 5] (default %(default)s)",
     )
     dataset.add_argument("--resume", action="store_true", help="finish an interrupted dataset")
     dataset.add_argument("--force", action="store_true", help="replace an existing dataset")
@@ -123,6 +141,7 @@ def _run_report(args: argparse.Namespace) -> int:
     import numpy as np
 
     from biped.swing import SwingCache
+    from common.checks import check_integer
     from validation.compare.estimator import run_estimator_trial, sample_trials
     from validation.progress import ProgressBar
     from validation.reports.crowd import build_crowd_report
@@ -133,6 +152,7 @@ def _run_report(args: argparse.Namespace) -> int:
         trials = sample_trials(
             args.trials, np.random.default_rng(args.seed), spec=args.spec, noise_sigma_m=args.noise
         )
+    check_integer("--crowd-runs", args.crowd_runs, 1, 1000)  # refused even where unused
     crowd_specs = [s.strip() for s in args.crowd_specs.split(",") if s.strip()]
     with_crowd = args.scene != "empty" or args.walkers != 1
     if with_crowd:  # the checks, before any walk is made

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any
 from validation.cli.arguments import (
     DEFAULT_HEIGHT_M,
     DEFAULT_MASS_KG,
+    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
@@ -62,7 +63,10 @@ def _add_scan(commands: Any) -> None:
         help="empty, corridor, office, or a scene file (TOML; default %(default)s)",
     )
     scan.add_argument(
-        "--walkers", type=int, default=1, help="walkers (default %(default)s: the gait file)"
+        "--walkers",
+        type=int,
+        default=1,
+        help="walkers, in [1, 5] (default %(default)s: the gait file)",
     )
     scan.add_argument(
         "--odometry-noise",
@@ -89,22 +93,35 @@ def _add_scan(commands: Any) -> None:
         help="probability a beam returns nothing, in [0, 1) (default: the preset's)",
     )
     scan.add_argument(
-        "--robot-x", type=float, default=None, help="start x [m] (default 5, crowds 0)"
+        "--robot-x",
+        type=float,
+        default=None,
+        help="start x, in [-1000, 1000] m (default 5, crowds 0)",
     )
-    scan.add_argument("--robot-y", type=float, default=None, help="start y [m] (default 0)")
+    scan.add_argument(
+        "--robot-y", type=float, default=None, help="start y, in [-1000, 1000] m (default 0)"
+    )
     scan.add_argument(
         "--robot-yaw",
         type=float,
         default=None,
-        help="start heading [deg] (default 180, facing the walker; crowds 0)",
+        help="start heading, in [-360, 360] deg (default 180, facing the walker; crowds 0)",
     )
     scan.add_argument(
-        "--robot-speed", type=float, default=0.0, help="forward speed [m/s] (default 0: standing)"
+        "--robot-speed",
+        type=float,
+        default=0.0,
+        help="forward speed, in [-2, 2] m/s (default 0: standing)",
     )
     scan.add_argument(
-        "--robot-turn-rate", type=float, default=0.0, help="turn rate [deg/s] (default 0)"
+        "--robot-turn-rate",
+        type=float,
+        default=0.0,
+        help="turn rate, in [-360, 360] deg/s (default 0)",
     )
-    scan.add_argument("--seed", type=int, default=0, help="noise seed (default %(default)s)")
+    scan.add_argument(
+        "--seed", type=int, default=0, help=f"noise seed, in {SEED_RANGE} (default %(default)s)"
+    )
     scan.add_argument(
         "--start-time",
         default=None,
@@ -222,12 +239,14 @@ def _scene(name: str) -> Scene:
 def _start(args: argparse.Namespace) -> BaseState:
     import math
 
+    from common.checks import check_in_range
     from robot.base import BaseState, DriveLimits
 
     crowd = args.walkers != 1
     x = args.robot_x if args.robot_x is not None else (0.0 if crowd else 5.0)
     y = args.robot_y if args.robot_y is not None else 0.0
     yaw = args.robot_yaw if args.robot_yaw is not None else (0.0 if crowd else 180.0)
+    check_in_range("--robot-yaw", yaw, -360.0, 360.0, "deg")
     start = BaseState(x, y, math.radians(yaw), args.robot_speed, math.radians(args.robot_turn_rate))
     with named_options(_START_OPTIONS):
         DriveLimits().check(start)

@@ -21,14 +21,15 @@ from typing import cast
 import numpy as np
 
 from biped import SwingCache
-from common.checks import check_in_range
+from common.checks import check_integer
 from control import CONTROLLERS
-from validation.parallel import map_jobs
+from validation.parallel import check_scheduler, map_jobs
 from validation.run.outcome import clopper_pearson, encounter_outcome
 from validation.run.scenario import Scenario, sample_scenario, scenario
 
 __all__ = [
     "RATES",
+    "check_evaluation",
     "evaluate",
     "sample_encounters",
     "summarise_outcomes",
@@ -50,7 +51,7 @@ def sample_encounters(
         scene: Its scene (a preset or a scene file); the draws are the same in any.
         walkers: The people in it, the head-on pedestrian among them.
     """
-    check_in_range("trials", trials, 1, 100_000)
+    check_integer("trials", trials, 1, 100_000)
     base_scenario = scenario(base, scene=scene, walkers=walkers)
     children = np.random.SeedSequence(seed).spawn(trials)
     out = []
@@ -59,6 +60,24 @@ def sample_encounters(
         sampled = sample_scenario(rng, base=base_scenario)
         out.append((sampled, int(rng.integers(0, 2**31 - 1))))
     return out
+
+
+def check_evaluation(
+    trials: int, controllers: Sequence[str], workers: int, scheduler: str | None
+) -> None:
+    """Refuse what :func:`evaluate` would refuse, before anything is run or written.
+
+    Raises:
+        ValueError: Naming the value and the valid ones.
+    """
+    unknown = sorted(set(controllers) - set(CONTROLLERS))
+    if unknown or not controllers:
+        raise ValueError(
+            f"controllers must be some of {', '.join(CONTROLLERS)}, got {', '.join(controllers)}"
+        )
+    check_integer("trials", trials, 1, 100_000)
+    check_integer("workers", workers, 1, 64)
+    check_scheduler(scheduler)
 
 
 def _run(
@@ -126,11 +145,7 @@ def evaluate(
     Raises:
         ValueError: For an unknown controller (the message lists them).
     """
-    unknown = sorted(set(controllers) - set(CONTROLLERS))
-    if unknown or not controllers:
-        raise ValueError(
-            f"controllers must be some of {', '.join(CONTROLLERS)}, got {', '.join(controllers)}"
-        )
+    check_evaluation(trials, controllers, workers, scheduler)
     jobs = [
         (trial, name, sampled.to_dict(), run_seed, cache_dir)
         for trial, (sampled, run_seed) in enumerate(

@@ -45,7 +45,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from common.checks import check_in_range, check_integer
+from common.checks import check_integer
 from common.files import strict_json, write_atomic
 from validation.datasets.samples import (
     CrowdSampleParameters,
@@ -476,8 +476,8 @@ def generate_dataset(
     """
     from robot.laser import LaserSpec
 
-    check_in_range("n", count, 1, 1_000_000)
-    check_in_range("workers", workers, 1, 64)
+    check_integer("n", count, 1, 1_000_000)
+    check_integer("workers", workers, 1, 64)
     formats = tuple(formats)
     unknown = sorted(set(formats) - set(FORMATS))
     if unknown or not formats:
