@@ -167,15 +167,20 @@ def _open(path: Path) -> Any:
 
     if not path.exists():
         raise LogError(f"{path}: no such file or folder")
+    expected = (
+        "expected a ROS 1 bag (.bag), a ROS 2 bag (a folder with metadata.yaml, .db3 or .mcap) "
+        "or an MCAP file (.mcap)"
+    )
     if path.is_file() and path.suffix not in (".bag", ".mcap", ".db3"):
-        raise LogError(
-            f"{path}: not a laser log; expected a ROS 1 bag (.bag), a ROS 2 bag (a folder with "
-            "metadata.yaml, .db3 or .mcap) or an MCAP file (.mcap)"
-        )
+        raise LogError(f"{path}: not a laser log; {expected}")
+    if path.is_dir() and not (path / "metadata.yaml").is_file():
+        raise LogError(f"{path}: a folder without metadata.yaml, not a ROS 2 bag; {expected}")
     for mcap_file in [path] if path.suffix == ".mcap" else sorted(path.glob("*.mcap")):
         _check_mcap(mcap_file)
-    # Bags without embedded message definitions (older rosbag2) use the standard types.
-    return AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+    try:  # bags without embedded message definitions (older rosbag2) use the standard types
+        return AnyReader([path], default_typestore=get_typestore(Stores.ROS2_HUMBLE))
+    except Exception as err:  # rosbags raises many kinds for what it cannot read
+        raise LogError(f"{path}: cannot be read as a ROS 1 bag, ROS 2 bag or MCAP: {err}") from err
 
 
 def _check_mcap(path: Path) -> None:

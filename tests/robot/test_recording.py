@@ -115,6 +115,9 @@ def _bad_logs(tmp_path: Path) -> dict[str, tuple[Path, dict[str, str], str]]:
                                        "/rear": [_scan_message(1.0, [1.0] * 3)]})  # fmt: skip
     plain = tmp_path / "plain.txt"
     plain.write_text("x")
+    folder = tmp_path / "just a folder"
+    folder.mkdir()
+    (folder / "scan.db3.bak").write_text("x")
     return {
         "text": (text, {}, "cannot be read as a ROS 1 bag"),
         "truncated": (truncated, {}, "cannot be read as a ROS 1 bag"),
@@ -124,11 +127,12 @@ def _bad_logs(tmp_path: Path) -> dict[str, tuple[Path, dict[str, str], str]]:
         "several topics": (two, {}, r"several LaserScan topics, choose one with --topic"),
         "wrong topic": (two, {"topic": "/scan"}, r"has no LaserScan topic '/scan'"),
         "not a log": (plain, {}, "not a laser log; expected a ROS 1 bag"),
+        "a folder": (folder, {}, "a folder without metadata.yaml, not a ROS 2 bag; expected"),
     }
 
 
 BAD = ["text", "truncated", "empty log", "zero beams", "ranges and angles", "several topics",
-       "wrong topic", "not a log"]  # fmt: skip
+       "wrong topic", "not a log", "a folder"]  # fmt: skip
 
 
 @pytest.mark.parametrize("case", BAD)

@@ -110,6 +110,9 @@ FIELD_OPTIONS = {
     "workers": "--workers",
     "n": "-n",
     "seed": "--seed",
+    "formats": "--formats",
+    "controllers": "--controllers",
+    "scene": "--scene",
 }
 """The option that sets each field the domain's checks name (``step_length_m must be …``)."""
 
