@@ -127,6 +127,7 @@ class GaitTrajectory:
         columns["seed_stage"] = self.seed_stage.astype(np.int8)
         columns["double_support"] = self.double_support
         metadata = {
+            "kind": "gait",
             "schema_version": SCHEMA_VERSION,
             "pedlab_version": pedlab_version(),
             "gait": asdict(self.gait),
@@ -156,6 +157,10 @@ class GaitTrajectory:
         if raw is None:
             raise ValueError(f"{path} is not a pedlab gait trajectory (no 'pedlab' metadata)")
         metadata = json.loads(raw)
+        kind = metadata.get("kind", "gait" if "events" in metadata else None)
+        if kind != "gait":
+            what = f"a pedlab {kind} file" if kind else "another pedlab file"
+            raise ValueError(f"{path} is not a gait trajectory but {what}")
         if metadata.get("schema_version") != SCHEMA_VERSION:
             raise ValueError(
                 f"{path} has schema version {metadata.get('schema_version')!r}; this pedlab "

@@ -322,6 +322,11 @@ def read_log(
     frame_of_scans = (sensor_frame or messages[0].header.frame_id or "laser").lstrip("/")
     scans = [_scan_from_message(path, k, msg, frame_of_scans) for k, msg in enumerate(messages)]
     scans.sort(key=lambda s: s.stamp_s)
+    if sensor_frame is not None and tree.edges and frame_of_scans not in tree.frames:
+        raise LogError(
+            f"{path}: the sensor frame {frame_of_scans!r} asked is not in the log's tf; tf "
+            f"frames in the log: {sorted(tree.frames)}"
+        )
     fixed = _fixed_frame(tree, frame_of_scans, fixed_frame)
     if fixed is not None and not (
         frame_of_scans in tree.frames

@@ -101,6 +101,9 @@ def test_tf_gives_each_scan_its_pose_in_the_fixed_frame(tmp_path: Path, storage:
         np.testing.assert_allclose(scan.sensor_pose, expected, atol=1e-6)
         assert base is not None and base.x_m == pytest.approx(0.5 * w, abs=1e-6)
     np.testing.assert_allclose(compose(invert((1.0, 2.0, 0.7)), (1.0, 2.0, 0.7)), 0, atol=1e-12)
+    # A sensor frame asked for that the tf does not hold is a mistake, not a still sensor.
+    with pytest.raises(LogError, match=r"the sensor frame 'lidar' asked is not in the log's tf"):
+        read_log(bag, sensor_frame="lidar")
 
 
 def _bad_logs(tmp_path: Path) -> dict[str, tuple[Path, dict[str, str], str]]:

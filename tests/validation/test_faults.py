@@ -103,6 +103,29 @@ def test_an_existing_output_is_kept_without_force(
     assert _files(folder) == {existing: PREVIOUS}  # nothing written, nothing lost
 
 
+def test_a_folder_output_that_is_a_file_is_refused_even_with_force(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    notes = tmp_path / "notes.toml"
+    notes.write_bytes(PREVIOUS)
+    _refused(["encounter", "-o", str(notes), "--force"], capsys, "is a file, not a folder")
+    assert notes.read_bytes() == PREVIOUS
+
+
+def test_a_pedlab_file_of_another_kind_is_named_for_what_it_is(
+    scan_file: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tracks = tmp_path / "t.parquet"
+    assert main(["track", str(scan_file), "-o", str(tracks)]) == 0
+    capsys.readouterr()
+    for argv in (
+        ["view", str(tracks), "--html", str(tmp_path / "v.html")],
+        ["scan", "--gait", str(tracks), "-o", str(tmp_path / "s2.mcap")],
+    ):
+        _refused(argv, capsys, "is not a gait trajectory but a pedlab tracks file")
+    assert not (tmp_path / "v.html").exists() and not (tmp_path / "s2.mcap").exists()
+
+
 def test_force_replaces_an_output(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = tmp_path / "robot.urdf"
     path.write_bytes(PREVIOUS)

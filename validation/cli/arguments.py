@@ -198,6 +198,9 @@ class Outputs:
         for output in self.files:
             if output.is_dir():
                 raise ValueError(f"the output {output} is a folder, not a file")
+        for output in self.folders:  # --force replaces what is in a folder, never a file by one
+            if output.exists() and not output.is_dir():
+                raise ValueError(f"the output {output} is a file, not a folder")
         for output in everything:
             ancestor = next(p for p in output.absolute().parents if p.exists())
             if not ancestor.is_dir():

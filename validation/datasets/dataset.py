@@ -154,6 +154,7 @@ def _described(table: pa.Table, spec: LaserSpec) -> pa.Table:
         for field in table.schema
     ]
     provenance = {
+        "kind": "scans",
         "schema_version": DATASET_SCHEMA_VERSION,
         "pedlab_version": pedlab_version(),
         "frames": {

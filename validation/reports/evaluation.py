@@ -95,7 +95,11 @@ def write_evaluation_report(
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     table = pa.Table.from_pylist(rows)
-    provenance = {"pedlab_version": pedlab_version(), "settings": settings}
+    provenance = {
+        "kind": "evaluation results",
+        "pedlab_version": pedlab_version(),
+        "settings": settings,
+    }
     table = table.replace_schema_metadata({"pedlab": strict_json(provenance, sort_keys=True)})
     import io
 

@@ -69,6 +69,7 @@ def tracks_table(
     columns["retrodicted"] = np.array([e.retrodicted for e in rows], dtype=bool)
     table = pa.table(columns)
     meta = {
+        "kind": "tracks",
         "schema_version": TRACKS_SCHEMA_VERSION,
         "pedlab_version": pedlab_version(),
         **(metadata or {}),

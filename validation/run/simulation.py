@@ -585,6 +585,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
     columns["mode"] = pa.array(record.mode, type=pa.string())
     spec = record.scenario.laser_spec()
     provenance = {
+        "kind": "encounter run",
         "schema_version": RECORD_SCHEMA_VERSION,
         "pedlab_version": pedlab_version(),
         "frame": "world",
