@@ -68,6 +68,18 @@ class PersonParameters:
         stage: Thresholds, priors and the A_ave form.
         use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
             baseline (``False``).
+        decelerate_to_rest: The seed's decelerating input (Stages 2 and 4, -A_ave along the walking
+            direction) brings a leg of a walking person (its smoothed speed), measured at the last
+            scan, to rest and no further (``True``, the corrected form), or keeps pushing it as the
+            seed writes it (``False``). At 10 Hz a foot that has landed but is still held in its
+            swing's decelerating half (the stage machine dates landings a scan late) is otherwise
+            driven backwards at up to 1 m/s from where it was just measured — a foot of a forward
+            walker never moves backwards — and its person drifts off its walker to the one behind. A
+            hidden leg keeps the input as written: the section the laser cuts steps back at the heel
+            strike, and the written input follows it (cut, the one-walker report's hidden-leg error
+            rose from 7.8 to 12.7 cm over 20 trials). A person that does not walk keeps it too: a
+            person born on furniture would otherwise sit on the chair's legs it stopped on (a real
+            office log) instead of drifting off them and being deleted.
         zero_velocity_sigma_mps: σ of the zero-velocity pseudo-measurement given to the
             supporting leg at each scan while the other one idles [m/s]. Loose: the stage
             machine's landing comes after the real one, and by then the supporting leg may be
@@ -93,6 +105,7 @@ class PersonParameters:
     filter: FilterParameters = field(default_factory=FilterParameters)
     stage: StageParameters = field(default_factory=StageParameters)
     use_stage_input: bool = True
+    decelerate_to_rest: bool = True
     zero_velocity_sigma_mps: float = 0.5
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
@@ -291,6 +304,7 @@ class Person:
         """Predict both legs to ``time_s`` (step 1 of the module docstring)."""
         p = self.parameters
         previous = self._stage.current(time_s)
+        walking = float(np.hypot(*self._smoothed_velocity)) > _WALKING_MPS  # as its legs say
         for side, leg in self.legs.items():
             phase = previous.phase(side, time_s)
             u = (
@@ -298,6 +312,8 @@ class Person:
                 if p.use_stage_input
                 else np.zeros(2)
             )
+            if p.decelerate_to_rest and walking and leg.updated_s >= leg.time_s:  # just measured
+                u = _to_rest(u, leg.velocity, self.direction, time_s - leg.time_s)
             density = (
                 p.filter.supporting_density_m2ps3
                 if previous.idling is not None and previous.idling != side
@@ -539,6 +555,20 @@ class Person:
                 self._measured[lost] = (legs[seen].position, -np.inf)  # a guess, as at birth
                 legs[lost].hidden_steps = 1
                 return
+
+
+def _to_rest(u: np.ndarray, velocity: np.ndarray, direction: np.ndarray, dt_s: float) -> np.ndarray:
+    """A decelerating input ``u`` (against ``direction``) cut to bring the leg to rest.
+
+    Over ``dt_s`` it slows the leg's velocity along ``u`` to zero at most and never reverses
+    it; an accelerating input, or none, is unchanged.
+    """
+    if float(np.dot(u, direction)) >= 0.0 or dt_s <= 0.0:
+        return u
+    opposing = -float(np.dot(velocity, u))  # > 0 while the leg still moves forward
+    if opposing <= 0.0:
+        return np.zeros(2)
+    return u * min(1.0, opposing / (float(np.dot(u, u)) * dt_s))
 
 
 def _swapped(by_side: dict[str, T]) -> dict[str, T]:

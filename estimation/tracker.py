@@ -82,6 +82,9 @@ class TrackerParameters:
         stage: Thresholds, priors and the A_ave form.
         use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
             baseline (``False``).
+        decelerate_to_rest: The seed's decelerating input stops a walking person's leg,
+            just measured, at rest (``True``, the corrected form) or drives it on backwards as
+            written (``False``; :class:`~estimation.person.PersonParameters`).
         zero_velocity_sigma_mps: σ of the supporting leg's zero-velocity update [m/s]
             (:class:`~estimation.person.PersonParameters`).
         max_leg_separation_m: Two feet of one walker are never farther apart [m].
@@ -102,6 +105,7 @@ class TrackerParameters:
     filter: FilterParameters = field(default_factory=FilterParameters)
     stage: StageParameters = field(default_factory=StageParameters)
     use_stage_input: bool = True
+    decelerate_to_rest: bool = True
     zero_velocity_sigma_mps: float = 0.5
     max_leg_separation_m: float = 1.2
     stop_hypothesis: bool = True
@@ -120,6 +124,7 @@ class TrackerParameters:
             filter=self.filter,
             stage=self.stage,
             use_stage_input=self.use_stage_input,
+            decelerate_to_rest=self.decelerate_to_rest,
             zero_velocity_sigma_mps=self.zero_velocity_sigma_mps,
             max_leg_separation_m=self.max_leg_separation_m,
             stop_hypothesis=self.stop_hypothesis,

@@ -191,3 +191,89 @@ def test_the_leg_behind_a_walker_takes_its_lifted_foot_at_10_hz(start_hypothesis
     person.correct(0.1, candidates, {"left": 1, "right": 0}, set(), None, {"left"})
     np.testing.assert_allclose(person.legs["left"].position, [0.3, 0.1], atol=0.01)
     assert person.legs["left"].velocity[0] > 1.5  # swinging forward
+
+
+@pytest.mark.parametrize(
+    ("speed_mps", "u_along_mps2", "dt_s", "expected_u"),
+    [
+        (0.3, -10.0, 0.1, -3.0),  # would reverse the leg: cut to bring it to rest
+        (1.0, -2.0, 0.1, -2.0),  # slows it, no more: unchanged
+        (-0.2, -10.0, 0.1, 0.0),  # already moving back: no push further back
+        (0.3, 10.0, 0.1, 10.0),  # accelerating: unchanged
+        (0.0, 0.0, 0.1, 0.0),  # the supporting leg: none
+    ],
+)
+def test_a_decelerating_input_brings_a_leg_to_rest_and_no_further(
+    speed_mps: float, u_along_mps2: float, dt_s: float, expected_u: float
+) -> None:
+    from estimation.kalman import FilterParameters, LegFilter
+
+    direction = np.array([0.6, 0.8])  # the walking direction, not along an axis
+    velocity, u = speed_mps * direction, u_along_mps2 * direction
+    cut = person_module._to_rest(u, velocity, direction, dt_s)
+    np.testing.assert_allclose(cut, expected_u * direction, atol=1e-12)
+    # Through the leg's filter: the velocity the cut input leaves is never against the walk.
+    leg = LegFilter(np.zeros(2), 0.0, FilterParameters())
+    leg.x[2:] = velocity
+    leg.predict(dt_s, cut, FilterParameters().acceleration_density_m2ps3)
+    if speed_mps >= 0.0:
+        assert float(leg.velocity @ direction) >= -1e-12
+    np.testing.assert_allclose(leg.velocity, velocity + cut * dt_s, atol=1e-12)
+
+
+@pytest.mark.parametrize("corrected", [True, False])
+def test_a_measured_leg_taken_for_decelerating_stays_or_goes_back_as_the_seed_writes(
+    corrected: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The stage machine dates the left leg's landing late: it holds it in its decelerating
+    # half while the foot, measured at the last scan, already stands. The seed's input
+    # (-A_ave along the walk) then drives it backwards over the 0.1 s to the next 10 Hz scan;
+    # the corrected form stops it at rest. Unseen for a scan, the leg keeps the written input.
+    from estimation.kalman import LegPhase
+    from estimation.stage import StageState
+
+    monkeypatch.setattr(
+        StageState,
+        "phase",
+        lambda self, side, time_s: LegPhase.DECELERATING if side == "left" else LegPhase.SUPPORTING,
+    )
+    person = Person(
+        1,
+        (np.array([0.0, 0.1]), np.array([0.3, -0.1])),
+        0.0,
+        direction=np.array([1.0, 0.0]),
+        parameters=PersonParameters(decelerate_to_rest=corrected),
+    )
+    person._smoothed_velocity = np.array([1.2, 0.0])  # walking, as its legs have said
+    start = person.legs["left"].position.copy()
+    person.predict(0.1)
+    moved = float(person.legs["left"].position[0] - start[0])
+    if corrected:
+        assert moved == pytest.approx(0.0, abs=1e-12)
+        assert person.legs["left"].velocity[0] == pytest.approx(0.0, abs=1e-12)
+    else:
+        assert moved < -0.01 and person.legs["left"].velocity[0] < -0.1
+    before = person.legs["left"].velocity[0]
+    person.predict(0.2)  # not measured at 0.1 s: hidden, the input as written either way
+    assert person.legs["left"].velocity[0] < before - 0.1
+
+
+def test_a_person_that_does_not_walk_keeps_the_written_input(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # A person standing on furniture (a wrong birth in a real office log): cut to rest, its
+    # legs would sit on the chair's legs for ever; as written they drift off and it is deleted.
+    from estimation.kalman import LegPhase
+    from estimation.stage import StageState
+
+    monkeypatch.setattr(
+        StageState,
+        "phase",
+        lambda self, side, time_s: LegPhase.DECELERATING if side == "left" else LegPhase.SUPPORTING,
+    )
+    person = Person(
+        1, (np.array([0.0, 0.1]), np.array([0.3, -0.1])), 0.0, direction=np.array([1.0, 0.0])
+    )
+    assert person.parameters.decelerate_to_rest
+    person.predict(0.1)
+    assert person.legs["left"].velocity[0] < -0.1
