@@ -221,14 +221,8 @@ def test_a_decelerating_input_brings_a_leg_to_rest_and_no_further(
     np.testing.assert_allclose(leg.velocity, velocity + cut * dt_s, atol=1e-12)
 
 
-@pytest.mark.parametrize("corrected", [True, False])
-def test_a_measured_leg_taken_for_decelerating_stays_or_goes_back_as_the_seed_writes(
-    corrected: bool, monkeypatch: pytest.MonkeyPatch
-) -> None:
-    # The stage machine dates the left leg's landing late: it holds it in its decelerating
-    # half while the foot, measured at the last scan, already stands. The seed's input
-    # (-A_ave along the walk) then drives it backwards over the 0.1 s to the next 10 Hz scan;
-    # the corrected form stops it at rest. Unseen for a scan, the leg keeps the written input.
+def _left_leg_held_decelerating(monkeypatch: pytest.MonkeyPatch, corrected: bool) -> Person:
+    """A person whose stage machine holds the left leg in its swing's decelerating half."""
     from estimation.kalman import LegPhase
     from estimation.stage import StageState
 
@@ -237,13 +231,24 @@ def test_a_measured_leg_taken_for_decelerating_stays_or_goes_back_as_the_seed_wr
         "phase",
         lambda self, side, time_s: LegPhase.DECELERATING if side == "left" else LegPhase.SUPPORTING,
     )
-    person = Person(
+    return Person(
         1,
         (np.array([0.0, 0.1]), np.array([0.3, -0.1])),
         0.0,
         direction=np.array([1.0, 0.0]),
         parameters=PersonParameters(decelerate_to_rest=corrected),
     )
+
+
+@pytest.mark.parametrize("corrected", [True, False])
+def test_a_measured_leg_taken_for_decelerating_stays_or_goes_back_as_the_seed_writes(
+    corrected: bool, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The stage machine dates the left leg's landing late: it holds it in its decelerating
+    # half while the foot, measured at the last scan, already stands. The seed's input
+    # (-A_ave along the walk) then drives it backwards over the 0.1 s to the next 10 Hz scan;
+    # the corrected form stops it at rest. Unseen for a scan, the leg keeps the written input.
+    person = _left_leg_held_decelerating(monkeypatch, corrected)
     person._smoothed_velocity = np.array([1.2, 0.0])  # walking, as its legs have said
     start = person.legs["left"].position.copy()
     person.predict(0.1)
@@ -263,17 +268,6 @@ def test_a_person_that_does_not_walk_keeps_the_written_input(
 ) -> None:
     # A person standing on furniture (a wrong birth in a real office log): cut to rest, its
     # legs would sit on the chair's legs for ever; as written they drift off and it is deleted.
-    from estimation.kalman import LegPhase
-    from estimation.stage import StageState
-
-    monkeypatch.setattr(
-        StageState,
-        "phase",
-        lambda self, side, time_s: LegPhase.DECELERATING if side == "left" else LegPhase.SUPPORTING,
-    )
-    person = Person(
-        1, (np.array([0.0, 0.1]), np.array([0.3, -0.1])), 0.0, direction=np.array([1.0, 0.0])
-    )
-    assert person.parameters.decelerate_to_rest
+    person = _left_leg_held_decelerating(monkeypatch, corrected=True)
     person.predict(0.1)
     assert person.legs["left"].velocity[0] < -0.1
