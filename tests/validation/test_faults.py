@@ -266,6 +266,24 @@ def test_every_file_says_which_pedlab_wrote_it(
     assert qos["/scan"] == ""
 
 
+def test_what_varies_between_equal_runs_goes_to_the_folder_run_record(tmp_path: Path) -> None:
+    import json
+
+    from validation.datasets.dataset import verify_dataset
+
+    folder = tmp_path / "d"
+    argv = ["dataset", "-n", "1", "--seed", "3", "-o", str(folder)]
+    assert main(argv) == 0
+    assert main([*argv, "--force"]) == 0
+    lines = [json.loads(line) for line in (folder / "runs.jsonl").read_text().splitlines()]
+    assert [line["command"] for line in lines] == [
+        f"pedlab dataset -n 1 --seed 3 -o {folder}",
+        f"pedlab dataset -n 1 --seed 3 -o {folder} --force",
+    ]
+    assert all(line["workers"] == 1 and line["pedlab_version"] for line in lines)
+    assert verify_dataset(folder) == []  # the record is no sample file
+
+
 def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
     tmp_path: Path,
 ) -> None:

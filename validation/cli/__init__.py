@@ -51,6 +51,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run ``pedlab`` with ``argv`` (default: the process's arguments); returns the exit status."""
     parser, runners = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # for the folder's run record
     in_main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
     try:

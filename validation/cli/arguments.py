@@ -26,6 +26,7 @@ __all__ = [
     "add_force_argument",
     "add_spec_argument",
     "add_subject_arguments",
+    "append_run_record",
     "check_seed",
     "command_options",
     "named_options",
@@ -140,6 +141,34 @@ def check_seed(args: argparse.Namespace) -> None:
     seed = getattr(args, "seed", 0)
     if seed is not None and not 0 <= seed < 2**63:
         raise ValueError(f"--seed must be an integer in {SEED_RANGE}, got {seed}")
+
+
+RUNS_RECORD = "runs.jsonl"
+"""In an output folder, one JSON line per command that wrote there: what differs between
+equal runs (the command line, the worker count, the wall clock), kept out of the files that
+equal runs give equal."""
+
+
+def append_run_record(folder: Path, args: argparse.Namespace, **details: object) -> Path:
+    """Append this command's line to ``folder``'s :data:`RUNS_RECORD`; returns its path.
+
+    The line holds the command as typed, the pedlab version, when it ended (UTC) and
+    ``details`` (worker count, scheduler, wall time ...).
+    """
+    import datetime
+    import shlex
+
+    from common.files import pedlab_version, strict_json, write_atomic
+
+    line = {
+        "command": shlex.join(["pedlab", *getattr(args, "argv", [args.command])]),
+        "pedlab_version": pedlab_version(),
+        "ended_utc": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        **details,
+    }
+    path = folder / RUNS_RECORD
+    before = path.read_text() if path.is_file() else ""
+    return write_atomic(path, before + strict_json(line, indent=None) + "\n")
 
 
 def add_force_argument(parser: argparse.ArgumentParser) -> None:

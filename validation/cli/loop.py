@@ -19,6 +19,7 @@ from validation.cli.arguments import (
     Outputs,
     Runner,
     add_force_argument,
+    append_run_record,
 )
 
 __all__ = ["register"]
@@ -79,8 +80,8 @@ def _add_encounter(commands: Any) -> None:
         "ahead, the pedestrian starting there, face to face) with voluntary guidance. Prints "
         "the outcome and writes to the output folder report.html (top view, a Fig. 9-style "
         "plot, separation, the pedestrian's decisions), the PNGs, outcome.json, run.parquet + "
-        "run.json (replay with `pedlab view DIR`), timing.json (the wall clock) and replay.html "
-        "(meshcat, offline).",
+        "run.json (replay with `pedlab view DIR`), timing.json (the wall clock), replay.html "
+        "(meshcat, offline) and a line in runs.jsonl (the command line).",
     )
     encounter.add_argument(
         "--scenario",
@@ -134,8 +135,9 @@ def _add_evaluate(commands: Any) -> None:
         description="Sample --trials encounters (walker, offset, angle, p_comply, p_right, "
         "noise) and run every controller on each with the same pedestrian and sensor noise. "
         "Prints the side-by-side table (rates with Clopper-Pearson 95 % intervals) and writes "
-        "results.parquet (one row per run), summary.json, table.md, the sensitivity plots "
-        "and report.html to the output folder. Runs on local processes, or on a Dask cluster "
+        "results.parquet (one row per run), summary.json, table.md, the sensitivity plots, "
+        "report.html, timings.json and a line in runs.jsonl (the command line, the workers) "
+        "to the output folder. Runs on local processes, or on a Dask cluster "
         "with --scheduler; the same seed gives the same table either way.",
     )
     evaluate.add_argument(
@@ -251,6 +253,7 @@ def _run_encounter(args: argparse.Namespace) -> int:
         if args.no_replay:  # no replay of an earlier run is left beside this one
             (args.output / "replay.html").unlink(missing_ok=True)
         outcome = write_encounter_report(record, args.output, replay=not args.no_replay)
+        append_run_record(args.output, args, wall_s=record.wall_s)
     turn = (
         f"turn start {outcome.turn_start_s:.2f} s, {outcome.turn_after_true_landing_s * 1000:+.0f}"
         f" ms from the true landing, {outcome.turn_after_estimated_landing_scans:.0f} scans "
@@ -315,6 +318,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         )
         summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
         journal.close(remove=True)
+    append_run_record(
+        args.output, args, workers=args.workers, scheduler=args.scheduler, resumed=len(done)
+    )
     print(format_table(summary), end="")
     factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")

@@ -13,6 +13,7 @@ from validation.cli.arguments import (
     Runner,
     add_force_argument,
     add_spec_argument,
+    append_run_record,
     named_options,
 )
 
@@ -218,6 +219,7 @@ def _run_dataset(args: argparse.Namespace) -> int:
         )  # fmt: skip
     except DatasetError as err:
         raise ValueError(str(err)) from err
+    append_run_record(Path(args.output), args, workers=args.workers, scheduler=args.scheduler)
     files = manifest["files"]
     print(f"wrote {args.output}: {args.n} samples, {len(files)} files and manifest.json")  # type: ignore[arg-type]
     return 0

@@ -10,6 +10,8 @@ Layout of a dataset folder::
     samples/000042/scans.parquet   the scans (one row per scan, ranges as a list column)
     samples/000042/scans.mcap      the same scans as ROS 2 LaserScan (with --formats mcap)
     samples/000042/done.json       written after the sample's other files: their sha256
+    runs.jsonl                     one line per `pedlab dataset` run that wrote here: its
+                                   command line, workers, scheduler (what equal runs differ in)
 
 A crowd sample (``--scene`` / ``--walkers``) holds ``scene.toml``, ``walkers.json`` and one
 ``walker_NN.parquet`` per walker instead of ``gait.parquet``, and its scans label every beam
