@@ -24,6 +24,7 @@ __all__ = [
     "Outputs",
     "Runner",
     "add_force_argument",
+    "add_seed_argument",
     "add_spec_argument",
     "add_subject_arguments",
     "append_run_record",
@@ -134,6 +135,13 @@ def command_options(args: argparse.Namespace) -> dict[str, str]:
 
 SEED_RANGE = "[0, 2^63)"
 """The seeds numpy takes (a non-negative integer; below 2^63 to fit the files' int64)."""
+
+
+def add_seed_argument(parser: argparse.ArgumentParser, what: str = "seed") -> None:
+    """Add ``--seed`` (default 0), its range in its help (:func:`check_seed` holds it)."""
+    parser.add_argument(
+        "--seed", type=int, default=0, help=f"{what}, in {SEED_RANGE} (default %(default)s)"
+    )
 
 
 def check_seed(args: argparse.Namespace) -> None:

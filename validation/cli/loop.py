@@ -15,10 +15,10 @@ from validation.cli.arguments import (
     DEFAULT_HEIGHT_M,
     DEFAULT_MASS_KG,
     SCENARIO_NAMES,
-    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
+    add_seed_argument,
     append_run_record,
 )
 
@@ -93,9 +93,7 @@ def _add_encounter(commands: Any) -> None:
         default="guidance",
         help=f"controller: {', '.join(CONTROLLER_NAMES)} (default %(default)s)",
     )
-    encounter.add_argument(
-        "--seed", type=int, default=0, help=f"run seed, in {SEED_RANGE} (default %(default)s)"
-    )
+    add_seed_argument(encounter, "run seed")
     encounter.add_argument(
         "--p-comply",
         type=float,
@@ -151,9 +149,7 @@ def _add_evaluate(commands: Any) -> None:
         default="all",
         help=f"comma-separated, of {', '.join(CONTROLLER_NAMES)}; or 'all' (default %(default)s)",
     )
-    evaluate.add_argument(
-        "--seed", type=int, default=0, help=f"seed, in {SEED_RANGE} (default %(default)s)"
-    )
+    add_seed_argument(evaluate)
     evaluate.add_argument(
         "--scenario",
         default="head-on",

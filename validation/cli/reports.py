@@ -8,10 +8,10 @@ from pathlib import Path
 from typing import Any, cast
 
 from validation.cli.arguments import (
-    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
+    add_seed_argument,
     add_spec_argument,
     append_run_record,
     named_options,
@@ -47,9 +47,7 @@ def _add_report(commands: Any) -> None:
         default=0.005,
         help="range noise sigma, in [0, 1] m (default %(default)s)",
     )
-    report.add_argument(
-        "--seed", type=int, default=0, help=f"sampling seed, in {SEED_RANGE} (default %(default)s)"
-    )
+    add_seed_argument(report, "sampling seed")
     report.add_argument(
         "--scene",
         default="empty",
@@ -104,9 +102,7 @@ def _add_dataset(commands: Any) -> None:
         default=Path("out/dataset"),
         help="folder to write (default %(default)s)",
     )
-    dataset.add_argument(
-        "--seed", type=int, default=0, help=f"seed, in {SEED_RANGE} (default %(default)s)"
-    )
+    add_seed_argument(dataset)
     dataset.add_argument(
         "--workers", type=int, default=1, help="local processes, in [1, 64] (default %(default)s)"
     )

@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING, Any
 from validation.cli.arguments import (
     DEFAULT_HEIGHT_M,
     DEFAULT_MASS_KG,
-    SEED_RANGE,
     Outputs,
     Runner,
     add_force_argument,
+    add_seed_argument,
     add_spec_argument,
     named_options,
 )
@@ -119,9 +119,7 @@ def _add_scan(commands: Any) -> None:
         default=0.0,
         help="turn rate, in [-360, 360] deg/s (default 0)",
     )
-    scan.add_argument(
-        "--seed", type=int, default=0, help=f"noise seed, in {SEED_RANGE} (default %(default)s)"
-    )
+    add_seed_argument(scan, "noise seed")
     scan.add_argument(
         "--start-time",
         default=None,
