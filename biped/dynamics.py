@@ -331,7 +331,7 @@ class CasadiDynamics:
         tau = self.rnea(q, cs.DM.zeros(self.nv), a, gravity=False)
         return cs.jacobian(tau, a)
 
-    def forward_dynamics(self, q: Sym, v: Sym, tau: Sym) -> Sym:
+    def forward_dynamics(self, q: Sym, v: Sym, tau: Sym, gravity: Sym | None = None) -> Sym:
         """Joint accelerations q̈ = M(q)⁻¹ (τ - h(q, v)) by the articulated-body algorithm.
 
         Featherstone's ABA (2008, Table 7.1), as pinocchio's ``aba``: it never forms M, and it
@@ -351,11 +351,16 @@ class CasadiDynamics:
             q: Configuration, size ``nq``.
             v: Velocity, size ``nv``.
             tau: Generalised forces, size ``nv`` [N m, N].
+            gravity: The linear gravity in the world frame, size 3 [m/s²]; by default
+                :attr:`gravity`. A root that translates without turning, with acceleration
+                a, is a fixed root under the gravity g - a (what the swing's rising stance
+                ankle uses).
 
         Returns:
             q̈, size ``nv`` [rad/s², m/s²].
         """
         q, v, tau = (as_casadi(x) for x in (q, v, tau))
+        g_linear = cs.DM(self.gravity) if gravity is None else as_casadi(gravity)
         n = len(self._joints)
         xs: list[Sym] = []
         subspaces: list[Sym] = []
@@ -392,7 +397,7 @@ class CasadiDynamics:
                 p = joint.parent - 1
                 inertias[p] = inertias[p] + xs[k].T @ articulated @ xs[k]
                 bias_forces[p] = bias_forces[p] + xs[k].T @ pa
-        gravity = cs.vertcat(cs.DM(-self.gravity), cs.DM.zeros(3))
+        gravity = cs.vertcat(-g_linear, cs.DM.zeros(3))
         accelerations: list[Sym] = [None] * n
         qdd: list[Sym] = [None] * n
         for k, joint in enumerate(self._joints):

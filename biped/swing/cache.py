@@ -42,7 +42,7 @@ def default_cache_folder() -> Path:
     return Path(base) / "pedlab" / "swings"
 
 
-FORMULATION_VERSION = 1
+FORMULATION_VERSION = 2
 """Bumped whenever the OCP's model, constraints or solver options change: cached solutions of
 another formulation are not reused."""
 

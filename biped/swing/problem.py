@@ -25,6 +25,8 @@ __all__ = [
     "build_swing_problem",
     "foot_points",
     "plantarflexion_rad",
+    "stance_ankle_motion",
+    "stance_heel_rise",
 ]
 
 
@@ -49,6 +51,20 @@ class SwingSpec:
         clearance_m: Minimum toe (and heel) clearance in mid-swing [m], in [0, 0.1].
         toe_off_plantarflexion_rad: Ankle plantarflexion at toe-off [rad], in [0, 0.7]
             (Winter 2009: ≈ 20°); it returns to neutral by mid-swing.
+        heel_rise_rad: The stance foot's pitch about its toe at heel strike [rad], in
+            [0, 0.6]: its heel rises in terminal stance, so the stance ankle goes up and
+            forward and the body rolls over the forefoot (Perry & Burnfield 2010: heel rise
+            from ~31 % of the cycle, the forefoot rocker); 0 keeps the stance foot flat.
+        heel_rise_from: The fraction of the swing where the stance heel starts to rise, in
+            [0.1, 0.9] (terminal stance begins at 31 % of the cycle, about half-way through
+            single support).
+        toe_off_knee_rad: The knee's flexion at toe-off [rad], in [0, 1.2], where the stance
+            leaves it (Perry & Burnfield 2010: ≈ 40° at toe-off, after the pre-swing
+            flexion of double support); ``None`` leaves it to the optimiser.
+        hip_travel_slack: How much less than ``hip_travel_m`` the hip may advance, as a
+            fraction of it, in [0, 0.3]: the rest is made up in double support (the hip is
+            slowest in single support, fastest in double support); 0 makes it exact.
+        knee_max_rad: The most the swing knee flexes [rad], in [0.5, 2.4].
         intervals: Collocation intervals, even, in [8, 200]; the first half carry torque.
     """
 
@@ -58,6 +74,11 @@ class SwingSpec:
     hip_travel_m: float
     clearance_m: float = 0.01
     toe_off_plantarflexion_rad: float = 0.35
+    heel_rise_rad: float = 0.0
+    heel_rise_from: float = 0.5
+    toe_off_knee_rad: float | None = None
+    hip_travel_slack: float = 0.0
+    knee_max_rad: float = 2.4
     intervals: int = 30
 
     def __post_init__(self) -> None:
@@ -67,6 +88,12 @@ class SwingSpec:
         check_in_range("hip_travel_m", self.hip_travel_m, 0.0, 1.5, "m")
         check_in_range("clearance_m", self.clearance_m, 0.0, 0.1, "m")
         check_in_range("toe_off_plantarflexion_rad", self.toe_off_plantarflexion_rad, 0.0, 0.7)
+        check_in_range("heel_rise_rad", self.heel_rise_rad, 0.0, 0.6, "rad")
+        check_in_range("heel_rise_from", self.heel_rise_from, 0.1, 0.9)
+        if self.toe_off_knee_rad is not None:
+            check_in_range("toe_off_knee_rad", self.toe_off_knee_rad, 0.0, 1.2, "rad")
+        check_in_range("knee_max_rad", self.knee_max_rad, 0.5, 2.4, "rad")
+        check_in_range("hip_travel_slack", self.hip_travel_slack, 0.0, 0.3)
         check_integer("intervals", self.intervals, 8, 200)
         if self.intervals % 2:
             raise ValueError(f"intervals must be even and in [8, 200], got {self.intervals!r}")
@@ -121,9 +148,71 @@ class SwingProblem:
 def _state_derivative(dynamics: CasadiDynamics) -> cs.Function:
     x = cs.SX.sym("x", 6)
     u = cs.SX.sym("u", 2)
+    g = cs.SX.sym("g", 3)
     tau = cs.vertcat(0, u)
-    acceleration = dynamics.forward_dynamics(x[0:3], x[3:6], tau)
-    return cs.Function("xdot", [x, u], [cs.vertcat(x[3:6], acceleration)])
+    acceleration = dynamics.forward_dynamics(x[0:3], x[3:6], tau, g)
+    return cs.Function("xdot", [x, u, g], [cs.vertcat(x[3:6], acceleration)])
+
+
+def stance_heel_rise(
+    time_s: np.ndarray | float, spec: SwingSpec
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The stance foot's pitch about its toe at times from toe-off: φ, φ̇, φ̈ [rad, /s, /s²].
+
+    φ₁ (2u³ - u⁴), u the time since the heel starts to rise over the time left to heel
+    strike (u = 0 before): the heel leaves the floor with zero rate and acceleration (the
+    dynamics see no jump, which the collocation could not resolve inside an interval),
+    rises fastest in acceleration half-way and reaches heel strike still rising, at 2 φ₁ over
+    the time it took and with no acceleration, into double support, where the walk carries on
+    rolling the foot to its toe-off pitch. Past heel strike the polynomial goes on, so an
+    integration that overshoots it stays smooth.
+    """
+    t = np.asarray(time_s, dtype=float)
+    start = spec.heel_rise_from * spec.swing_time_s
+    span = spec.swing_time_s - start
+    u = np.maximum((t - start) / span, 0.0)
+    peak = spec.heel_rise_rad
+    pitch = peak * (2.0 * u**3 - u**4)
+    rate = peak * (6.0 * u**2 - 4.0 * u**3) / span
+    acceleration = peak * (12.0 * u - 12.0 * u**2) / span**2
+    return pitch, rate, acceleration
+
+
+def stance_ankle_motion(
+    time_s: np.ndarray | float, spec: SwingSpec, segments: SegmentParameters
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Where the stance ankle is, as the stance foot rolls over its toe [m, m/s, m/s²].
+
+    Position, velocity and acceleration of the ankle relative to its flat-foot place, each
+    shaped (..., 2) as (x, z): the foot pitched by φ (:func:`stance_heel_rise`) about the toe,
+    which stays on the floor ``toe_m`` ahead of the flat ankle.
+    """
+    phi, rate, acceleration = stance_heel_rise(time_s, spec)
+    toe, height = segments.toe_m, segments.ankle_height_m
+    c, s = np.cos(phi), np.sin(phi)
+    position = np.stack([toe - toe * c + height * s, toe * s + height * c - height], axis=-1)
+    first = np.stack([toe * s + height * c, toe * c - height * s], axis=-1)
+    second = np.stack([toe * c - height * s, -toe * s - height * c], axis=-1)
+    velocity = first * rate[..., None]
+    accel = first * acceleration[..., None] + second * (rate**2)[..., None]
+    return position, velocity, accel
+
+
+def effective_gravity(
+    time_s: np.ndarray | float, spec: SwingSpec, segments: SegmentParameters, g: np.ndarray
+) -> np.ndarray:
+    """The effective gravity g - a of the rising stance ankle at times in the swing [m/s²].
+
+    Shaped (..., 3).
+
+    The planar model is rooted at the stance ankle; a root that translates without turning
+    is a fixed one under this gravity.
+    """
+    _, _, acceleration = stance_ankle_motion(time_s, spec, segments)
+    result = np.broadcast_to(np.asarray(g, dtype=float), (*acceleration.shape[:-1], 3)).copy()
+    result[..., 0] -= acceleration[..., 0]
+    result[..., 2] -= acceleration[..., 1]
+    return result
 
 
 def plantarflexion_rad(fraction: np.ndarray | float, toe_off_rad: float) -> np.ndarray:
@@ -194,15 +283,17 @@ def _boundary_configurations(
         ankle = knee + shank * np.array([-math.sin(a_shank), -math.cos(a_shank)])
         return foot_points(ankle[0], ankle[1], a_shank, plantarflexion, segments)
 
+    offset, _, _ = stance_ankle_motion(spec.swing_time_s, spec, segments)
+
     def end_residual(unknown: np.ndarray) -> np.ndarray:
         x, z = foot(np.array([unknown[0], unknown[1], 0.0]), 0.0)["swing_heel"]
-        return np.array([x - (spec.step_to_m - segments.heel_m), z])
+        return np.array([x + offset[0] - (spec.step_to_m - segments.heel_m), z + offset[1]])
 
     with warnings.catch_warnings():  # a poor guess is IPOPT's to refine or to refuse
         warnings.simplefilter("ignore", RuntimeWarning)
         lean_end, hip_end = fsolve(end_residual, np.array([0.3, -0.6]))
     lean_start = math.asin(
-        float(np.clip(math.sin(lean_end) - spec.hip_travel_m / leg, -0.99, 0.99))
+        float(np.clip(math.sin(lean_end) - (spec.hip_travel_m - offset[0]) / leg, -0.99, 0.99))
     )
 
     def start_residual(unknown: np.ndarray) -> np.ndarray:
@@ -259,35 +350,54 @@ def build_swing_problem(
     torques = opti.variable(2, active)
     # Hermite-Simpson collocation (separated form), the torque constant on each interval:
     #   x_m = (x_k + x_k+1) / 2 + h/8 (f_k - f_k+1),   x_k+1 = x_k + h/6 (f_k + 4 f_m + f_k+1)
+    # The stance ankle rolls up and forward over the toe in terminal stance: the dynamics see
+    # it as the gravity g - a at each node and midpoint, the world as an offset of the model's
+    # points (the model is rooted at the flat-foot ankle).
+    h = spec.dt_s
+    node_times = np.linspace(0.0, spec.swing_time_s, n + 1)
+    gravity_nodes = effective_gravity(node_times, spec, segments, dynamics.gravity).T
+    gravity_mid = effective_gravity(node_times[:-1] + h / 2, spec, segments, dynamics.gravity).T
     midpoints = opti.variable(6, n)
     controls = cs.horzcat(torques, cs.DM.zeros(2, n - active))
     rates = xdot.map(n)
     left, right = states[:, :n], states[:, 1:]
-    f_left, f_right = rates(left, controls), rates(right, controls)
-    f_mid = rates(midpoints, controls)
-    h = spec.dt_s
+    f_left = rates(left, controls, cs.DM(gravity_nodes[:, :n]))
+    f_right = rates(right, controls, cs.DM(gravity_nodes[:, 1:]))
+    f_mid = rates(midpoints, controls, cs.DM(gravity_mid))
     opti.subject_to(midpoints == (left + right) / 2 + h / 8 * (f_left - f_right))
     opti.subject_to(right == left + h / 6 * (f_left + 4 * f_mid + f_right))
+    offset_np, velocity_np, _ = stance_ankle_motion(node_times, spec, segments)
+    offset, offset_velocity = cs.DM(offset_np), cs.DM(velocity_np)
 
     start, end = states[:, 0], states[:, n]
     p0 = spec.toe_off_plantarflexion_rad
     _, toe_start, toe_start_velocity, _ = foot(start, p0)
     heel_end, _, _, heel_velocity = foot(end, 0.0)
-    opti.subject_to(toe_start == cs.vertcat(segments.toe_m - spec.step_from_m, 0.0))
-    opti.subject_to(toe_start_velocity == 0)
-    opti.subject_to(heel_end == cs.vertcat(spec.step_to_m - segments.heel_m, 0.0))
+    opti.subject_to(
+        toe_start + offset[0, :].T == cs.vertcat(segments.toe_m - spec.step_from_m, 0.0)
+    )
+    opti.subject_to(toe_start_velocity + offset_velocity[0, :].T == 0)
+    opti.subject_to(heel_end + offset[n, :].T == cs.vertcat(spec.step_to_m - segments.heel_m, 0.0))
+    if spec.toe_off_knee_rad is not None:  # the swing starts where the stance ended
+        opti.subject_to(start[2] == spec.toe_off_knee_rad)
     opti.subject_to(end[2] == 0)  # knee extended at heel strike
-    opti.subject_to(heel_velocity[1] <= -HEEL_STRIKE_DESCENT_MPS)  # lands, does not graze
-    opti.subject_to(leg * (cs.sin(end[0]) - cs.sin(start[0])) == spec.hip_travel_m)
+    # It lands, it does not graze.
+    opti.subject_to(heel_velocity[1] + offset_velocity[n, 1] <= -HEEL_STRIKE_DESCENT_MPS)
+    travel = offset[n, 0] - offset[0, 0] + leg * (cs.sin(end[0]) - cs.sin(start[0]))
+    if spec.hip_travel_slack > 0.0:
+        shortest = (1.0 - spec.hip_travel_slack) * spec.hip_travel_m
+        opti.subject_to(opti.bounded(shortest, travel, spec.hip_travel_m))
+    else:
+        opti.subject_to(travel == spec.hip_travel_m)
     opti.subject_to(opti.bounded(-0.8, states[0, :], 0.8))
-    opti.subject_to(opti.bounded(0.0, states[2, :], 2.4))  # no hyperextension
+    opti.subject_to(opti.bounded(0.0, states[2, :], spec.knee_max_rad))  # no hyperextension
     opti.subject_to(opti.bounded(-300.0, torques, 300.0))
     for k in range(1, n):
         fraction = k / n
         floor = _clearance_floor(fraction, spec.clearance_m)
         heel, toe, _, _ = foot(states[:, k], float(plantarflexion_rad(fraction, p0)))
-        opti.subject_to(heel[1] >= floor)
-        opti.subject_to(toe[1] >= floor)
+        opti.subject_to(heel[1] + offset[k, 1] >= floor)
+        opti.subject_to(toe[1] + offset[k, 1] >= floor)
 
     opti.minimize(spec.dt_s * cs.sumsqr(torques))
     guess = _initial_guess(segments, spec)

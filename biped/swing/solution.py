@@ -19,8 +19,10 @@ from biped.swing.problem import (
     JOINT_FRAMES,
     SwingProblem,
     SwingSpec,
+    effective_gravity,
     foot_points,
     plantarflexion_rad,
+    stance_ankle_motion,
 )
 
 __all__ = ["SwingSolution", "SwingVerification", "solve_swing"]
@@ -32,6 +34,10 @@ _SUCCESS = "Solve_Succeeded"
 _ACCEPTABLE = "Solved_To_Acceptable_Level"
 
 
+_GRAVITY = np.array(pin.Model().gravity.linear)
+"""Gravity in the planar model's world [m/s²] (pinocchio's default)."""
+
+
 @dataclass(frozen=True)
 class SwingVerification:
     """The solution re-integrated by pinocchio's ABA with scipy's DOP853 (rtol 1e-11).
@@ -41,9 +47,13 @@ class SwingVerification:
             re-integrated one at the shooting nodes [m].
         heel_strike_error_s: Re-integrated time the heel reaches the floor minus the OCP's
             swing time [s].
-        passive_energy_drift: |ΔE| / E over the passive half, E = kinetic + potential with the
-            floor as zero [-].
-        ocp_passive_energy_drift: The same on the OCP's own (Hermite–Simpson) states [-].
+        passive_energy_drift: Over the passive half, how far the kinetic energy (in the
+            stance ankle's frame) departs from the work of gravity, over the energy at its
+            start (kinetic + potential, the floor as zero) [-]: T(t) - ∫ M g·ċ dt is
+            constant for a torque-free chain, with g the effective gravity of the rising
+            stance ankle (g - a); with a flat stance foot it is |ΔE| / E.
+        ocp_passive_energy_drift: The same on the OCP's own (Hermite–Simpson) states, the
+            work integrated as the collocation integrates the dynamics [-].
     """
 
     max_ankle_deviation_m: float
@@ -92,7 +102,9 @@ class SwingSolution:
     def frame_paths(self, q: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """World (x, z) of the planar model's frames at each node [m], shape (nodes, 2).
 
-        The stance ankle is at x = 0; z is height above the floor.
+        x from the stance ankle's place with the foot flat (it rolls up and forward over the
+        toe in terminal stance: :func:`~biped.swing.problem.stance_ankle_motion`); z is height
+        above the floor.
         """
         model = self.model()
         data = model.createData()
@@ -103,7 +115,10 @@ class SwingSolution:
             for name in JOINT_FRAMES:
                 position = data.oMf[model.getFrameId(name)].translation
                 paths[name].append(np.array([position[0], position[2]]))
-        result = {name: np.array(rows) for name, rows in paths.items()}
+        offset, _, _ = stance_ankle_motion(
+            np.linspace(0.0, self.spec.swing_time_s, len(q)), self.spec, self.segments
+        )
+        result = {name: np.array(rows) + offset for name, rows in paths.items()}
         fraction = np.linspace(0.0, 1.0, len(q))
         points = foot_points(
             result["swing_ankle"][:, 0],
@@ -144,6 +159,16 @@ class SwingSolution:
             energies.append(kinetic + potential)
         return np.array(energies)
 
+    def _work_rate(self, model: pin.Model, data: pin.Data, t: float, x: np.ndarray) -> float:
+        """M g·ċ: the power of the effective gravity at a time and state [W]."""
+        g = effective_gravity(t, self.spec, self.segments, _GRAVITY)
+        pin.centerOfMass(model, data, x[:3], x[3:])
+        return float(data.mass[0] * g @ data.vcom[0])
+
+    def _balance(self, model: pin.Model, data: pin.Data, x: np.ndarray, work: float) -> float:
+        """Kinetic energy less the work of gravity since the start of the window [J]."""
+        return float(pin.computeKineticEnergy(model, data, x[:3], x[3:])) - work
+
     def verify(self) -> SwingVerification:
         """Re-integrate the initial state and torques with pinocchio's ABA and compare."""
         from scipy.integrate import solve_ivp
@@ -152,30 +177,29 @@ class SwingSolution:
         data = model.createData()
         spec = self.spec
 
+        def accelerations(t: float, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
+            # The stance ankle's rise is the effective gravity g - a of a fixed root.
+            model.gravity.linear = effective_gravity(t, spec, self.segments, _GRAVITY)
+            return np.asarray(pin.aba(model, data, x[:3], x[3:], tau))
+
         def rhs(t: float, x: np.ndarray) -> np.ndarray:
             tau = np.concatenate([[0.0], self.torque_at(t)])
-            return np.concatenate([x[3:], pin.aba(model, data, x[:3], x[3:], tau)])
+            rates = np.concatenate([x[3:6], accelerations(t, x[:6], tau)])
+            return np.concatenate([rates, [self._work_rate(model, data, t, x[:6])]])
 
-        x = np.concatenate([self.q[0], self.v[0]])
-        nodes_q = [x[:3]]
-        nodes_v = [x[3:]]
+        half = spec.intervals // 2
+        x = np.concatenate([self.q[0], self.v[0], [0.0]])
+        nodes = [x]
         for k in range(spec.intervals):
             t0, t1 = k * spec.dt_s, (k + 1) * spec.dt_s
             # One integration per interval: the torque is constant inside it.
-            result = solve_ivp(
-                rhs,
-                (t0, t1),
-                x,
-                method="DOP853",
-                rtol=1e-11,
-                atol=1e-12,
-                args=(),
-                first_step=None,
-            )
+            result = solve_ivp(rhs, (t0, t1), x, method="DOP853", rtol=1e-11, atol=1e-12)
             x = result.y[:, -1]
-            nodes_q.append(x[:3])
-            nodes_v.append(x[3:])
-        q_re, v_re = np.array(nodes_q), np.array(nodes_v)
+            if k + 1 == half:
+                x = np.concatenate([x[:6], [0.0]])  # the work counted over the passive half
+            nodes.append(x)
+        states = np.array(nodes)
+        q_re = states[:, :3]
         ankle_ocp = self.frame_paths()["swing_ankle"]
         ankle_re = self.frame_paths(q_re)["swing_ankle"]
         deviation = float(np.linalg.norm(ankle_ocp - ankle_re, axis=1).max())
@@ -189,14 +213,14 @@ class SwingSolution:
             _, z = foot_points(ankle[0], ankle[2], state[:3].sum(), 0.0, self.segments)[
                 "swing_heel"
             ]
-            return float(z)
+            rise, _, _ = stance_ankle_motion(t, spec, self.segments)
+            return float(z + rise[1])
 
         last = spec.intervals - 1
-        start_state = np.concatenate([q_re[last], v_re[last]])
         window = solve_ivp(
             rhs,
             (last * spec.dt_s, spec.swing_time_s + 4 * spec.dt_s),
-            start_state,
+            states[last],
             method="DOP853",
             rtol=1e-11,
             atol=1e-12,
@@ -205,15 +229,51 @@ class SwingSolution:
         )
         strikes = window.t_events[0]
         strike = float(strikes[0]) if len(strikes) else math.inf
-        passive = slice(spec.intervals // 2, spec.intervals + 1)
-        energy_re = self.energy_j(q_re[passive], v_re[passive])
-        energy_ocp = self.energy_j(self.q[passive], self.v[passive])
+
+        model.gravity.linear = _GRAVITY
+        scale = float(self.energy_j(self.q[half : half + 1], self.v[half : half + 1])[0])
+        balance_re = [
+            self._balance(model, data, states[k, :6], states[k, 6])
+            for k in range(half, spec.intervals + 1)
+        ]
         return SwingVerification(
             max_ankle_deviation_m=deviation,
             heel_strike_error_s=strike - spec.swing_time_s,
-            passive_energy_drift=float(np.ptp(energy_re) / energy_re[0]),
-            ocp_passive_energy_drift=float(np.ptp(energy_ocp) / energy_ocp[0]),
+            passive_energy_drift=float(np.ptp(balance_re) / scale),
+            ocp_passive_energy_drift=float(np.ptp(self._ocp_balance(model, data)) / scale),
         )
+
+    def _ocp_balance(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        """:meth:`_balance` over the passive half on the OCP's nodes [J].
+
+        The work is integrated as the collocation integrates the dynamics (Simpson's rule
+        over each interval, the midpoint state the Hermite interpolant's), so the check
+        measures the OCP's states, not a coarser quadrature.
+        """
+        spec, h = self.spec, self.spec.dt_s
+        half = spec.intervals // 2
+
+        def derivative(t: float, x: np.ndarray) -> np.ndarray:
+            model.gravity.linear = effective_gravity(t, spec, self.segments, _GRAVITY)
+            acceleration = pin.aba(model, data, x[:3], x[3:], np.zeros(3))
+            return np.concatenate([x[3:], acceleration])
+
+        work, balances = 0.0, []
+        states = np.hstack([self.q, self.v])
+        for k in range(half, spec.intervals + 1):
+            if k > half:
+                t0 = (k - 1) * h
+                left, right = states[k - 1], states[k]
+                f_left, f_right = derivative(t0, left), derivative(t0 + h, right)
+                middle = (left + right) / 2 + h / 8 * (f_left - f_right)
+                rates = [
+                    self._work_rate(model, data, t, state)
+                    for t, state in ((t0, left), (t0 + h / 2, middle), (t0 + h, right))
+                ]
+                work += h / 6 * (rates[0] + 4 * rates[1] + rates[2])
+            model.gravity.linear = _GRAVITY
+            balances.append(self._balance(model, data, states[k], work))
+        return np.array(balances)
 
 
 @contextlib.contextmanager

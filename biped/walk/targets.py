@@ -19,25 +19,27 @@ from dataclasses import dataclass
 import numpy as np
 
 from biped.swing.model import SegmentParameters
-from biped.swing.problem import plantarflexion_rad
+from biped.swing.problem import plantarflexion_rad, stance_ankle_motion, stance_heel_rise
 from biped.walk.frames import Pose, heading_vector, rot_y, rot_z, smoothstep, transform
 from biped.walk.placement import SwingPlan
 from common.checks import check_in_range
 
-__all__ = ["BodyTargets", "StanceKnee"]
+__all__ = ["BodyTargets", "PushOff", "StanceKnee"]
 
 
 @dataclass(frozen=True)
 class StanceKnee:
-    """The stance knee's flexion from heel strike to midstance [deg, % of the cycle].
+    """The stance knee's flexion from heel strike to the other foot's [deg, % of the cycle].
 
     Attributes:
         heel_strike_deg: At heel strike, in [0, 30].
         loading_deg: The loading-response peak, in [0, 40].
         loading_percent: Where it peaks [% of the cycle], in (0, 30).
         midstance_deg: After midstance, in [0, 30].
-        midstance_percent: From where the knee holds that [% of the cycle], in
-            (loading_percent, 50].
+        midstance_percent: Where the knee reaches that [% of the cycle], in
+            (loading_percent, 49].
+        terminal_deg: At the other foot's heel strike (50 %), the knee flexing again
+            into pre-swing, in [0, 30] (Schwartz et al. 2008: 11.6° at 50 %).
     """
 
     heel_strike_deg: float = 5.0
@@ -45,6 +47,7 @@ class StanceKnee:
     loading_percent: float = 12.0
     midstance_deg: float = 5.0
     midstance_percent: float = 40.0
+    terminal_deg: float = 10.0
 
     def __post_init__(self) -> None:
         check_in_range("heel_strike_deg", self.heel_strike_deg, 0.0, 30.0, "deg")
@@ -52,20 +55,83 @@ class StanceKnee:
         check_in_range("loading_percent", self.loading_percent, 0.0, 30.0, "%", open_low=True)
         check_in_range("midstance_deg", self.midstance_deg, 0.0, 30.0, "deg")
         check_in_range(
-            "midstance_percent", self.midstance_percent, self.loading_percent, 50.0, "%",
+            "midstance_percent", self.midstance_percent, self.loading_percent, 49.0, "%",
             open_low=True,
         )  # fmt: skip
+        check_in_range("terminal_deg", self.terminal_deg, 0.0, 30.0, "deg")
 
     def flexion_rad(self, percent: float) -> float:
         """The stance knee's flexion at a point of the cycle (smooth between the landmarks)."""
         if percent <= self.loading_percent:
             s = smoothstep(percent / self.loading_percent)
             degrees = self.heel_strike_deg + (self.loading_deg - self.heel_strike_deg) * s
-        else:
+        elif percent <= self.midstance_percent:
             span = self.midstance_percent - self.loading_percent
             s = smoothstep((percent - self.loading_percent) / span)
             degrees = self.loading_deg + (self.midstance_deg - self.loading_deg) * s
+        else:
+            s = smoothstep((percent - self.midstance_percent) / (50.0 - self.midstance_percent))
+            degrees = self.midstance_deg + (self.terminal_deg - self.midstance_deg) * s
         return math.radians(degrees)
+
+
+@dataclass(frozen=True)
+class PushOff:
+    """How the stance leg hands the swing over: heel rise, the knee at toe-off, the swing knee.
+
+    The swing OCP alone leaves the stance foot flat and chooses the toe-off knee itself: it
+    chose 65° (people: ~40° after the pre-swing flexion of double support, Perry & Burnfield
+    2010) with the thigh already ahead of the hip, because the hip, pivoting about a flat
+    ankle, was 0.26 m behind the stance ankle at toe-off (people: ~0.13-0.17 m). The
+    forefoot rocker moves it: the stance heel rises in terminal stance (19° of foot pitch at
+    the other foot's heel strike: the shank ~24° back and the ankle ~5° dorsiflexed at 50 %
+    of the cycle, Schwartz et al. 2008), so the hip is further ahead at heel strike and at
+    the next toe-off. Values for a full step; a shorter step scales the heel rise and the
+    toe-off knee by its length over the gait's; a swing from less than 45 % of a step behind
+    (the first from standing) is the plain OCP: the stance foot flat, its own toe-off knee.
+
+    Attributes:
+        heel_rise_deg: Stance foot pitch at heel strike of a full step [deg], in [0, 34].
+        heel_rise_from: Fraction of single support where the heel starts to rise, in
+            [0.1, 0.9] (terminal stance begins at 31 % of the cycle, Perry & Burnfield).
+        toe_off_knee_deg: The knee at toe-off after a full step [deg], in [0, 68] (the
+            swing starts where the stance ends); below half a step it is the OCP's choice.
+        knee_max_deg: The swing knee's largest flexion [deg], in [30, 137]: minimising
+            torque, the OCP would fold the knee to 120° to shorten the pendulum (people:
+            60-65° at ~72 % of the cycle).
+        hip_travel_slack: How much less than speed × swing time the hip may advance in
+            single support, in [0, 0.3]; double support makes up the rest (the hip is
+            fastest in double support).
+    """
+
+    heel_rise_deg: float = 19.0
+    heel_rise_from: float = 0.5
+    toe_off_knee_deg: float = 40.0
+    knee_max_deg: float = 65.0
+    hip_travel_slack: float = 0.2
+
+    def __post_init__(self) -> None:
+        check_in_range("heel_rise_deg", self.heel_rise_deg, 0.0, 34.0, "deg")
+        check_in_range("heel_rise_from", self.heel_rise_from, 0.1, 0.9)
+        check_in_range("toe_off_knee_deg", self.toe_off_knee_deg, 0.0, 68.0, "deg")
+        check_in_range("knee_max_deg", self.knee_max_deg, 30.0, 137.0, "deg")
+        check_in_range("hip_travel_slack", self.hip_travel_slack, 0.0, 0.3)
+
+    def spec_fields(
+        self, step_from_m: float, step_to_m: float, step_length_m: float
+    ) -> dict[str, float | None]:
+        """The :class:`~biped.swing.SwingSpec` fields for a swing between two step lengths."""
+        from_fraction = min(max(step_from_m / step_length_m, 0.0), 1.0)
+        to_fraction = min(max(step_to_m / step_length_m, 0.0), 1.0)
+        if from_fraction < 0.45:
+            return {}
+        return {
+            "heel_rise_rad": math.radians(self.heel_rise_deg) * to_fraction,
+            "heel_rise_from": self.heel_rise_from,
+            "toe_off_knee_rad": math.radians(self.toe_off_knee_deg) * from_fraction,
+            "knee_max_rad": math.radians(self.knee_max_deg),
+            "hip_travel_slack": self.hip_travel_slack,
+        }
 
 
 class BodyTargets:
@@ -129,27 +195,29 @@ class BodyTargets:
         return math.sqrt(thigh**2 + shank**2 + 2.0 * thigh * shank * math.cos(knee_rad))
 
     def _hip_height(self, swing: SwingPlan, t_local: float, lean: float) -> float:
-        """The hip's height over the stance ankle at a lean, the stance knee flexed [m]."""
+        """The hip's height over the (rising) stance ankle at a lean, the knee flexed [m]."""
         segments = self.segments
         leg = segments.leg_length_m
+        rise = float(stance_ankle_motion(t_local, swing.solution.spec, segments)[0][1])
         if self.stance_knee is None:
-            return segments.ankle_height_m + leg * math.cos(lean) - self.knee_slack_m
+            return segments.ankle_height_m + rise + leg * math.cos(lean) - self.knee_slack_m
         period = 2.0 * (swing.solution.spec.swing_time_s + self.double_support_s)
         percent = 100.0 * (self.double_support_s + t_local) / period
         reach = self._reach(self.stance_knee.flexion_rad(percent))
         x = leg * math.sin(lean)
-        return segments.ankle_height_m + math.sqrt(reach**2 - x**2) - self.knee_slack_m
+        return segments.ankle_height_m + rise + math.sqrt(reach**2 - x**2) - self.knee_slack_m
 
     def hip_in_swing(self, swing: SwingPlan, t_local: float) -> tuple[np.ndarray, np.ndarray]:
         """Hip centre position and velocity in the world during a swing's single support."""
         segments = self.segments
         q, v = swing.state(t_local)
         leg = segments.leg_length_m
-        x_local = leg * math.sin(q[0])
+        rise, rise_velocity, _ = stance_ankle_motion(t_local, swing.solution.spec, segments)
+        x_local = float(rise[0]) + leg * math.sin(q[0])
         z = self._hip_height(swing, t_local, float(q[0]))
-        vx_local = leg * math.cos(q[0]) * v[0]
+        vx_local = float(rise_velocity[0]) + leg * math.cos(q[0]) * v[0]
         if self.stance_knee is None:
-            vz = -leg * math.sin(q[0]) * v[0]
+            vz = float(rise_velocity[1]) - leg * math.sin(q[0]) * v[0]
         else:  # a central difference inside the swing
             h, end = 1e-4, swing.solution.spec.swing_time_s
             a, b = max(t_local - h, 0.0), min(t_local + h, end)
@@ -185,6 +253,7 @@ class BodyTargets:
         ankle = ankle + segments.shank_length_m * np.array(
             [-math.sin(shank_angle), -math.cos(shank_angle)]
         )
+        ankle = ankle + stance_ankle_motion(t_local, solution.spec, segments)[0]
         sole = ankle + segments.ankle_height_m * np.array([-math.sin(pitch), -math.cos(pitch)])
         forward = heading_vector(swing.heading)
         x_start = float(np.dot(swing.start_pose.xy - swing.stance_pose.xy, forward))
@@ -216,12 +285,17 @@ class BodyTargets:
     def single_support(
         self, swing: SwingPlan, t0: float
     ) -> Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """The three targets (left sole, right sole, trunk) through a swing starting at t0."""
+        """The three targets (left sole, right sole, trunk) through a swing starting at t0.
+
+        The stance foot is flat until its heel rises in terminal stance, rolling over its toe
+        (:func:`~biped.swing.problem.stance_heel_rise`).
+        """
         stance = swing.stance_pose
-        stance_transform = transform(rot_z(stance.yaw), np.array([stance.xy[0], stance.xy[1], 0.0]))
 
         def targets(time: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
             t_local = min(max(time - t0, 0.0), swing.solution.spec.swing_time_s)
+            heel_rise = float(stance_heel_rise(t_local, swing.solution.spec)[0])
+            stance_transform = self.foot_rolled(stance, heel_rise, "toe")
             swinging = self.swing_sole(swing, t_local)
             hip, _ = self.hip_in_swing(swing, t_local)
             trunk = self.trunk(hip, swing.heading)

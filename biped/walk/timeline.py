@@ -8,13 +8,48 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import CubicHermiteSpline
 
-from biped.gait import SIDES, GaitEvent, GaitParameters
+from biped.gait import SIDES, GaitEvent, GaitParameters, other
 from biped.swing import SwingSolution
+from biped.swing.problem import stance_heel_rise
 from biped.walk.frames import Pose, rot_z, smoothstep, transform
 from biped.walk.placement import SwingPlan
 from biped.walk.targets import BodyTargets
 
-__all__ = ["Phase", "PhaseBuilder", "mid_swing_time"]
+__all__ = ["Phase", "PhaseBuilder", "Roll", "mid_swing_time"]
+
+
+@dataclass(frozen=True)
+class Roll:
+    """A foot pitching about its heel or toe through a double support.
+
+    Attributes:
+        pivot: ``"heel"`` or ``"toe"``, the point that stays on the floor.
+        pitch_from: Its pitch at the start [rad] (+: toe down).
+        pitch_to: At the end [rad].
+        rate_from: Its pitch rate at the start [rad/s]: where a heel rise leaves it.
+        rate_to: At the end [rad/s]: the swing's foot at toe-off.
+    """
+
+    pivot: str
+    pitch_from: float
+    pitch_to: float
+    rate_from: float = 0.0
+    rate_to: float = 0.0
+
+    def pitch(self, s: float, duration_s: float) -> float:
+        """The pitch a fraction ``s`` through a double support of ``duration_s`` [rad].
+
+        A cubic Hermite between the ends' pitches and rates (a smoothstep when both rates
+        are zero).
+        """
+        s = min(max(s, 0.0), 1.0)
+        h00, h01 = 2 * s**3 - 3 * s**2 + 1, -2 * s**3 + 3 * s**2
+        h10, h11 = s**3 - 2 * s**2 + s, s**3 - s**2
+        return (
+            h00 * self.pitch_from
+            + h01 * self.pitch_to
+            + duration_s * (h10 * self.rate_from + h11 * self.rate_to)
+        )
 
 
 @dataclass
@@ -56,7 +91,7 @@ class PhaseBuilder:
         hip_to: tuple[np.ndarray, np.ndarray],
         duration: float,
         yaw1: float,
-        rolls: dict[str, tuple[str, float, float]],
+        rolls: dict[str, Roll],
         leading: str | None = None,
     ) -> Phase:
         """Double support from now for ``duration``: the hip on a cubic Hermite, feet rolling.
@@ -78,9 +113,8 @@ class PhaseBuilder:
             result = []
             for name in SIDES:
                 if name in rolls:
-                    pivot, pitch_from, pitch_to = rolls[name]
-                    pitch = pitch_from + (pitch_to - pitch_from) * smoothstep(s)
-                    result.append(body.foot_rolled(feet[name], pitch, pivot))
+                    roll = rolls[name]
+                    result.append(body.foot_rolled(feet[name], roll.pitch(s, duration), roll.pivot))
                 else:
                     pose = feet[name]
                     result.append(
@@ -102,11 +136,20 @@ class PhaseBuilder:
         solution = swing.solution
         start_hip = targets.hip_in_swing(swing, 0.0)
         toe_off_pitch = float(solution.q[0].sum() + solution.spec.toe_off_plantarflexion_rad)
+        toe_off_rate = float(solution.v[0].sum())  # the plantarflexion starts at rest
         duration = self.settle_time_s if self.previous is None else gait.double_support_time_s
-        rolls = {swing.side: ("toe", 0.0, toe_off_pitch)}
+        # The trailing foot carries on rolling over its toe from where its heel rise left it.
+        rolls = {swing.side: Roll("toe", 0.0, toe_off_pitch, 0.0, toe_off_rate)}
         leading = None
         if self.previous is not None and self.previous_pitch is not None:
-            rolls[self.previous.side] = ("heel", self.previous_pitch, 0.0)
+            rise, rate, _ = stance_heel_rise(
+                self.previous.solution.spec.swing_time_s, self.previous.solution.spec
+            )
+            if self.previous.side == other(swing.side):
+                rolls[swing.side] = Roll(
+                    "toe", float(rise), toe_off_pitch, float(rate), toe_off_rate
+                )
+            rolls[self.previous.side] = Roll("heel", self.previous_pitch, 0.0)
             leading = self.previous.side
         standing = self._standing(start_hip, duration, swing.heading, rolls, leading)
         self.t += duration
@@ -128,9 +171,12 @@ class PhaseBuilder:
         """Come to rest in double support after the last swing (or stand, if none)."""
         centre = (self.feet["left"].xy + self.feet["right"].xy) / 2
         rest = (np.array([centre[0], centre[1], self.targets.standing_hip_z]), np.zeros(3))
-        rolls: dict[str, tuple[str, float, float]] = {}
+        rolls: dict[str, Roll] = {}
         if self.previous is not None:
-            rolls[self.previous.side] = ("heel", float(self.previous.solution.q[-1].sum()), 0.0)
+            spec = self.previous.solution.spec
+            rolls[self.previous.side] = Roll("heel", float(self.previous.solution.q[-1].sum()), 0.0)
+            rise = float(stance_heel_rise(spec.swing_time_s, spec)[0])
+            rolls[other(self.previous.side)] = Roll("toe", rise, 0.0)
         phase = self._standing(rest, self.settle_time_s, self.yaw, rolls)
         self.t += self.settle_time_s
         self.hip_state = rest

@@ -27,18 +27,21 @@ A :class:`Walker` turns a plan (a list of :class:`Step`) into a
 
 from __future__ import annotations
 
+import dataclasses
 import time as _time
 from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
+from biped.errors import GaitInfeasible
 from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.swing import SegmentParameters, SwingCache, SwingSolution, SwingSpec
 from biped.trajectory import GaitTrajectory, ground_truth
 from biped.walk.frames import Pose
 from biped.walk.placement import FootPlacer, Step, SwingPlan
-from biped.walk.targets import BodyTargets, StanceKnee
+from biped.walk.targets import BodyTargets, PushOff, StanceKnee
 from biped.walk.timeline import Phase, PhaseBuilder
 from biped.walk.whole_body import WholeBody
 from common.checks import check_in_range
@@ -69,6 +72,9 @@ class Walker:
         knee_slack_m: How much lower than a straight stance leg the hip is held [m], so the
             stance knee is not locked at its limit.
         settle_time_s: Time to start from standing and to come to rest [s].
+        push_off: The heel rise of terminal stance and the knee at toe-off
+            (:class:`~biped.walk.targets.PushOff`; ``None``: the OCP's flat stance foot and
+            its own toe-off knee).
         stance_knee: The stance knee's flexion through loading response and midstance
             (:class:`~biped.walk.targets.StanceKnee`; ``None``: the OCP's straight stance leg).
         targets: Where the soles and the trunk go (:class:`~biped.walk.targets.BodyTargets`).
@@ -80,6 +86,7 @@ class Walker:
     knee_slack_m = 0.002
     settle_time_s = 0.4
     stance_knee: StanceKnee | None = StanceKnee()
+    push_off: PushOff | None = PushOff()
 
     def __init__(
         self,
@@ -159,8 +166,23 @@ class Walker:
         return self._sample(swings, phases, end_time, progress)
 
     def solve_swing(self, step_from_m: float, step_to_m: float) -> SwingSolution:
-        """The swing OCP between two step lengths [m], solved or taken from the cache."""
-        return self.cache.solve(self.segments, self._swing_spec(step_from_m, step_to_m))
+        """The swing OCP between two step lengths [m], solved or taken from the cache.
+
+        With :attr:`push_off`'s toe-off knee the swing starts where the stance ended; where no
+        such swing exists (an odd pair of steps: short and slow, or the first after a half
+        step) it is the plain OCP's: the stance foot flat, the toe-off knee its own choice.
+        """
+        spec = self._swing_spec(step_from_m, step_to_m)
+        try:
+            return self.cache.solve(self.segments, spec)
+        except GaitInfeasible:
+            if spec.toe_off_knee_rad is None:
+                raise
+            plain = dataclasses.replace(
+                spec, heel_rise_rad=0.0, toe_off_knee_rad=None, knee_max_rad=2.4,
+                hip_travel_slack=0.0,
+            )  # fmt: skip
+            return self.cache.solve(self.segments, plain)
 
     def foot_placer(self, width_m: float) -> FootPlacer:
         """A new placement of the feet from standing ``width_m`` apart."""
@@ -178,11 +200,17 @@ class Walker:
         fraction = 1.0 - self.gait.double_support_fraction
         # Rounded to 1 µm, so that equal steps reached by different sums share a cache entry.
         step_from_m, step_to_m = round(step_from_m, 6), round(step_to_m, 6)
+        extra: dict[str, Any] = (
+            {}
+            if self.push_off is None
+            else self.push_off.spec_fields(step_from_m, step_to_m, self.gait.step_length_m)
+        )
         return SwingSpec(
             step_from_m=max(0.0, step_from_m),
             step_to_m=max(0.0, step_to_m),
             swing_time_s=self.gait.swing_time_s,
             hip_travel_m=max(0.0, (step_from_m + step_to_m) / 2 * fraction),
+            **extra,
         )
 
     def _timeline(

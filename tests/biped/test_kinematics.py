@@ -89,12 +89,13 @@ def test_the_feet_stay_on_the_floor_in_stance_and_clear_it_in_swing(
             t < cycle.opposite_heel_strike_s
         )
         assert np.abs(feet.lowest_m[side][stance]).max() < 2e-3  # flat on the floor (z = 0)
-        # The swing OCP keeps its heel and toe points 1 cm up in mid-swing, where a full
-        # step's swing touches that bound; the mesh agrees.
+        # The swing OCP keeps its heel and toe points 1 cm up in mid-swing, and its
+        # least-torque swing passes close to that (people: 1-2 cm, Winter 1992); the mesh
+        # agrees.
         clearance = feet.min_toe_clearance_m(cycle)
         assert clearance >= 0.01 - 2e-4
         if cycle.steady:
-            assert clearance == pytest.approx(0.01, abs=1e-3)
+            assert clearance < 0.02
         assert (feet.top_m[side] > feet.lowest_m[side]).all()
         assert (feet.heel_m[side] >= feet.lowest_m[side] - 1e-12).all()
 
@@ -117,6 +118,8 @@ def test_the_stance_knee_absorbs_the_landing_and_straightens_by_midstance(
     profile = StanceKnee()
     assert np.degrees(profile.flexion_rad(12.0)) == pytest.approx(18.0)
     assert np.degrees(profile.flexion_rad(0.0)) == pytest.approx(5.0)
-    assert np.degrees(profile.flexion_rad(45.0)) == pytest.approx(5.0)
+    assert np.degrees(profile.flexion_rad(40.0)) == pytest.approx(5.0)
+    assert np.degrees(profile.flexion_rad(45.0)) == pytest.approx(7.5)  # into pre-swing
+    assert np.degrees(profile.flexion_rad(50.0)) == pytest.approx(10.0)
     with pytest.raises(ValueError, match="midstance_percent"):
         StanceKnee(loading_percent=20.0, midstance_percent=15.0)

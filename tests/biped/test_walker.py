@@ -19,13 +19,27 @@ DRIFT_TOLERANCE_M = 2e-3  # the issue: stance foot drift < 2 mm
 RHYTHM_TOLERANCE = 0.02  # heel strikes every half period ± 2 %
 
 
-def _sole_positions(human: HumanModel, walk: GaitTrajectory, side: str) -> np.ndarray:
-    return np.array([human.frame_positions(q, [f"{side}_sole"])[f"{side}_sole"] for q in walk.q])
+def _toe_positions(human: HumanModel, walk: GaitTrajectory, side: str) -> np.ndarray:
+    """The toe tip of the sole (where the foot rolls in terminal stance), by pinocchio FK."""
+    import pinocchio as pin
+
+    from biped.swing import SegmentParameters
+
+    toe = np.array([SegmentParameters.from_human(human).toe_m, 0.0, 0.0])
+    data = human.model.createData()
+    frame = human.frame_id(f"{side}_sole")
+    rows = []
+    for q in walk.q:
+        pin.framesForwardKinematics(human.model, data, q)
+        placement = data.oMf[frame]
+        rows.append(placement.rotation @ toe + placement.translation)
+    return np.array(rows)
 
 
 def test_stance_foot_does_not_slide(human: HumanModel, walk: GaitTrajectory) -> None:
+    """The toe stays put through single support: flat, then the heel rising about it."""
     for swing_side, stance_side in (("right", "left"), ("left", "right")):
-        soles = _sole_positions(human, walk, stance_side)
+        soles = _toe_positions(human, walk, stance_side)
         for off, strike in zip(
             walk.events_of("toe_off", swing_side),
             walk.events_of("heel_strike", swing_side),
