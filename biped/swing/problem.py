@@ -58,9 +58,14 @@ class SwingSpec:
         heel_rise_from: The fraction of the swing where the stance heel starts to rise, in
             [0.1, 0.9] (terminal stance begins at 31 % of the cycle, about half-way through
             single support).
-        toe_off_knee_rad: The knee's flexion at toe-off [rad], in [0, 1.2], where the stance
-            leaves it (Perry & Burnfield 2010: ≈ 40° at toe-off, after the pre-swing
-            flexion of double support); ``None`` leaves it to the optimiser.
+        toe_off_knee_rad: The knee's flexion at toe-off the swing should start from [rad], in
+            [0, 1.2]: where the stance leaves it (Perry & Burnfield 2010: ≈ 40° at toe-off,
+            after the pre-swing flexion of double support); ``None`` leaves it to the
+            optimiser. A soft target, weighted by ``toe_off_knee_weight``: held exactly, it
+            fixes the stance lean at toe-off (the toe is on the floor), which with the heel
+            strike's fixes the hip's travel, so only steps of one length could be swung.
+        toe_off_knee_weight: The target's weight in the cost [N² m² s / rad²], in
+            [0, 1e8]: at 1e5 (the default) a 5° miss costs as much as the torque of a swing.
         hip_travel_slack: How much less than ``hip_travel_m`` the hip may advance, as a
             fraction of it, in [0, 0.3]: the rest is made up in double support (the hip is
             slowest in single support, fastest in double support); 0 makes it exact.
@@ -77,6 +82,7 @@ class SwingSpec:
     heel_rise_rad: float = 0.0
     heel_rise_from: float = 0.5
     toe_off_knee_rad: float | None = None
+    toe_off_knee_weight: float = 1e5
     hip_travel_slack: float = 0.0
     knee_max_rad: float = 2.4
     intervals: int = 30
@@ -92,6 +98,7 @@ class SwingSpec:
         check_in_range("heel_rise_from", self.heel_rise_from, 0.1, 0.9)
         if self.toe_off_knee_rad is not None:
             check_in_range("toe_off_knee_rad", self.toe_off_knee_rad, 0.0, 1.2, "rad")
+        check_in_range("toe_off_knee_weight", self.toe_off_knee_weight, 0.0, 1e8)
         check_in_range("knee_max_rad", self.knee_max_rad, 0.5, 2.4, "rad")
         check_in_range("hip_travel_slack", self.hip_travel_slack, 0.0, 0.3)
         check_integer("intervals", self.intervals, 8, 200)
@@ -378,8 +385,6 @@ def build_swing_problem(
     )
     opti.subject_to(toe_start_velocity + offset_velocity[0, :].T == 0)
     opti.subject_to(heel_end + offset[n, :].T == cs.vertcat(spec.step_to_m - segments.heel_m, 0.0))
-    if spec.toe_off_knee_rad is not None:  # the swing starts where the stance ended
-        opti.subject_to(start[2] == spec.toe_off_knee_rad)
     opti.subject_to(end[2] == 0)  # knee extended at heel strike
     # It lands, it does not graze.
     opti.subject_to(heel_velocity[1] + offset_velocity[n, 1] <= -HEEL_STRIKE_DESCENT_MPS)
@@ -399,7 +404,10 @@ def build_swing_problem(
         opti.subject_to(heel[1] + offset[k, 1] >= floor)
         opti.subject_to(toe[1] + offset[k, 1] >= floor)
 
-    opti.minimize(spec.dt_s * cs.sumsqr(torques))
+    cost = spec.dt_s * cs.sumsqr(torques)
+    if spec.toe_off_knee_rad is not None:  # the swing starts where the stance ended
+        cost = cost + spec.toe_off_knee_weight * (start[2] - spec.toe_off_knee_rad) ** 2
+    opti.minimize(cost)
     guess = _initial_guess(segments, spec)
     opti.set_initial(states, guess)
     opti.set_initial(midpoints, (guess[:, :-1] + guess[:, 1:]) / 2)

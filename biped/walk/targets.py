@@ -86,16 +86,16 @@ class PushOff:
     forefoot rocker moves it: the stance heel rises in terminal stance (19° of foot pitch at
     the other foot's heel strike: the shank ~24° back and the ankle ~5° dorsiflexed at 50 %
     of the cycle, Schwartz et al. 2008), so the hip is further ahead at heel strike and at
-    the next toe-off. Values for a full step; a shorter step scales the heel rise and the
-    toe-off knee by its length over the gait's; a swing from less than 45 % of a step behind
+    the next toe-off. The heel rise is for a full step; a shorter step scales it by its
+    length over the gait's; a swing from less than 45 % of a step behind
     (the first from standing) is the plain OCP: the stance foot flat, its own toe-off knee.
 
     Attributes:
         heel_rise_deg: Stance foot pitch at heel strike of a full step [deg], in [0, 34].
         heel_rise_from: Fraction of single support where the heel starts to rise, in
             [0.1, 0.9] (terminal stance begins at 31 % of the cycle, Perry & Burnfield).
-        toe_off_knee_deg: The knee at toe-off after a full step [deg], in [0, 68] (the
-            swing starts where the stance ends); below half a step it is the OCP's choice.
+        toe_off_knee_deg: The knee at toe-off [deg], in [0, 68]: the swing OCP's soft target
+            (the swing starts where the stance ends; a short step behind needs more).
         knee_max_deg: The swing knee's largest flexion [deg], in [30, 137]: minimising
             torque, the OCP would fold the knee to 120° to shorten the pendulum (people:
             60-65° at ~72 % of the cycle).
@@ -128,7 +128,7 @@ class PushOff:
         return {
             "heel_rise_rad": math.radians(self.heel_rise_deg) * to_fraction,
             "heel_rise_from": self.heel_rise_from,
-            "toe_off_knee_rad": math.radians(self.toe_off_knee_deg) * from_fraction,
+            "toe_off_knee_rad": math.radians(self.toe_off_knee_deg),
             "knee_max_rad": math.radians(self.knee_max_deg),
             "hip_travel_slack": self.hip_travel_slack,
         }
