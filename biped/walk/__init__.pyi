@@ -1,7 +1,7 @@
 from biped.walk.frames import configuration_to_world
 from biped.walk.live import LiveWalk
 from biped.walk.placement import Step
-from biped.walk.targets import StanceKnee
+from biped.walk.targets import PushOff, StanceKnee
 from biped.walk.walker import Walker
 
-__all__ = ["LiveWalk", "StanceKnee", "Step", "Walker", "configuration_to_world"]
+__all__ = ["LiveWalk", "PushOff", "StanceKnee", "Step", "Walker", "configuration_to_world"]

@@ -7,7 +7,9 @@ absorbing the body's weight), extending to near straight by midstance (~40 %) �
 :class:`BodyTargets` lowers the hip by what that flexion shortens the hip-ankle distance, at
 the OCP's stance-leg lean, so placo's IK bends the knee by it. Values from Perry & Burnfield,
 Gait Analysis (2010), ch. 4 and 7: knee at initial contact ~5°, loading-response peak 15-20°,
-midstance ~5°.
+midstance ~5°, flexing again to ~10° at the other foot's heel strike. :class:`PushOff` sets
+what the swing OCP does with the stance foot (its heel rising over the toe in terminal
+stance) and where its swing starts.
 """
 
 from __future__ import annotations

@@ -12,7 +12,9 @@ A :class:`Walker` turns a plan (a list of :class:`Step`) into a
    previous and the new placement (cached by parameters): it fixes the swing foot's path and
    pitch and the hip's path over the stance foot. Double support joins swings: the hip follows
    a cubic Hermite between the states at the two ends, the leading foot rolls flat about its
-   heel, the trailing foot rolls about its toe to its toe-off pitch. The hip sways towards the
+   heel, the trailing foot carries on rolling about its toe from where its heel rise left it
+   (:attr:`Walker.push_off`: the stance heel rises in terminal stance, the next swing starts
+   from a 40° knee) to its toe-off pitch. The hip sways towards the
    stance foot by :attr:`Walker.sway_fraction` of the half width. The stance knee is not the
    OCP's straight leg: the hip is lowered by what :attr:`Walker.stance_knee` (a loading-response
    flexion of 18° at 12 % of the cycle, near straight by midstance) shortens the leg, from
@@ -52,6 +54,10 @@ Progress = Callable[[str, int, int], None]
 """``progress(what, done, total)``: called as the walker solves swings and samples frames."""
 
 
+_STANCE_KNEE = StanceKnee()
+_PUSH_OFF = PushOff()
+
+
 class Walker:
     """Walks a :class:`HumanModel` through a plan of steps.
 
@@ -65,6 +71,9 @@ class Walker:
         section_height_m: Height of the legs' cross-sections in the ground truth [m], in
             [0.01, 1]: the laser's, which :class:`robot.PowerBot` reads from its URDF (0.1 m,
             the seed's); ``biped`` cannot import ``robot``, so callers pass it.
+        stance_knee: The stance knee's flexion (see the attribute); ``None``: straight.
+        push_off: The stance heel rise and the toe-off knee (see the attribute); ``None``:
+            the plain ballistic swing, the stance foot flat until toe-off.
 
     Attributes:
         sway_fraction: How far the hip moves towards the stance foot, as a fraction of half
@@ -76,7 +85,8 @@ class Walker:
             (:class:`~biped.walk.targets.PushOff`; ``None``: the OCP's flat stance foot and
             its own toe-off knee).
         stance_knee: The stance knee's flexion through loading response and midstance
-            (:class:`~biped.walk.targets.StanceKnee`; ``None``: the OCP's straight stance leg).
+            (:class:`~biped.walk.targets.StanceKnee`; ``None``: the OCP's straight stance leg),
+            as given when the walker was made (:attr:`targets` holds it).
         targets: Where the soles and the trunk go (:class:`~biped.walk.targets.BodyTargets`).
         timings: Wall times of the last :meth:`walk`: ``ik_s_per_frame`` (placo, after the
             first frame), ``ground_truth_s_per_frame`` (FK and sections), ``frames``.
@@ -85,8 +95,6 @@ class Walker:
     sway_fraction = 0.4
     knee_slack_m = 0.002
     settle_time_s = 0.4
-    stance_knee: StanceKnee | None = StanceKnee()
-    push_off: PushOff | None = PushOff()
 
     def __init__(
         self,
@@ -97,6 +105,8 @@ class Walker:
         cache: SwingCache | None = None,
         ik_iterations: int = 4,
         section_height_m: float = 0.1,
+        stance_knee: StanceKnee | None = _STANCE_KNEE,
+        push_off: PushOff | None = _PUSH_OFF,
     ) -> None:
         check_in_range("rate_hz", rate_hz, 50.0, 1000.0, "Hz")
         check_in_range("ik_iterations", ik_iterations, 1, 20)
@@ -108,6 +118,8 @@ class Walker:
         check_in_range("section_height_m", section_height_m, 0.01, 1.0, "m")
         self.section_height_m = float(section_height_m)
         self.timings: dict[str, float] = {}
+        self.stance_knee = stance_knee
+        self.push_off = push_off
         neutral = human.neutral_configuration()
         positions = human.frame_positions(
             neutral, ["trunk", "left_upperleg", "right_upperleg", "left_sole"]

@@ -123,3 +123,25 @@ def test_the_stance_knee_absorbs_the_landing_and_straightens_by_midstance(
     assert np.degrees(profile.flexion_rad(50.0)) == pytest.approx(10.0)
     with pytest.raises(ValueError, match="midstance_percent"):
         StanceKnee(loading_percent=20.0, midstance_percent=15.0)
+
+
+def test_the_stance_heel_rises_over_the_toe_in_terminal_stance(
+    human: HumanModel, walk: GaitTrajectory
+) -> None:
+    """Flat through midstance, then the heel up (19° of pitch at the other heel strike)."""
+    import math
+
+    from biped.swing import SegmentParameters
+
+    segments = SegmentParameters.from_human(human)
+    feet = foot_points(human, walk)
+    for cycle in (c for c in gait_cycles(walk) if c.steady):
+        heel = normalised(feet.time_s, feet.heel_m[cycle.side], cycle)
+        lowest = normalised(feet.time_s, feet.lowest_m[cycle.side], cycle)
+        midstance = (CYCLE_PERCENT >= 15) & (CYCLE_PERCENT <= 28)
+        assert np.abs(heel[midstance]).max() < 5e-3  # flat
+        assert np.abs(lowest[CYCLE_PERCENT <= 50]).max() < 2e-3  # the toe never leaves
+        at_strike = float(heel[CYCLE_PERCENT == 50][0])
+        expected = (segments.heel_m + segments.toe_m) * math.sin(math.radians(19.0))
+        assert at_strike == pytest.approx(expected, abs=0.015)
+        assert np.all(np.diff(heel[(CYCLE_PERCENT >= 32) & (CYCLE_PERCENT <= 50)]) > 0)

@@ -149,3 +149,139 @@ def test_same_problem_gives_identical_solutions(segments: SegmentParameters) -> 
     a = solve_swing(build_swing_problem(segments, spec))
     b = solve_swing(build_swing_problem(segments, spec))
     assert a.q.tobytes() == b.q.tobytes()
+
+
+# --- The forefoot rocker: the stance heel rising in terminal stance -------------------------
+
+
+@pytest.fixture(scope="module")
+def push_off_swing(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> SwingSolution:
+    """The walker's steady swing: heel rise, toe-off knee target, knee bound, travel slack."""
+    from biped.walk import Walker
+
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    length = normal_gait.step_length_m
+    return walker.solve_swing(length, length)
+
+
+def test_the_stance_ankle_rolls_about_the_fixed_toe(segments: SegmentParameters) -> None:
+    """Position against the rolling geometry, velocity and acceleration against differences."""
+    from biped.swing.problem import stance_ankle_motion, stance_heel_rise
+
+    spec = SwingSpec(
+        step_from_m=0.7, step_to_m=0.7, swing_time_s=0.45, hip_travel_m=0.56, heel_rise_rad=0.33
+    )
+    t = np.linspace(0.0, spec.swing_time_s, 91)
+    position, velocity, acceleration = stance_ankle_motion(t, spec, segments)
+    phi, rate, _ = stance_heel_rise(t, spec)
+    toe, height = segments.toe_m, segments.ankle_height_m
+    # The ankle keeps its distance from the toe, which stays on the floor, and turns with φ.
+    from_toe = position + np.array([-toe, height])  # toe at (toe, -height) from the ankle
+    np.testing.assert_allclose(np.hypot(*from_toe.T), math.hypot(toe, height), atol=1e-12)
+    turned = np.arctan2(from_toe[:, 1], -from_toe[:, 0]) - math.atan2(height, toe)
+    np.testing.assert_allclose(turned, phi, atol=1e-12)
+    assert position[-1, 1] > 0.05  # 19° lifts the ankle 6 cm, and forward
+    assert position[-1, 0] > 0.03
+    h = 1e-6
+    ahead, _, _ = stance_ankle_motion(t + h, spec, segments)
+    behind, _, _ = stance_ankle_motion(t - h, spec, segments)
+    np.testing.assert_allclose(velocity, (ahead - behind) / (2 * h), atol=1e-7)
+    _, v_ahead, _ = stance_ankle_motion(t + h, spec, segments)
+    _, v_behind, _ = stance_ankle_motion(t - h, spec, segments)
+    np.testing.assert_allclose(acceleration, (v_ahead - v_behind) / (2 * h), atol=1e-4)
+    assert np.all(np.diff(phi) >= 0.0) and rate[-1] > 0.0  # rising into double support
+
+
+def test_the_heel_rises_from_rest_without_a_jump_in_acceleration() -> None:
+    """φ, φ̇, φ̈ are zero where the rise starts (the collocation sees no jump); φ₁ at the end."""
+    from biped.swing.problem import stance_heel_rise
+
+    spec = SwingSpec(
+        step_from_m=0.7, step_to_m=0.7, swing_time_s=0.45, hip_travel_m=0.56, heel_rise_rad=0.3
+    )
+    start = spec.heel_rise_from * spec.swing_time_s
+    for value in stance_heel_rise(np.array([0.0, start]), spec):
+        np.testing.assert_allclose(value, 0.0, atol=1e-15)
+    phi, _, acceleration = stance_heel_rise(spec.swing_time_s, spec)
+    assert float(phi) == pytest.approx(0.3)
+    assert float(acceleration) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_translating_root_is_a_fixed_root_under_gravity_less_its_acceleration(
+    segments: SegmentParameters,
+) -> None:
+    """The OCP's heel rise, against pinocchio with the root on two prismatic joints.
+
+    The reference drives the root's x and z with the prescribed acceleration: M q̈ = τ - h
+    split into root and chain rows, solved for the chain given the root's q̈.
+    """
+    chain = planar_swing_model(segments)
+    base = pin.Model()
+    x = base.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "root_x")
+    z = base.addJoint(x, pin.JointModelPZ(), pin.SE3.Identity(), "root_z")
+    base.addFrame(pin.Frame("root", z, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    moving = pin.appendModel(base, chain, base.getFrameId("root"), pin.SE3.Identity())
+    data_moving, data_fixed = moving.createData(), chain.createData()
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q, v = rng.uniform(-1.0, 1.0, 3), rng.uniform(-3.0, 3.0, 3)
+        tau = np.concatenate([[0.0], rng.uniform(-20.0, 20.0, 2)])
+        root_acceleration = rng.uniform(-8.0, 8.0, 2)
+        root_velocity = rng.uniform(-1.0, 1.0, 2)
+        q_all = np.concatenate([[0.1, 0.05], q])
+        v_all = np.concatenate([root_velocity, v])
+        mass = pin.crba(moving, data_moving, q_all)
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        bias = pin.nonLinearEffects(moving, data_moving, q_all, v_all)
+        reference = np.linalg.solve(mass[2:, 2:], tau - bias[2:] - mass[2:, :2] @ root_acceleration)
+        chain.gravity.linear = np.array([-root_acceleration[0], 0.0, -9.81 - root_acceleration[1]])
+        ours = pin.aba(chain, data_fixed, q, v, tau)
+        np.testing.assert_allclose(ours, reference, rtol=1e-9, atol=1e-9)
+
+
+def test_the_walkers_swing_reintegrates_with_pinocchio_aba(push_off_swing: SwingSolution) -> None:
+    """The heel-rise swing: the ABA under g - a of the rising ankle, energy against work."""
+    assert push_off_swing.spec.heel_rise_rad > 0.3
+    check = push_off_swing.verify()
+    assert check.max_ankle_deviation_m < ANKLE_PATH_TOLERANCE_M
+    assert abs(check.heel_strike_error_s) < HEEL_STRIKE_TOLERANCE_S
+    assert check.passive_energy_drift < ENERGY_DRIFT_TOLERANCE
+    assert check.ocp_passive_energy_drift < ENERGY_DRIFT_TOLERANCE
+
+
+def test_the_walkers_swing_starts_at_the_stance_knee_and_keeps_its_bounds(
+    push_off_swing: SwingSolution, segments: SegmentParameters
+) -> None:
+    spec = push_off_swing.spec
+    assert spec.toe_off_knee_rad is not None
+    assert math.degrees(push_off_swing.q[0, 2]) == pytest.approx(40.0, abs=3.0)
+    assert push_off_swing.q[:, 2].max() <= spec.knee_max_rad + 1e-6
+    paths = push_off_swing.frame_paths()
+    travel = paths["hip"][-1, 0] - paths["hip"][0, 0]
+    assert (1 - spec.hip_travel_slack) * spec.hip_travel_m - 1e-8 <= travel
+    assert travel <= spec.hip_travel_m + 1e-8
+    # The heel lands one step ahead of where the stance ankle stood flat, on the floor.
+    np.testing.assert_allclose(
+        paths["swing_heel"][-1], [spec.step_to_m - segments.heel_m, 0.0], atol=1e-8
+    )
+    assert push_off_swing.min_toe_clearance_m() >= spec.clearance_m - 1e-6
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("heel_rise_rad", 0.7),
+        ("heel_rise_from", 0.95),
+        ("toe_off_knee_rad", 1.5),
+        ("toe_off_knee_weight", -1.0),
+        ("hip_travel_slack", 0.5),
+        ("knee_max_rad", 0.1),
+    ],
+)
+def test_invalid_push_off_fields_name_the_field(field: str, value: float) -> None:
+    kwargs = {"step_from_m": 0.7, "step_to_m": 0.7, "swing_time_s": 0.45, "hip_travel_m": 0.6}
+    kwargs[field] = value
+    with pytest.raises(ValueError, match=field):
+        SwingSpec(**kwargs)  # type: ignore[arg-type]

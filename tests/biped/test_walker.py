@@ -314,3 +314,35 @@ def test_a_live_swing_is_steered_once_at_its_toe_off(
     q = live.configuration(landing + 0.5 * walker.gait.double_support_time_s)
     sole = human.frame_positions(q, ["right_sole"])["right_sole"]
     np.testing.assert_allclose(sole[:2], after, atol=5e-3)  # rolling flat about its heel
+
+
+def test_push_off_fields_scale_with_the_step_and_skip_the_first(
+    normal_gait: GaitParameters,
+) -> None:
+    from biped.walk import PushOff
+
+    push_off = PushOff()
+    length = normal_gait.step_length_m
+    assert push_off.spec_fields(0.0, length / 2, length) == {}  # from standing: the plain OCP
+    full = push_off.spec_fields(length, length, length)
+    half = push_off.spec_fields(length, length / 2, length)
+    assert full["heel_rise_rad"] == pytest.approx(math.radians(19.0))
+    assert half["heel_rise_rad"] == pytest.approx(math.radians(9.5))
+    assert full["toe_off_knee_rad"] == pytest.approx(math.radians(40.0))
+    with pytest.raises(ValueError, match="knee_max_deg"):
+        PushOff(knee_max_deg=10.0)
+
+
+def test_a_swing_the_push_off_cannot_make_falls_back_to_the_plain_ocp(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    """A knee bound below the toe-off knee any swing needs: the plain OCP, not an error."""
+    from biped.walk import PushOff
+
+    walker = Walker(human, normal_gait, cache=swing_cache)
+    walker.push_off = PushOff(knee_max_deg=30.0)
+    length = normal_gait.step_length_m
+    solution = walker.solve_swing(length, length)
+    assert solution.spec.heel_rise_rad == 0.0
+    assert solution.spec.toe_off_knee_rad is None
+    assert solution.q[:, 2].max() > math.radians(30.0)

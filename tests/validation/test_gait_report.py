@@ -60,10 +60,12 @@ def test_a_walk_that_walks_the_reference_meets_the_goals_and_todays_does_not(
     normative = load_normative()
     figures = measure_walk(human, walk, normative)
     assert len(figures.steady) == 2 and len(figures.transitions) == 2
-    # Today's walker: the measure (knee RMS 16° against the mean), checked as failed.
+    # Today's walker: the measure (knee RMS 16° against the mean, 14° with the
+    # push-off), checked as failed; its knee now peaks in mid-swing, as the goal asks.
     checks = {c.name: c for c in goal_checks(figures)}
     assert not checks["knee RMS vs the mean, every steady cycle"].met
-    assert 12.0 < figures.steady[0].rms_deg["knee"] < 20.0
+    assert 10.0 < figures.steady[0].rms_deg["knee"] < 18.0
+    assert checks["knee swing peak at"].met
     # The same cycles with the reference's own curves and landmarks meet every angle goal.
     ideal = []
     for cycle in figures.cycles:
@@ -101,7 +103,10 @@ def test_pedlab_report_gait_writes_the_report_and_names_each_goal(
     assert {"report.html", "metrics.json", "angles.png", "laser_plane.png"} <= names
     metrics = json.loads((out / "metrics.json").read_text())
     assert [w["label"] for w in metrics["walks"]] == ["1.75 m at 1.3 m/s", "1.60 m at 1.3 m/s"]
-    comfortable = metrics["walks"][0]
+    comfortable, before = metrics["walks"][0], metrics["before"]
+    # Before: the plain ballistic walker, whose knee peaks at toe-off, not in mid-swing.
+    assert before["label"] == "plain ballistic walker"
+    assert before["knee_swing_peak_percent"] < 64.0 < comfortable["knee_swing_peak_percent"]
     assert comfortable["stance_percent"] == pytest.approx(60.0, abs=1.0)
     assert comfortable["double_support_percent"] == pytest.approx(20.0, abs=1.0)
     # The laser's plane at 0.1 m cuts the foot at heel strike and misses the leg in swing.

@@ -271,9 +271,23 @@ def _run_gait_report(args: argparse.Namespace, speeds: list[float], heights: lis
         figures.append(measure_walk(human, walk, normative, f"{height:.2f} m at {speed:.1f} m/s"))
         trajectories.append(walk)
         humans.append(human)
+    # Before: the plain ballistic walker (a straight stance leg, the stance foot flat until
+    # toe-off, the OCP's own toe-off knee), for the laser's view before and after.
+    plain = Walker(
+        humans[0],
+        GaitParameters.normal(height_m=walks[0][0], speed_mps=walks[0][1]),
+        cache=cache,
+        section_height_m=plane,
+        stance_knee=None,
+        push_off=None,
+    )
+    plain_walk = plain.walk(args.steps)
+    before = (measure_walk(humans[0], plain_walk, normative, "plain ballistic walker"), plain_walk)
     progress("walk", len(walks), len(walks))
     with outputs:
-        metrics = write_gait_report(args.output, figures, trajectories, humans[0], normative)
+        metrics = write_gait_report(
+            args.output, figures, trajectories, humans[0], normative, before=before
+        )
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())
     print(f"wrote {args.output}: {', '.join(written)}")
     for check in metrics["checks"]:

@@ -84,10 +84,21 @@ def _band(axis: Any, normative: Normative, joint: str) -> None:
     axis.plot(normative.percent, mean, color="0.4", lw=1.2, label="reference mean")
 
 
-def _angles_figure(plt: Any, walk: WalkFigures, normative: Normative) -> bytes:
+def _steady_mean(walk: WalkFigures, joint: str) -> np.ndarray:
+    return np.mean([c.curves_deg[joint] for c in (walk.steady or walk.cycles)], axis=0)
+
+
+def _angles_figure(
+    plt: Any, walk: WalkFigures, normative: Normative, before: WalkFigures | None
+) -> bytes:
     figure, axes = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
     for axis, joint in zip(axes, COMPARED, strict=True):
         _band(axis, normative, joint)
+        if before is not None:
+            axis.plot(
+                CYCLE_PERCENT, _steady_mean(before, joint), color="0.25", lw=1.0, ls=(0, (1, 1.5)),
+                label=f"before: {before.label}",
+            )  # fmt: skip
         groups = (
             (walk.steady, {"color": "tab:blue", "lw": 0.8, "alpha": 0.7}, "steady cycles"),
             (walk.transitions, {"color": "tab:orange", "lw": 0.9, "ls": "--"}, "first and last"),
@@ -112,9 +123,9 @@ def _walks_figure(plt: Any, walks: list[WalkFigures], normative: Normative) -> b
     for axis, joint in zip(axes, COMPARED, strict=True):
         _band(axis, normative, joint)
         for colour, walk in zip(colours, walks, strict=True):
-            cycles = walk.steady or walk.cycles
-            mean = np.mean([c.curves_deg[joint] for c in cycles], axis=0)
-            axis.plot(CYCLE_PERCENT, mean, color=colour, lw=1.1, label=walk.label)
+            axis.plot(
+                CYCLE_PERCENT, _steady_mean(walk, joint), color=colour, lw=1.1, label=walk.label
+            )
         axis.set_title(_TITLES[joint])
         axis.set_xlabel("% of the gait cycle")
         axis.set_xlim(0, 100)
@@ -123,7 +134,13 @@ def _walks_figure(plt: Any, walks: list[WalkFigures], normative: Normative) -> b
     return figure_png(figure)
 
 
-def _laser_figure(plt: Any, walk: WalkFigures, view: LaserView, plane_m: float) -> bytes:
+def _laser_figure(
+    plt: Any,
+    walk: WalkFigures,
+    view: LaserView,
+    plane_m: float,
+    before: tuple[WalkFigures, LaserView] | None,
+) -> bytes:
     cycle = (walk.steady or walk.cycles)[0].cycle
     figure, axes = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
     feet, side = walk.feet, cycle.side
@@ -140,12 +157,21 @@ def _laser_figure(plt: Any, walk: WalkFigures, view: LaserView, plane_m: float) 
     axes[0].set_ylim(-1, 40)
     axes[0].set_ylabel("height [cm]")
     axes[0].set_title(f"{side} foot and shank over the cycle")
-    axes[0].legend(fontsize=7)
-    axes[1].plot(CYCLE_PERCENT, view.area_cm2, color="tab:purple")
+    axes[1].plot(CYCLE_PERCENT, view.area_cm2, color="tab:purple", label="pedlab")
     axes[1].set_ylabel("area [cm²]")
     axes[1].set_title(f"the cut at {100 * plane_m:.0f} cm: area")
     axes[2].plot(CYCLE_PERCENT, view.offset_cm, color="tab:green", label="ahead of the ankle")
     axes[2].plot(CYCLE_PERCENT, view.lateral_cm, color="tab:gray", label="to the left")
+    if before is not None:
+        plain, plain_view = before
+        plain_cycle = (plain.steady or plain.cycles)[0].cycle
+        heel = 100 * normalised(plain.feet.time_s, plain.feet.heel_m[plain_cycle.side], plain_cycle)
+        earlier: dict[str, Any] = {"color": "0.25", "ls": (0, (1, 1.5)), "lw": 1.0}
+        axes[0].plot(CYCLE_PERCENT, heel, label="heel, before", **earlier)
+        axes[1].plot(CYCLE_PERCENT, plain_view.area_cm2, label=f"before: {plain.label}", **earlier)
+        axes[2].plot(CYCLE_PERCENT, plain_view.offset_cm, label="ahead, before", **earlier)
+        axes[1].legend(fontsize=7)
+    axes[0].legend(fontsize=7)
     axes[2].set_ylabel("[cm]")
     axes[2].set_title("the cut's centroid from the ankle")
     axes[2].legend(fontsize=7)
@@ -200,10 +226,13 @@ def write_gait_report(
     trajectories: list[GaitTrajectory],
     human: HumanModel,
     normative: Normative,
+    before: tuple[WalkFigures, GaitTrajectory] | None = None,
 ) -> dict[str, Any]:
     """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics.
 
-    The first walk is the comfortable one the goals are checked on; its laser view is drawn.
+    The first walk is the comfortable one the goals are checked on; its laser view is drawn,
+    and, with ``before`` (the same subject walked another way, e.g. the plain ballistic
+    walker), that walk's angles and laser view beside it.
     """
     import matplotlib
 
@@ -214,19 +243,22 @@ def write_gait_report(
     main, trajectory = walks[0], trajectories[0]
     view = laser_view(human, trajectory, main)
     plane = trajectory.section_height_m
+    earlier = None if before is None else (before[0], laser_view(human, before[1], before[0]))
     plots = {
-        "angles.png": _angles_figure(plt, main, normative),
+        "angles.png": _angles_figure(plt, main, normative, None if before is None else before[0]),
         "speeds_heights.png": _walks_figure(plt, walks, normative),
-        "laser_plane.png": _laser_figure(plt, main, view, plane),
+        "laser_plane.png": _laser_figure(plt, main, view, plane, earlier),
     }
     plt.close("all")
     checks = goal_checks(main)
     summaries = [_summary(w) for w in walks]
+    before_summary = None if before is None else _summary(before[0])
     metrics: dict[str, Any] = {
         "reference": normative.source,
         "goals": GOALS,
         "checks": [asdict(c) for c in checks],
         "walks": summaries,
+        "before": before_summary,
         "laser_plane_m": plane,
         "laser_view": {
             "percent": CYCLE_PERCENT.tolist(),
@@ -254,7 +286,15 @@ def write_gait_report(
         f"<td>{100 * s['min_toe_clearance_m']:.2f}</td>"
         f"<td>{s['plane_cuts_foot_percent']:.0f} / {s['plane_cuts_shank_percent']:.0f}</td>"
         f"<td>{s['heel_above_plane_percent']:.0f} / {s['heel_below_plane_percent']:.0f}</td></tr>"
-        for s in summaries
+        for s in summaries + ([] if before_summary is None else [before_summary])
+    )
+    before_note = (
+        ""
+        if before is None
+        else f"""<p>The last row, {html.escape(before[0].label)}, is the walk before the
+stance was made to flex and push off (a straight stance leg, the stance foot flat until
+toe-off, the OCP's own toe-off knee), drawn dotted dark grey in the figures: what the laser saw
+before.</p>"""
     )
     images = "".join(f"<h2>{name}</h2>{image_tag(data, name)}" for name, data in plots.items())
     body = f"""<h1>Gait realism</h1>
@@ -274,6 +314,7 @@ rest).</p>
 <th>stance [%]</th><th>double support [%]</th><th>min toe clearance [cm]</th>
 <th>plane cuts foot / shank [% of cycle]</th><th>heel up / down through the plane [%]</th></tr>
 {walk_rows}</table>
+{before_note}
 <p>Normative timing: stance ≈ 60 %, double support ≈ 2 × 10 %, minimum toe clearance
 1.3-2 cm near mid-swing. The laser's plane is {100 * plane:.0f} cm above the floor; "plane
 cuts foot / shank" is the share of the cycle it crosses each mesh (the foot mesh reaches up to
