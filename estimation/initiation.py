@@ -130,6 +130,12 @@ class InitiationParameters:
             the time a cell hit at every scan takes to become background; the default is 0:
             a warm-up loses a walker present from the start, and the free-space test keeps
             the furniture of the first seconds from becoming a person.
+        replay_s: How far back a hypothesis keeps its matched scans [s], in [0, 30]: the
+            evidence is judged over ``window_s``, but a walker who starts slowly (a first
+            half step, 0.9 m/s) shows it only after its first second, and the scans before
+            the window are still its. A birth carries them
+            (:attr:`Birth.earlier`), and the tracker retrodicts the person over them too; the
+            person's online state is the window's replay, as without them.
     """
 
     window_s: float = 1.0
@@ -153,9 +159,11 @@ class InitiationParameters:
     max_pair_lateral_m: float = 0.4
     exclusion_m: float = 0.5
     warmup_s: float = 0.0
+    replay_s: float = 3.0
 
     def __post_init__(self) -> None:
         check_in_range("window_s", self.window_s, 0.0, 10.0, "s", open_low=True)
+        check_in_range("replay_s", self.replay_s, 0.0, 30.0, "s")
         check_in_range("min_hit_fraction", self.min_hit_fraction, 0.0, 1.0, open_low=True)
         check_in_range("min_travel_m", self.min_travel_m, 0.0, 5.0, "m", open_low=True)
         check_in_range("max_speed_mps", self.max_speed_mps, 0.0, 10.0, "m/s", open_low=True)
@@ -200,6 +208,10 @@ class Birth:
             scan: its replay only dates the window's rows, for a cluster that hopped from leg
             to leg leaves the legs' filters worse than a fresh start (on the accuracy
             report's walkers, 1.8 times the hidden-leg error).
+        earlier: The hypothesis' matched scans before the window (within
+            :attr:`InitiationParameters.replay_s`), oldest first, as ``history``'s entries.
+        earlier_legs: The legs (left, right) at the first of them, named as ``left`` and
+            ``right`` are; ``None`` without ``earlier``.
     """
 
     left: np.ndarray
@@ -209,6 +221,8 @@ class Birth:
     history: tuple[tuple[float, tuple[LegCandidate, ...]], ...] = ()
     current: tuple[np.ndarray, np.ndarray] | None = None
     speed_mps: float = 0.0
+    earlier: tuple[tuple[float, tuple[LegCandidate, ...]], ...] = ()
+    earlier_legs: tuple[np.ndarray, np.ndarray] | None = None
 
 
 @dataclass
@@ -219,6 +233,10 @@ class _Hypothesis:
     pairs: deque[tuple[np.ndarray, np.ndarray]] = field(default_factory=deque)
     found: deque[tuple[LegCandidate, ...]] = field(default_factory=deque)  # per matched scan
     members: tuple[int, ...] = ()  # candidate indices at the last match
+    # Matched scans older than the window: (time, pair, found), for the retrodiction.
+    past: deque[tuple[float, tuple[np.ndarray, np.ndarray], tuple[LegCandidate, ...]]] = field(
+        default_factory=deque
+    )
 
     def add(
         self,
@@ -239,12 +257,17 @@ class _Hypothesis:
         self.found.append(found)
         self.members = members
 
-    def trim(self, oldest_s: float) -> None:
+    def trim(self, oldest_s: float, keep_from_s: float) -> None:
+        """Judge from ``oldest_s`` on; keep what falls out of that back to ``keep_from_s``."""
         while len(self.times) > 1 and self.times[0] < oldest_s:
-            self.times.popleft()
+            time_s = self.times.popleft()
             self.midpoints.popleft()
-            self.pairs.popleft()
-            self.found.popleft()
+            pair = self.pairs.popleft()
+            found = self.found.popleft()
+            if time_s >= keep_from_s:
+                self.past.append((time_s, pair, found))
+        while self.past and self.past[0][0] < keep_from_s:
+            self.past.popleft()
 
 
 class PersonInitiator:
@@ -337,7 +360,7 @@ class PersonInitiator:
                     used[k] = True
                     a, b, _, members = pairs[k]
                     hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
-                    hypothesis.trim(time_s - p.window_s)
+                    hypothesis.trim(time_s - p.window_s, time_s - p.replay_s)
                     kept.append(hypothesis)
                     continue
             if elapsed <= longest_miss:
@@ -439,18 +462,33 @@ class PersonInitiator:
         span = hypothesis.times[-1] - hypothesis.times[0]
         speed = float(np.hypot(*travel)) / span if span > 0.0 else 0.0
         history = tuple(zip(hypothesis.times, hypothesis.found, strict=True))
+        earlier = tuple((t, found) for t, _, found in hypothesis.past)
         if hypothesis.single:  # one cluster, which may hop from leg to leg: legs side by side
             a = hypothesis.pairs[-1][0]
             across = _SINGLE_HALF_GAP_M * np.array([-direction[1], direction[0]])  # to the left
             first = hypothesis.pairs[0][0]
             legs_now = (a + across, a - across)
-            return Birth(first + across, first - across, direction, False, history, legs_now, speed)
+            oldest = hypothesis.past[0][1][0] if earlier else None
+            return Birth(
+                first + across, first - across, direction, False, history, legs_now, speed,
+                earlier,
+                None if oldest is None else (oldest + across, oldest - across),
+            )  # fmt: skip
         first_a, first_b = hypothesis.pairs[0]
         a, b = hypothesis.pairs[-1]
         middle = (a + b) / 2
         a_is_left = direction[0] * (a - middle)[1] - direction[1] * (a - middle)[0] > 0
         left, right = (first_a, first_b) if a_is_left else (first_b, first_a)
-        return Birth(left.copy(), right.copy(), direction, True, history, speed_mps=speed)
+        earlier_legs = None
+        if earlier:
+            old_a, old_b = hypothesis.past[0][1]
+            earlier_legs = (
+                (old_a.copy(), old_b.copy()) if a_is_left else (old_b.copy(), old_a.copy())
+            )
+        return Birth(
+            left.copy(), right.copy(), direction, True, history, speed_mps=speed,
+            earlier=earlier, earlier_legs=earlier_legs,
+        )  # fmt: skip
 
 
 def _leg_jump(

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -170,6 +171,7 @@ class MultiPersonTracker:
         self.persons: list[Person] = []
         self._next_id = 1
         self._last_time: float | None = None
+        self._scan_times: deque[float] = deque()  # for the retrodiction's coasting rows
         self.candidates: list[LegCandidate] = []
         self.background: list[bool] = []
         self.retrodicted: list[PedestrianEstimate] = []
@@ -191,6 +193,10 @@ class MultiPersonTracker:
                 "scans must come in time order"
             )
         self._last_time = t
+        self._scan_times.append(t)
+        horizon = p.initiation.replay_s + p.initiation.window_s + 1.0
+        while self._scan_times[0] < t - horizon:
+            self._scan_times.popleft()
         self.retrodicted = []
         candidates = detect_legs(scan, p.detector)
         background = self.world.occupied_since(candidates)
@@ -224,25 +230,46 @@ class MultiPersonTracker:
     def _born(self, birth: Birth, time_s: float) -> Person:
         """A new person, started at its evidence window's first scan.
 
-        It is replayed through the window's candidates up to, not including, this scan.
+        It is replayed through the window's candidates up to, not including, this scan;
+        :attr:`retrodicted` gets its rows from the hypothesis' oldest kept scan on.
         """
         history = birth.history
         start_s = history[0][0] if history else time_s
         person_id, self._next_id = self._next_id, self._next_id + 1
         person = self._person(birth, (birth.left, birth.right), start_s, person_id)
-        for past_s, found in history[1:-1]:
-            person.predict(past_s)
-            free = [float("inf")] * len(found)  # the initiator is fed free foreground only
-            (past,) = self._associate_and_correct(
-                [person], past_s, list(found), free, [False] * len(found), set()
-            )
-            self.retrodicted.append(dataclasses.replace(past, retrodicted=True))
+        self._replay(person, history[1:-1])
+        # The rows: a person of their own, from the hypothesis' oldest scan, through every scan
+        # since (coasting where the hypothesis was not matched, as a tracked person would);
+        # the live person keeps the window's replay, so what the tracker reports online is
+        # what it was without the older scans.
+        legs, scans = (birth.left, birth.right), history[:-1]
+        if birth.earlier and birth.earlier_legs is not None:
+            legs, scans = birth.earlier_legs, birth.earlier + history[:-1]
+        if scans:
+            found = dict(scans)
+            times = [s for s in self._scan_times if scans[0][0] < s < time_s]
+            rows = self._person(birth, legs, scans[0][0], person_id)  # no row at its start
+            self.retrodicted += self._replay(rows, tuple((s, found.get(s, ())) for s in times))
         if birth.current is not None:  # the replay only dated the rows: start afresh
             person = self._person(birth, birth.current, time_s, person_id)
         # Its probation (estimation.deletion) runs from now: the window already showed travel.
         person.born_s, person.birth_position = time_s, person.body_position
         person.birth_legs = tuple(leg.position.copy() for leg in person.legs.values())
         return person
+
+    def _replay(
+        self, person: Person, scans: tuple[tuple[float, tuple[LegCandidate, ...]], ...]
+    ) -> list[PedestrianEstimate]:
+        """Run a new person through its birth's scans; its estimates there, retrodicted."""
+        rows = []
+        for past_s, found in scans:
+            person.predict(past_s)
+            free = [float("inf")] * len(found)  # the initiator is fed free foreground only
+            (past,) = self._associate_and_correct(
+                [person], past_s, list(found), free, [False] * len(found), set()
+            )
+            rows.append(dataclasses.replace(past, retrodicted=True))
+        return rows
 
     def _person(
         self, birth: Birth, legs: tuple[np.ndarray, np.ndarray], start_s: float, person_id: int

@@ -28,6 +28,7 @@ def test_a_file_may_change_a_few_fields_and_keeps_the_defaults_for_the_rest() ->
         ("[background]\ncell_m = 5.0\n", r"cell_m must be in \[0.01, 0.5\] m, got 5 m"),
         ('[stage]\nlanding_rule = "jump"\n', r"stage.landing_rule must be one of \['speed'"),
         ("[initiation]\nwindow_s = true\n", r"initiation.window_s must be a number"),
+        ("[initiation]\nreplay_s = 40\n", r"replay_s must be in \[0, 30\] s, got 40 s"),
         ("not toml [", r"not valid TOML"),
     ],
 )

@@ -320,3 +320,47 @@ def test_a_new_person_starts_where_its_evidence_began_and_has_walked_since(
     assert person.started_s <= estimate.time_s - 0.8 * tracker.parameters.initiation.window_s
     assert person.born_s == estimate.time_s
     assert estimate.body_velocity[0] > 0.3  # walking along +x
+
+
+def test_a_birth_retrodicts_every_scan_of_its_hypothesis_and_leaves_the_online_rows_alone(
+    walk: GaitTrajectory,
+) -> None:
+    """The walker from standing, seen side-on: its rows go back to where its hypothesis began.
+
+    The evidence is judged over the last second, but the walker's slow first step came
+    before it: with ``replay_s`` the retrodicted rows start earlier, cover every scan up to
+    the birth (coasting where the hypothesis missed one), and stay on the walker; what the
+    tracker reports online is byte for byte what it reports without them.
+    """
+    import dataclasses
+
+    from estimation.tracker import MultiPersonTracker
+
+    spec = LaserSpec.preset("sick-lms200-1deg", dropout_probability=0.2)
+    side_on = BaseState(1.5, -3.0, math.pi / 2)
+    scans = [s.scan for s in scan_walk(walk, spec, side_on, np.random.default_rng(4))]
+    online, retrodicted = {}, {}
+    for replay_s in (3.0, 0.0):
+        base = TrackerParameters()
+        parameters = dataclasses.replace(
+            base, initiation=dataclasses.replace(base.initiation, replay_s=replay_s)
+        )
+        tracker = MultiPersonTracker(parameters)
+        rows, back = [], []
+        for scan in scans:
+            rows.append([(e.person_id, e.body_position.tobytes()) for e in tracker.step(scan)])
+            back += tracker.retrodicted
+        online[replay_s], retrodicted[replay_s] = rows, back
+    assert online[3.0] == online[0.0]
+    born = next(scan.stamp_s for scan, rows in zip(scans, online[3.0], strict=True) if rows)
+    times = [e.time_s for e in retrodicted[3.0]]
+    # The hypothesis began at the first scans (the walker standing, then starting); without
+    # the older scans the rows began with the evidence window.
+    assert min(times) <= scans[1].stamp_s
+    assert min(times) < min(e.time_s for e in retrodicted[0.0]) - 0.1
+    expected = [s.stamp_s for s in scans if min(times) <= s.stamp_s < born]
+    assert times == expected  # every scan, in order, none twice
+    truth = (walk.ankle_m["left"][:, :2] + walk.ankle_m["right"][:, :2]) / 2
+    for row in retrodicted[3.0]:
+        k = int(np.argmin(np.abs(walk.time_s - row.time_s)))
+        assert np.hypot(*(row.body_position - truth[k])) < 0.5
