@@ -23,6 +23,7 @@ __all__ = [
     "SwingProblem",
     "SwingSpec",
     "build_swing_problem",
+    "effective_gravity",
     "foot_points",
     "plantarflexion_rad",
     "stance_ankle_motion",
@@ -65,7 +66,8 @@ class SwingSpec:
             fixes the stance lean at toe-off (the toe is on the floor), which with the heel
             strike's fixes the hip's travel, so only steps of one length could be swung.
         toe_off_knee_weight: The target's weight in the cost [N² m² s / rad²], in
-            [0, 1e8]: at 1e5 (the default) a 5° miss costs as much as the torque of a swing.
+            [0, 1e8]: at 1e5 (the default) a 5° miss costs 760, about half the torque cost
+            of a full step's swing.
         hip_travel_slack: How much less than ``hip_travel_m`` the hip may advance, as a
             fraction of it, in [0, 0.3]: the rest is made up in double support (the hip is
             slowest in single support, fastest in double support); 0 makes it exact.
@@ -168,9 +170,9 @@ def stance_heel_rise(
 
     φ₁ (2u³ - u⁴), u the time since the heel starts to rise over the time left to heel
     strike (u = 0 before): the heel leaves the floor with zero rate and acceleration (the
-    dynamics see no jump, which the collocation could not resolve inside an interval),
-    rises fastest in acceleration half-way and reaches heel strike still rising, at 2 φ₁ over
-    the time it took and with no acceleration, into double support, where the walk carries on
+    dynamics see no jump, which the collocation could not resolve inside an interval), its
+    acceleration peaks half-way, and it reaches heel strike still rising, at 2 φ₁ over the
+    time it took, with no acceleration, into double support, where the walk carries on
     rolling the foot to its toe-off pitch. Past heel strike the polynomial goes on, so an
     integration that overshoots it stays smooth.
     """
@@ -210,10 +212,8 @@ def effective_gravity(
 ) -> np.ndarray:
     """The effective gravity g - a of the rising stance ankle at times in the swing [m/s²].
 
-    Shaped (..., 3).
-
-    The planar model is rooted at the stance ankle; a root that translates without turning
-    is a fixed one under this gravity.
+    Shaped (..., 3): the planar model is rooted at the stance ankle, and a root that
+    translates without turning is a fixed one under this gravity.
     """
     _, _, acceleration = stance_ankle_motion(time_s, spec, segments)
     result = np.broadcast_to(np.asarray(g, dtype=float), (*acceleration.shape[:-1], 3)).copy()
