@@ -9,7 +9,11 @@ import numpy as np
 import pytest
 from mcap.reader import make_reader
 
+from biped.gait import GaitParameters
+from biped.model import HumanModel
+from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
+from biped.walk import Walker
 from robot.base import BaseState
 from robot.laser import LaserSpec
 from robot.log import read_scans, write_scans
@@ -47,19 +51,46 @@ def test_mcap_holds_one_laserscan_per_scan_and_reads_back(
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.mcap"]
 
 
-def test_the_rear_leg_is_hidden_during_part_of_its_swing(walk_scans: list[WalkScan]) -> None:
-    """The seed's premise, on a walk coming head-on at the robot."""
+@pytest.fixture(scope="module")
+def flat_foot_scans(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> list[WalkScan]:
+    """The walker without the push-off (its stance heel down until toe-off), head-on."""
+    walk = Walker(human, normal_gait, cache=swing_cache, push_off=None).walk(6)
+    spec = LaserSpec.preset("sick-lms200-1deg")
+    return scan_walk(walk, spec, BaseState(5.0, 0.0, math.pi), np.random.default_rng(0))
+
+
+def _swinging_hidden(scans: list[WalkScan]) -> float:
     swinging = {1: "right", 2: "right", 3: "left", 4: "left"}
-    hidden = [s.beams_on[swinging[s.stage]] == 0 for s in walk_scans if s.stage in swinging]
-    assert 0.0 < np.mean(hidden) < 0.5
+    return float(
+        np.mean([s.beams_on[swinging[s.stage]] == 0 for s in scans if s.stage in swinging])
+    )
+
+
+def test_the_rear_leg_is_hidden_during_part_of_its_swing(
+    flat_foot_scans: list[WalkScan], walk_scans: list[WalkScan]
+) -> None:
+    """The seed's premise, on a walk coming head-on at the robot, 5 m to 2.5 m away.
+
+    It holds for a walker whose stance heel stays down to toe-off: the front leg's cut at
+    0.1 m (foot and ankle) hides the rear leg in part of its swing. With the push-off, the
+    stance heel rises through the plane in terminal stance and the front leg's cut shrinks
+    to the ankle and shank: the rear leg is in view at every scan (measured: 5.5 % of the
+    swing's scans hidden without the push-off, none with it).
+    """
+    assert 0.0 < _swinging_hidden(flat_foot_scans) < 0.5
+    assert _swinging_hidden(walk_scans) < 0.02
     # The stance leg, in front while the other swings from behind, is never hidden.
     stance = {1: "left", 2: "left", 3: "right", 4: "right"}
-    assert all(s.beams_on[stance[s.stage]] > 0 for s in walk_scans if s.stage in stance)
+    for scans in (flat_foot_scans, walk_scans):
+        assert all(s.beams_on[stance[s.stage]] > 0 for s in scans if s.stage in stance)
 
 
 def test_rear_leg_hidden_fraction_counts_occlusion_not_feet_above_the_plane(
-    walk_scans: list[WalkScan],
+    flat_foot_scans: list[WalkScan],
 ) -> None:
+    walk_scans = flat_foot_scans
     fractions = rear_leg_hidden_fraction(walk_scans)
     counted = [s for s in walk_scans if s.rear is not None]
     hidden = sum(1 for s in counted if s.beams_on[s.rear] == 0)
