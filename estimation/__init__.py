@@ -7,10 +7,10 @@ each with one job and visited once per scan: :func:`detect_legs` (range jumps, w
 :class:`Person` (the seed's two legs: one Kalman filter per leg with the stage-dependent
 acceleration input, eqs. 5-16, :class:`LegFilter`, and the gait stage and learned T_i and d,
 :class:`StageEstimator`, whose landing detector — :class:`SpeedLandingDetector`, the seed's
-rule, or :class:`FootprintLandingDetector` — ends each swing), :func:`assign` (χ²-gated
-global assignment of candidates to every person's legs), :class:`PersonInitiator` (a person
-only from walking evidence) and :class:`PersonDeleter`. The estimator sees scans and the
-sensor pose only.
+rule, :class:`FootprintLandingDetector` or :class:`ChangeLandingDetector`, a likelihood ratio
+test — ends each swing), :func:`assign` (χ²-gated global assignment of candidates to every
+person's legs), :class:`PersonInitiator` (a person only from walking evidence) and
+:class:`PersonDeleter`. The estimator sees scans and the sensor pose only.
 """
 
 from common.lazy import attach_stub

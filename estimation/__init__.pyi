@@ -19,6 +19,7 @@ from estimation.kalman import (
     transition_matrices,
 )
 from estimation.landing import (
+    ChangeLandingDetector,
     FootprintLandingDetector,
     Landing,
     LandingDetector,
@@ -45,6 +46,7 @@ __all__ = [
     "CHI2_2DOF_99",
     "AssociationParameters",
     "BackgroundParameters",
+    "ChangeLandingDetector",
     "DeletionParameters",
     "DetectorParameters",
     "EstimationError",

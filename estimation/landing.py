@@ -12,7 +12,11 @@ of the legs:
   over the last :attr:`~estimation.stage.StageParameters.still_scans` measured scans, as the
   seed reads a landing off its Fig. 9), whichever comes first;
 - :class:`FootprintLandingDetector` (:attr:`LandingRule.FOOTPRINT`): the idling leg's measured
-  centres settle into a footprint, and the landing is dated back to the heel strike.
+  centres settle into a footprint, and the landing is dated back to the heel strike;
+- :class:`ChangeLandingDetector` (:attr:`LandingRule.CHANGE`): a quickest change detector
+  (a generalised likelihood ratio test, Willsky & Jones 1976; Basseville & Nikiforov 1993,
+  ch. 2.4) for the switch from a moving to a standing leg in the measured centres, with its
+  parameters in metres and seconds and the walker's own swing speed.
 
 The seed's rule trips on the 0.1 m section's centroid, which pauses mid-swing as the cut passes
 from foot to shank and overshoots at the heel strike (the laser sees the front of a dorsiflexed
@@ -29,6 +33,7 @@ it may be learned), or that the "swing" was noise on a standing leg, or nothing 
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
@@ -36,12 +41,13 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from biped.gait import SIDES
+from biped.gait import SIDES, other
 
 if TYPE_CHECKING:
     from estimation.stage import StageParameters
 
 __all__ = [
+    "ChangeLandingDetector",
     "FootprintLandingDetector",
     "Landing",
     "LandingDecision",
@@ -68,6 +74,10 @@ class LandingRule(Enum):
     """The idling leg's measured centres stay within :attr:`StageParameters.footprint_m`
     of their mean for :attr:`StageParameters.footprint_s`: dated back to the first of its
     measurements, before those, that was not behind the footprint."""
+    CHANGE = "change"
+    """A generalised likelihood ratio test of "standing since a scan" against "still moving at
+    the swing's own speed" on the idling leg's measured centres
+    (:class:`ChangeLandingDetector`)."""
 
 
 @dataclass(frozen=True)
@@ -80,19 +90,33 @@ class Landing:
             reports it.
         side: Which leg landed.
         position: Where (x, y) [m].
+        confidence: The probability that the leg has landed, given the measured centres
+            (the change detector's; ``None`` from rules that give none).
     """
 
     time_s: float
     side: str
     position: np.ndarray
+    confidence: float | None = None
 
 
 @dataclass(frozen=True)
 class Swing:
-    """The swing a detector judges: which leg idles, since when."""
+    """The swing a detector judges: which leg idles, since when, and what is expected of it.
+
+    Attributes:
+        side: The idling leg.
+        liftoff_s: When it lifted off [s].
+        idle_time_s: The walker's swing time T_i, learned or prior [s].
+        stride_m: The walker's stride d, learned or prior [m].
+        step_m: The step expected now: the walking speed times half the gait cycle [m].
+    """
 
     side: str
     liftoff_s: float
+    idle_time_s: float | None = None
+    stride_m: float | None = None
+    step_m: float | None = None
 
 
 @dataclass(frozen=True)
@@ -382,8 +406,287 @@ class FootprintLandingDetector:
         return spread <= p.footprint_m
 
 
+CHANGE_WINDOW_S = 0.4
+"""Stance hypotheses are tried for the centres of this long before the scan [s]: an older
+change would have been found at an earlier scan."""
+CHANGE_SPEED_WINDOW_S = 0.1
+"""The swing's speed before a change is the slope of its centres over this long [s]."""
+SLOWEST_SWING = 0.25
+"""A leg moving at less than this share of the walker's mean swing speed d / T_i before a
+change is not swinging: no landing is made of its stopping."""
+CREEP_MPS = 0.3
+"""A landed foot may creep forward this fast as it rolls flat [m/s]; a stalled swing goes on
+faster."""
+SUPPORT_WINDOW_S = 0.3
+"""The supporting foot's place is its measured centres' over this long [s]."""
+NOISE_TRAVEL_M = 0.06
+"""A "swing" whose centres stay within this of where it lifted off from, along the walk, for
+the shortest swing is noise [m]: a real one has gone 0.1 m by then at the slowest (the seed's
+0.4 m stride)."""
+SETTLE_S = 0.08
+"""How long after a heel strike its centres may run ahead of the footprint [s]."""
+INLIER_SHARE = 2.0 / 3.0
+"""At least this share of the standing centres lie within ``ROBUST_CAP`` σ of their median."""
+ROBUST_CAP = 3.0
+"""In the likelihood ratio a centre's residual counts at most this many σ: one stray centre
+(a share of the other leg, a beam past the edge) does not make a landing on its own."""
+Z_99 = 2.3263478740408408
+"""The standard normal's 0.99 quantile."""
+
+
+class ChangeLandingDetector:
+    """A quickest change detector for the landing: the generalised likelihood ratio test.
+
+    The idling leg's measured centres since its lift-off (with the last one before it, the
+    footprint it left) are projected on the walking direction, u, and across it, w. For each
+    recent centre j, the hypothesis "standing since j" puts the centres from j on at one
+    point p̂ (their median) with noise σ (:attr:`StageParameters.change_sigma_m`); the
+    alternative "still swinging" continues them along the swing's line before j: the least
+    squares line of its centres over the last 0.1 s, speed v̂ and value û at t_{j−1} (with
+    fewer than two, the centre before j at the walker's mean swing speed d / T_i). Before j
+    the leg must have moved at a quarter of that mean speed at least. The log-likelihood ratio
+    of the two, each squared residual capped at (3σ)² (ρ),
+
+        Λ_j = Σ_{k ≥ j} [ρ(u_k − û − v̂ (t_k − t_{j−1})) − ρ(u_k − p̂)] / (2σ²),
+
+    grows with every centre that stays put where the swing would have gone on. The leg lands
+    at the scan where the largest Λ_j passes :attr:`StageParameters.change_threshold` [nats],
+    among the j whose centres
+
+    - span :attr:`StageParameters.change_span_s` (two centres at least: one cannot stand
+      still);
+    - fit one point: the first and two thirds of them at least within 3σ of their median in
+      both axes — the detector's centres of a standing leg scatter by σ ≈ 7 mm (robust SD)
+      with a tail of strays at several centimetres (5 cm is its 95th percentile on the
+      accuracy report's walkers) — and those do not creep forward (the slope of u over them
+      not above zero at the 0.99 level, one-sided: a settling foot steps back, a stalled
+      swing moves on);
+    - stand ahead of the supporting leg by :attr:`StageParameters.change_ahead` of a step
+      (the walking speed times half the gait cycle). This is what keeps the section's
+      stalls from landing a leg: its centroid stops for 40-130 ms as the cut passes from foot
+      to shank, once as the feet pass each other and once in terminal swing about half a
+      step short of the landing.
+
+    The landing is dated where the swing's line before j reaches p̂ (within the scans
+    j − 1 and j), is placed at p̂, and has the confidence 1 / (1 + e^{−Λ}) (the posterior
+    of the two hypotheses at even prior odds). Everything is in metres and seconds, so one
+    setting serves 7.5-75 Hz: at 75 Hz three centres standing still 2.7, 5.3 and 8 cm short
+    of a 2 m/s swing's line give Λ = 13.5 (σ = 8 mm, each term capped at 3σ, so that one
+    stray centre cannot make a landing: at most 4.5 nats each), at 10 Hz two centres as
+    many. A leg whose centres have not left the footprint it lifted off from for the shortest
+    swing is noise on a standing leg (a swing that follows is timed from its own lift-off);
+    a leg without a landing once the longest swing has passed lands where it is estimated.
+
+    Args:
+        parameters: The stage parameters it reads.
+    """
+
+    def __init__(self, parameters: StageParameters) -> None:
+        self.parameters = parameters
+        self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
+            side: deque() for side in SIDES
+        }
+        self._best: tuple[float, float] | None = None  # (Λ, time) of the last scan's best
+
+    def observe(
+        self,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        measured: dict[str, bool],
+        observed: dict[str, np.ndarray | None] | None,
+    ) -> None:
+        """Remember this scan's measured centres (not shares of a merged cluster)."""
+        oldest = time_s - self.parameters.idle_time_range_s[1] - OBSERVATIONS_KEPT_S
+        for side in SIDES:
+            seen = observed.get(side) if observed is not None else None
+            if seen is not None:
+                self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
+            while self._observed[side] and self._observed[side][0][0] < oldest:
+                self._observed[side].popleft()
+
+    def restart(self) -> None:
+        """A swing began or ended."""
+        self._best = None
+
+    def swap_sides(self) -> None:
+        """Rename left and right."""
+        self._observed = {"left": self._observed["right"], "right": self._observed["left"]}
+
+    def settling(self, swing: Swing | None, time_s: float) -> bool:
+        """Whether a stance hypothesis has half the evidence a landing needs at this scan."""
+        return (
+            swing is not None
+            and self._best is not None
+            and self._best[1] == time_s
+            and self._best[0] >= 0.5 * self.parameters.change_threshold
+        )
+
+    def _centres(self, swing: Swing) -> tuple[np.ndarray, np.ndarray] | None:
+        """(times, centres) since the lift-off, led by the last one before it (if any)."""
+        kept = self._observed[swing.side]
+        before = [(t, q) for t, q in kept if t <= swing.liftoff_s]
+        since = [(t, q) for t, q in kept if t > swing.liftoff_s]
+        if not since:
+            return None
+        rows = before[-1:] + since
+        return np.array([t for t, _ in rows]), np.array([q for _, q in rows])
+
+    def test(
+        self, swing: Swing, supporting: np.ndarray, direction: np.ndarray
+    ) -> tuple[float, int, float, np.ndarray] | None:
+        """The best stance hypothesis: (Λ, its first centre j, landing time, footprint).
+
+        ``None`` when no centre since the lift-off may start one (see the class docstring).
+        """
+        p = self.parameters
+        centres = self._centres(swing)
+        if centres is None:
+            return None
+        times, points = centres
+        if len(times) < 3:
+            return None
+        normal = np.array([-direction[1], direction[0]])
+        u, w = points @ direction, points @ normal
+        sigma = p.change_sigma_m
+        step = swing.step_m if swing.step_m is not None else 0.5 * p.prior.stride_m
+        level_of_support = self._support_level(swing, supporting, direction)
+        idle = swing.idle_time_s if swing.idle_time_s is not None else p.prior.swing_time_s
+        stride = swing.stride_m if swing.stride_m is not None else p.prior.stride_m
+        mean_speed = stride / idle  # the foot covers the stride in the swing time
+        cap = (ROBUST_CAP * sigma) ** 2
+        best: tuple[float, int, float, np.ndarray] | None = None
+        for k in range(1, len(times)):
+            if (
+                times[-1] - times[k] < p.change_span_s - 1e-9
+                or len(times) - k < 2
+                or times[k] < times[-1] - CHANGE_WINDOW_S
+                or times[k] <= swing.liftoff_s
+            ):
+                continue
+            # A heel strike's first centres may run ahead of the footprint (the plane cuts the
+            # dorsiflexed forefoot, which then rolls down): a leading run of them, within
+            # SETTLE_S of the change, belongs to the landing but not to the footprint.
+            level = float(np.median(u[k:]))
+            lead = 0
+            while (
+                k + lead < len(times) - 2
+                and u[k + lead] - level > ROBUST_CAP * sigma
+                and times[k + lead] < times[k] + SETTLE_S
+            ):
+                lead += 1
+            f = k + lead
+            level, across = float(np.median(u[f:])), float(np.median(w[f:]))
+            if level - level_of_support < p.change_ahead * step:
+                continue
+            inlier = (u[f:] - level) ** 2 + (w[f:] - across) ** 2 <= cap
+            kept = times[f:][inlier]
+            if (
+                not inlier[0]  # the footprint starts with a centre on it
+                or len(kept) < max(2, math.ceil(INLIER_SHARE * (len(times) - f)))
+                or kept[-1] - kept[0] < p.change_span_s - 1e-9
+            ):
+                continue
+            spread = kept - float(np.mean(kept))
+            drift = float(spread @ (u[f:][inlier] - level)) / float(spread @ spread)
+            if drift > max(Z_99 * sigma / math.sqrt(float(spread @ spread)), CREEP_MPS):
+                continue  # still creeping forward (a settling foot steps back, if anything)
+            before = (times <= times[k - 1]) & (times >= times[k - 1] - CHANGE_SPEED_WINDOW_S)
+            before &= times > swing.liftoff_s - CHANGE_SPEED_WINDOW_S
+            speed, start = mean_speed, float(u[k - 1])
+            if np.count_nonzero(before) >= 2:
+                slope, offset = np.polyfit(times[before] - times[k - 1], u[before], 1)
+                speed, start = float(slope), float(offset)
+            if speed < SLOWEST_SWING * mean_speed:
+                continue  # not swinging before j: nothing to change from
+            line = start + speed * (times[f:] - times[k - 1])
+            moving = np.minimum((u[f:] - line) ** 2, cap)
+            standing = np.minimum((u[f:] - level) ** 2, cap)
+            ratio = float(np.sum(moving - standing)) / (2.0 * sigma**2)
+            if best is None or ratio > best[0]:
+                gap = level - start
+                reach = gap / speed if speed > 0.0 and gap > 0.0 else times[k] - times[k - 1]
+                landed_at = float(min(times[k], times[k - 1] + reach))
+                footprint = level * direction + across * normal
+                best = (ratio, k, landed_at, footprint)
+        return best
+
+    def _support_level(self, swing: Swing, supporting: np.ndarray, direction: np.ndarray) -> float:
+        """Where the supporting foot stands along the walk: its centres before this scan.
+
+        The median of its measured centres over the last ``SUPPORT_WINDOW_S`` up to the
+        previous scan's: at a few scans a second its lift-off may come before the swinging
+        leg's landing is confirmed, and its filtered position then runs ahead. Its filtered
+        position without two such centres.
+        """
+        kept = self._observed[other(swing.side)]
+        latest = self._observed[swing.side][-1][0] if self._observed[swing.side] else np.inf
+        recent = [
+            float(q @ direction)
+            for t, q in kept
+            if latest - SUPPORT_WINDOW_S <= t < latest and t >= swing.liftoff_s
+        ]
+        if len(recent) >= 2:
+            return min(float(np.median(recent)), float(supporting @ direction))
+        return float(supporting @ direction)
+
+    def _never_moved(self, swing: Swing, direction: np.ndarray) -> bool:
+        """Whether the leg was measured since its lift-off, always where it lifted off from.
+
+        Along the walk: across it, a standing leg's measured centre may jump by 4 cm (the
+        detector's circle fitted to another arc of it).
+        """
+        centres = self._centres(swing)
+        if centres is None:
+            return False
+        times, points = centres
+        interval = float(np.median(np.diff(times))) if len(times) > 1 else 0.0
+        if times[0] - swing.liftoff_s > max(UNSEEN_LIFTOFF_S, 1.5 * interval):
+            return False  # unseen at first: it may have swung
+        travel = (points - points[0]) @ direction
+        return bool(np.max(np.abs(travel)) < NOISE_TRAVEL_M)
+
+    def decide(
+        self,
+        swing: Swing,
+        time_s: float,
+        positions: dict[str, np.ndarray],
+        speed: dict[str, float],
+        v_min: float,
+        direction: np.ndarray,
+    ) -> LandingDecision | None:
+        """The decision for the idling leg at this scan (see the class docstring)."""
+        p = self.parameters
+        shortest, longest = p.idle_time_range_s
+        overdue = time_s - swing.liftoff_s > longest
+        supporting = np.asarray(positions[other(swing.side)], dtype=float)
+        best = self.test(swing, supporting, np.asarray(direction, dtype=float))
+        self._best = (best[0], time_s) if best is not None else None
+        if best is not None and best[0] >= p.change_threshold:
+            ratio, _, landed_at, footprint = best
+            duration = landed_at - swing.liftoff_s
+            # The lift-off is known to a scan: at 7.5 Hz a 0.45 s swing is found 0.13 s late.
+            seen = self._observed[swing.side]
+            interval = (seen[-1][0] - seen[0][0]) / (len(seen) - 1) if len(seen) > 1 else 0.0
+            if duration >= shortest - interval or overdue:
+                learned = duration if shortest <= duration <= longest else None
+                confidence = 1.0 / (1.0 + math.exp(-min(ratio, 700.0)))
+                return LandingDecision(
+                    Landing(landed_at, swing.side, footprint, confidence), learned
+                )
+        if time_s - swing.liftoff_s > shortest and self._never_moved(
+            swing, np.asarray(direction, dtype=float)
+        ):
+            return LandingDecision(None, noise=True)
+        if not overdue:
+            return None
+        where = np.asarray(positions[swing.side], dtype=float).copy()
+        return LandingDecision(Landing(time_s, swing.side, where))
+
+
 def landing_detector(parameters: StageParameters) -> LandingDetector:
     """The detector of ``parameters.landing_rule``."""
     if parameters.landing_rule is LandingRule.FOOTPRINT:
         return FootprintLandingDetector(parameters)
+    if parameters.landing_rule is LandingRule.CHANGE:
+        return ChangeLandingDetector(parameters)
     return SpeedLandingDetector(parameters)

@@ -111,10 +111,11 @@ class StageParameters:
             CHANGELOG.md for what it measured).
         v_min_floor_mps: The seed's fixed v_min suits a brisk walk; a slow walker's foot may
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
-            walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
-            [m/s].
-        landing_rule: The seed's speed rule (the default: it reports landings soonest) or the
-            footprint rule (it finds more of them, later).
+            walking speed smoothed with a time constant of 0.44 s (a weight of 0.03 per scan
+            at 75 Hz) [m/s].
+        landing_rule: The seed's speed rule (the default: it reports landings soonest), the
+            footprint rule (it finds more of them, later) or the change rule (a likelihood
+            ratio test, :class:`~estimation.landing.ChangeLandingDetector`).
         footprint_s: How long the measured centres must stay put to make a footprint [s]
             (at 75 Hz, 0.065 s is 6 centres spanning 67 ms; at least 3 at any rate): the
             detection waits this long after the foot has settled (the landing itself is dated
@@ -127,6 +128,16 @@ class StageParameters:
             counts as supporting for its filter's input while the footprint is confirmed. A
             swing's slow start (up to 2 cm a scan, 1.5 m/s at 75 Hz) counts as
             settling too: its prediction is then at constant velocity.
+        change_sigma_m: By the change rule (:class:`~estimation.landing.ChangeLandingDetector`),
+            the scatter σ of a standing leg's measured centre about its footprint [m]: 7 mm
+            (robust SD, along the walk) from 60 to 200 ms after the heel strike on the accuracy
+            report's walkers with the LMS200 at 5 mm noise.
+        change_threshold: By the change rule, the log-likelihood ratio of "standing" against
+            "still swinging" that lands the leg [nats].
+        change_span_s: By the change rule, how long the standing centres must span (two of
+            them at least) [s].
+        change_ahead: By the change rule, how far ahead of the supporting leg a landing must
+            be, in steps (the walking speed times half the gait cycle T).
     """
 
     v_min_mps: float = 0.6
@@ -143,6 +154,10 @@ class StageParameters:
     footprint_s: float = 0.065
     footprint_m: float = 0.02
     settle_scans: int = 3
+    change_sigma_m: float = 0.008
+    change_threshold: float = 8.0
+    change_span_s: float = 0.03
+    change_ahead: float = 0.7
 
     def __post_init__(self) -> None:
         check_in_range("v_min_mps", self.v_min_mps, 0.0, 3.0, "m/s", open_low=True)
@@ -154,6 +169,10 @@ class StageParameters:
         check_in_range("footprint_s", self.footprint_s, 0.0, 0.5, "s", open_low=True)
         check_in_range("footprint_m", self.footprint_m, 0.0, 0.5, "m", open_low=True)
         check_integer("settle_scans", self.settle_scans, 2, 50)
+        check_in_range("change_sigma_m", self.change_sigma_m, 0.0, 0.5, "m", open_low=True)
+        check_in_range("change_threshold", self.change_threshold, 0.0, 100.0, "nats", open_low=True)
+        check_in_range("change_span_s", self.change_span_s, 0.0, 0.5, "s")
+        check_in_range("change_ahead", self.change_ahead, -1.0, 1.0, "steps")
         check_interval("idle_time_range_s", self.idle_time_range_s, 0.0, 10.0, "s", open_low=True)
         check_interval("stride_range_m", self.stride_range_m, 0.0, 5.0, "m", open_low=True)
         if not isinstance(self.form, AccelerationForm):
@@ -232,6 +251,7 @@ class StageEstimator:
         self._stage_now = Stage.DOUBLE_SUPPORT
         self._learned: tuple[float, float, float] | None = None
         self._body_speed = self.parameters.prior.speed_mps
+        self._body_time_s: float | None = None
         self._settling_now = False
         self.detector: LandingDetector = landing_detector(self.parameters)
 
@@ -297,7 +317,8 @@ class StageEstimator:
     def _swing(self) -> Swing | None:
         if self._idling is None or self._liftoff_s is None:
             return None
-        return Swing(self._idling, self._liftoff_s)
+        idle, stride, cycle = self.learned()
+        return Swing(self._idling, self._liftoff_s, idle, stride, self._body_speed * cycle / 2)
 
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
@@ -331,7 +352,10 @@ class StageEstimator:
         measured = measured if measured is not None else dict.fromkeys(SIDES, True)
         # Slow walkers swing slowly: v_min is at most the walking speed (averaged over ~1 s).
         body = 0.5 * float(np.hypot(*(velocities["left"] + velocities["right"])))
-        self._body_speed += 0.03 * (body - self._body_speed)
+        # A weight of 0.03 a scan at 75 Hz, the same time constant (0.44 s) at any rate.
+        elapsed = time_s - self._body_time_s if self._body_time_s is not None else 1.0 / 75.0
+        self._body_time_s = time_s
+        self._body_speed += (1.0 - 0.97 ** (max(elapsed, 0.0) * 75.0)) * (body - self._body_speed)
         v_min = min(p.v_min_mps, max(p.v_min_floor_mps, self._body_speed))
         speed = {side: float(np.hypot(*velocities[side])) for side in SIDES}
         self.detector.observe(time_s, positions, measured, observed)

@@ -304,3 +304,24 @@ def test_without_measurements_the_footprint_rule_falls_back_on_the_longest_swing
     # Lift-off at scan 5, overdue 0.6 s (45 scans) later: one landing, at scan 50 or 51.
     assert len(landings) == 1
     assert landings[0] - 5 == pytest.approx(0.6 * 75, abs=1)
+
+
+@pytest.mark.parametrize("rate_hz", [7.5, 10.0, 37.5, 75.0])
+def test_the_change_rule_lands_every_step_at_every_scan_rate(rate_hz: float) -> None:
+    # The synthetic walk (swings of 0.45 s, a 1.2 m stride) scanned at 7.5-75 Hz with one
+    # setting: every landing in turn, dated where the foot has come within a few millimetres
+    # of its stop (its sine speed profile ends slowly: 46 ms before the stop at 75 Hz, up to
+    # 170 ms at 7.5 Hz, whose lift-off is found a scan late), and the gait learned from them.
+    estimator = StageEstimator(StageParameters(landing_rule=LandingRule.CHANGE))
+    dt = 1 / rate_hz
+    states = _walk_states(estimator, dt=dt)
+    landings = [s.landing for s in states if s.landing is not None]
+    assert len(landings) >= 7
+    assert [landing.side for landing in landings] == (["right", "left"] * 4)[: len(landings)]
+    stops = 0.45 + 0.6 * np.arange(len(landings))  # each swing starts on the half cycle
+    early = stops - np.array([landing.time_s for landing in landings])
+    assert np.all((early >= 0.0) & (early <= 0.06 + dt)), early
+    assert all(landing.confidence is not None and landing.confidence > 0.99 for landing in landings)
+    _, stride, cycle = estimator.learned()
+    assert stride == pytest.approx(1.2, rel=0.05)
+    assert cycle == pytest.approx(1.2, rel=0.05)
