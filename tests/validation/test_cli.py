@@ -321,7 +321,7 @@ def test_gait_step_length_error_names_the_option(
     assert "--step-length must be in (0, 2.5] m, got 3 m" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("rule", ["speed", "footprint"])
+@pytest.mark.parametrize("rule", ["speed", "footprint", "change"])
 def test_track_on_a_scan_log_finds_the_walks_landings(
     walk: GaitTrajectory, tmp_path: Path, rule: str
 ) -> None:
@@ -349,15 +349,26 @@ def test_track_on_a_scan_log_finds_the_walks_landings(
     if rule == "footprint":
         score = landing_score(landings, truth, window_s=0.1)
         assert score.recall >= 0.75 and score.precision >= 0.5
+    elif rule == "change":
+        score = landing_score(landings, truth, window_s=0.1)
+        assert score.recall >= 0.75 and score.precision >= 0.75
     else:
         score = landing_score(landings, truth, window_s=0.2)
         assert score.recall >= 0.6 and score.precision >= 0.5
 
 
-def test_report_estimator_writes_the_page_the_plots_and_the_metrics(tmp_path: Path) -> None:
+def test_report_estimator_writes_the_page_the_plots_and_the_metrics(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     import json
 
-    assert main(["report", "estimator", "--trials", "1", "-o", str(tmp_path / "r")]) == 0
+    # With a real log: every landing rule's cadence check on it, in the same report.
+    log = Path(__file__).parents[1] / "data" / "real-logs" / "positive_4.bag"
+    command = ["report", "estimator", "--trials", "1", "-o", str(tmp_path / "r")]
+    missing = [*command, "--real-log", str(tmp_path / "none.bag")]
+    assert main(missing) == 2  # checked before any walk is made
+    assert "--real-log: no such file or folder" in capsys.readouterr().err
+    assert main([*command, "--real-log", f"{log}:right_scan"]) == 0
     names = sorted(p.name for p in (tmp_path / "r").iterdir())
     assert names == [
         "accuracy.png",
@@ -372,10 +383,16 @@ def test_report_estimator_writes_the_page_the_plots_and_the_metrics(tmp_path: Pa
         "consistent A_ave",
         "constant velocity",
         "footprint landing rule",
+        "change landing rule",
     }
     assert metrics["trials"][0]["stride_m"] == pytest.approx(0.7)
     html = (tmp_path / "r" / "report.html").read_text()
     assert html.count("data:image/png;base64,") == 3
+    rows = metrics["real_logs"]
+    assert [row["rule"] for row in rows] == ["speed", "footprint", "change"]
+    assert all(row["log"] == "positive_4.bag" and row["steps"] > 0 for row in rows)
+    assert "Real logs: landings per step" in html
+    assert "positive_4.bag · change:" in capsys.readouterr().out
 
 
 def test_scan_and_track_work_with_no_arguments(tmp_path: Path) -> None:

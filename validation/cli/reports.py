@@ -71,6 +71,14 @@ def _add_report(commands: Any) -> None:
         help="crowd runs per scanner, in [1, 1000] (default %(default)s)",
     )
     report.add_argument(
+        "--real-log",
+        action="append",
+        default=[],
+        metavar="LOG[:TOPIC]",
+        help="estimator: also check each landing rule on a real log of a still sensor "
+        "(landings per step counted from its scans); repeatable",
+    )
+    report.add_argument(
         "--crowd-specs",
         default="hokuyo-urg-04lx,sick-lms200-1deg",
         help="laser presets of the crowd runs, comma separated (default %(default)s)",
@@ -185,6 +193,10 @@ def _run_report(args: argparse.Namespace) -> int:
     with_crowd = args.scene != "empty" or args.walkers != 1
     if with_crowd:  # the checks, before any walk is made
         build_crowd_report(args.scene, args.walkers, args.crowd_runs, crowd_specs, dry_run=True)
+    real_logs = [_log_and_topic(text) for text in args.real_log]
+    for path, _ in real_logs:
+        if not path.exists():
+            raise ValueError(f"--real-log: no such file or folder: {path}")
     progress = ProgressBar()
     cache = SwingCache()
     walks, runs = [], []
@@ -199,8 +211,17 @@ def _run_report(args: argparse.Namespace) -> int:
         crowd = build_crowd_report(
             args.scene, args.walkers, args.crowd_runs, crowd_specs, cache=cache, progress=progress
         )
+    cadence = None
+    if real_logs:
+        from validation.compare.cadence import real_log_cadence
+
+        progress("real logs", 0, len(real_logs))
+        cadence = real_log_cadence([(str(path), topic) for path, topic in real_logs])
+        progress("real logs", len(real_logs), len(real_logs))
     with outputs:
-        metrics = write_estimator_report(args.output, trials, walks, runs, crowd=crowd)
+        metrics = write_estimator_report(
+            args.output, trials, walks, runs, crowd=crowd, real_logs=cadence
+        )
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())
     print(f"wrote {args.output}: {', '.join(written)}")
     variants = cast("dict[str, dict[str, float]]", metrics["variants"])
@@ -212,6 +233,13 @@ def _run_report(args: argparse.Namespace) -> int:
             f"{values['landing_precision'] * 100:.0f} %, "
             f"recall {values['landing_recall'] * 100:.0f} %"
         )
+    for row in cadence or []:
+        r = row.result
+        print(
+            f"{row.log} · {row.rule}: {r.landings} landings for {r.steps} steps counted in "
+            f"{r.walking_s:.0f} s of walking ({r.ratio:.2f} a step, {r.on_crest} within 0.1 s "
+            "of a step's crest)"
+        )
     if crowd is not None:
         for spec, conditions in crowd.pooled.items():
             for condition, figures in conditions.items():
@@ -222,6 +250,14 @@ def _run_report(args: argparse.Namespace) -> int:
                     "furniture)"
                 )
     return 0
+
+
+def _log_and_topic(text: str) -> tuple[Path, str | None]:
+    """``LOG[:TOPIC]``: a log's path and its LaserScan topic (``None``: its only one)."""
+    path, colon, topic = text.rpartition(":")
+    if not colon or not path or not topic:
+        return Path(text), None
+    return Path(path), topic
 
 
 def _numbers(option: str, text: str, low: float, high: float, unit: str) -> list[float]:

@@ -67,10 +67,11 @@ def add_parser(commands: Any) -> None:
     track.add_argument("--baseline", action="store_true", help="constant-velocity filter (u = 0)")
     track.add_argument(
         "--landing-rule",
-        choices=["speed", "footprint"],
+        choices=["speed", "footprint", "change"],  # LandingRule values (imported late)
         default=None,
-        help="speed: the seed's (speed below v_min; reported soonest, the default); footprint: "
-        "the legs' measured centres settling (finds more landings, reports them ~0.1 s later)",
+        help="speed: the seed's (speed below v_min, the default); footprint: the legs' "
+        "measured centres settling (finds more landings, reports them ~0.1 s later); change: "
+        "a likelihood ratio test of standing against still swinging (see the README)",
     )
     track.add_argument(
         "--unseen",

@@ -55,6 +55,9 @@ VARIANTS: dict[str, TrackerParameters] = {
     "footprint landing rule": TrackerParameters(
         stage=StageParameters(landing_rule=LandingRule.FOOTPRINT)
     ),
+    "change landing rule": TrackerParameters(
+        stage=StageParameters(landing_rule=LandingRule.CHANGE)
+    ),
 }
 """The trackers compared: the seed's filter with A_ave as written and consistent, the
 constant-velocity baseline — all three with the seed's landing rule (speed below v_min) —

@@ -18,6 +18,7 @@ import numpy as np
 from biped.gait import SIDES
 from biped.trajectory import GaitTrajectory
 from common.files import strict_json, write_atomic
+from validation.compare.cadence import CadenceRow
 from validation.compare.estimator import (
     GOALS,
     ROBOT_AHEAD_M,
@@ -176,11 +177,14 @@ def write_estimator_report(
     runs: list[dict[str, EstimatorRun]],
     *,
     crowd: CrowdReport | None = None,
+    real_logs: list[CadenceRow] | None = None,
 ) -> dict[str, object]:
     """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics.
 
     With ``crowd``, the report also holds its multi-object section (and its PNGs, and its
-    figures under ``"crowd"`` in the metrics).
+    figures under ``"crowd"`` in the metrics); with ``real_logs``
+    (:func:`validation.compare.cadence.real_log_cadence`), the cadence check on real logs
+    (under ``"real_logs"``).
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
@@ -199,6 +203,8 @@ def write_estimator_report(
         metrics["crowd"] = crowd.metrics()
         for name, data in crowd.plots.items():
             write_atomic(folder / name, data)
+    if real_logs is not None:
+        metrics["real_logs"] = [row.as_dict() for row in real_logs]
     write_atomic(folder / "metrics.json", strict_json(metrics))
     rows = []
     shown = [
@@ -246,6 +252,34 @@ landing's latency is the time it is dated to minus the heel strike's; the row "r
 the heel strike" is when the tracker says so.</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
 <h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
-<th>laser</th></tr>{trial_rows}</table>{crowd.html() if crowd else ""}{images}</body></html>"""
+<th>laser</th></tr>{trial_rows}</table>{crowd.html() if crowd else ""}{_cadence_html(real_logs)}
+{images}</body></html>"""
     write_atomic(folder / "report.html", html)
     return metrics
+
+
+def _cadence_html(rows: list[CadenceRow] | None) -> str:
+    """The real logs' cadence section (empty without rows)."""
+    if not rows:
+        return ""
+    body = "".join(
+        f"<tr><td>{r.log}</td><td>{r.topic}</td><td>{r.rule}</td>"
+        f"<td>{r.result.walking_s:.1f}</td><td>{r.result.persons}</td><td>{r.result.steps}</td>"
+        f"<td>{r.result.steps_per_s:.2f}</td><td>{r.result.landings}</td>"
+        f"<td>{r.result.ratio:.2f}</td><td>{r.result.on_crest}</td></tr>"
+        for r in rows
+    )
+    return f"""<h2>Real logs: landings per step</h2>
+<p>No heel strike is labelled in a real log, but steps can be counted from its scans: while a
+person walks, the returns from their legs (rare at their beam: the still sensor's background
+is what a beam sees most) stretch along the walk as the feet part and shrink as one passes
+the other, once a step; the stretch crests as the heel strikes (within a median 17 ms in the
+simulator). Over the seconds each tracked person walks (body faster than 0.3 m/s for 1.5 s or
+more, from its first crest to its last), the landings each rule reported against the steps
+counted: 1 is one landing a step, the goal 0.8-1.2; "on a crest" counts the landings dated
+within ±100 ms of one (at most one a crest). Walking along the beams, a person's rear leg
+hides behind the front one and the stretch is small: the count is then the least sure.</p>
+<table><tr><th>log</th><th>topic</th><th>landing rule</th><th>walking [s]</th><th>persons</th>
+<th>steps counted</th><th>steps/s</th><th>landings</th><th>landings per step</th>
+<th>on a crest</th></tr>{body}
+</table>"""
