@@ -111,8 +111,8 @@ class StageParameters:
             CHANGELOG.md for what it measured).
         v_min_floor_mps: The seed's fixed v_min suits a brisk walk; a slow walker's foot may
             never reach it. The threshold used is min(v_min, max(floor, walking speed)), the
-            walking speed smoothed with a time constant of 0.44 s (a weight of 0.03 per scan
-            at 75 Hz) [m/s].
+            walking speed smoothed with a weight of 0.03 per scan (about 0.45 s at 75 Hz)
+            [m/s].
         landing_rule: The seed's speed rule (the default: it reports landings soonest), the
             footprint rule (it finds more of them, later) or the change rule (a likelihood
             ratio test, :class:`~estimation.landing.ChangeLandingDetector`).
@@ -251,7 +251,8 @@ class StageEstimator:
         self._stage_now = Stage.DOUBLE_SUPPORT
         self._learned: tuple[float, float, float] | None = None
         self._body_speed = self.parameters.prior.speed_mps
-        self._body_time_s: float | None = None
+        self._walking_speed = self.parameters.prior.speed_mps
+        self._walking_time_s: float | None = None
         self._settling_now = False
         self.detector: LandingDetector = landing_detector(self.parameters)
 
@@ -318,7 +319,8 @@ class StageEstimator:
         if self._idling is None or self._liftoff_s is None:
             return None
         idle, stride, cycle = self.learned()
-        return Swing(self._idling, self._liftoff_s, idle, stride, self._body_speed * cycle / 2)
+        step = self._walking_speed * cycle / 2
+        return Swing(self._idling, self._liftoff_s, idle, stride, step)
 
     def current(self, time_s: float) -> StageState:
         """The state as of the last update, for the filters' inputs before this scan's."""
@@ -352,10 +354,14 @@ class StageEstimator:
         measured = measured if measured is not None else dict.fromkeys(SIDES, True)
         # Slow walkers swing slowly: v_min is at most the walking speed (averaged over ~1 s).
         body = 0.5 * float(np.hypot(*(velocities["left"] + velocities["right"])))
-        # A weight of 0.03 a scan at 75 Hz, the same time constant (0.44 s) at any rate.
-        elapsed = time_s - self._body_time_s if self._body_time_s is not None else 1.0 / 75.0
-        self._body_time_s = time_s
-        self._body_speed += (1.0 - 0.97 ** (max(elapsed, 0.0) * 75.0)) * (body - self._body_speed)
+        # The seed's v_min follows the walking speed smoothed by 0.03 a scan (0.44 s at 75 Hz,
+        # 3 s at 10 Hz: kept so, the default's figures on the real logs were measured with
+        # it); the change rule's expected step by the same time constant at any rate.
+        self._body_speed += 0.03 * (body - self._body_speed)
+        elapsed = time_s - self._walking_time_s if self._walking_time_s is not None else 1 / 75
+        self._walking_time_s = time_s
+        weight = 1.0 - 0.97 ** (max(elapsed, 0.0) * 75.0)
+        self._walking_speed += weight * (body - self._walking_speed)
         v_min = min(p.v_min_mps, max(p.v_min_floor_mps, self._body_speed))
         speed = {side: float(np.hypot(*velocities[side])) for side in SIDES}
         self.detector.observe(time_s, positions, measured, observed)
