@@ -76,7 +76,7 @@ def _add_report(commands: Any) -> None:
         default=[],
         metavar="LOG[:TOPIC]",
         help="estimator: also check each landing rule on a real log of a still sensor "
-        "(landings per step counted from its scans); repeatable",
+        "(landings per step counted from its scans); repeatable (default: none)",
     )
     report.add_argument(
         "--crowd-specs",
