@@ -511,3 +511,11 @@ def test_report_adds_the_crowd_section_with_a_scene(
     assert "crowd" not in json.loads((plain / "metrics.json").read_text())
     assert main([*argv[:6], "--walkers", "7", "-o", str(tmp_path / "bad")]) == 2
     assert not (tmp_path / "bad").exists()
+
+
+def test_encounter_oracle_delay_error_names_the_option(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    command = ["encounter", "--estimator", "oracle", "--oracle-delay", "2", "-o", str(tmp_path)]
+    assert main(command) == 2
+    assert "--oracle-delay must be in [0, 1] s, got 2 s" in capsys.readouterr().err

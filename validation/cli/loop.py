@@ -114,6 +114,21 @@ def _add_encounter(commands: Any) -> None:
     )
     _add_crowd(encounter)
     encounter.add_argument(
+        "--estimator",
+        choices=["tracker", "oracle"],
+        default="tracker",
+        help="tracker: the persons from the scans; oracle: the true legs, stages and landings "
+        "from past gait events only, to tell the controller's failures from the estimator's "
+        "(default %(default)s)",
+    )
+    encounter.add_argument(
+        "--oracle-delay",
+        type=float,
+        default=0.0,
+        help="with --estimator oracle: how late it learns of each gait event, in [0, 1] s "
+        "(default %(default)s)",
+    )
+    encounter.add_argument(
         "--no-replay", action="store_true", help="skip replay.html (the slowest file)"
     )
     encounter.add_argument(
@@ -240,12 +255,20 @@ def _run_encounter(args: argparse.Namespace) -> int:
         # A negative noise means "the preset's" inside a scenario; typed, it is a mistake.
         check_in_range("--noise", args.noise, 0.0, 0.2, "m")
         chosen = dataclasses.replace(chosen, noise_sigma_m=args.noise)
+    check_in_range("--oracle-delay", args.oracle_delay, 0.0, 1.0, "s")
     controller = make_controller(args.controller)
     outputs = Outputs(folders=[args.output], force=args.force)
     with outputs:
         # Solved swings are kept for every later run (biped.swing.default_cache_folder).
         cache = SwingCache(default_cache_folder())
-        record = run_encounter(chosen, controller, seed=args.seed, cache=cache)
+        record = run_encounter(
+            chosen,
+            controller,
+            seed=args.seed,
+            cache=cache,
+            estimator=args.estimator,
+            oracle_delay_s=args.oracle_delay,
+        )
         if args.no_replay:  # no replay of an earlier run is left beside this one
             (args.output / "replay.html").unlink(missing_ok=True)
         outcome = write_encounter_report(record, args.output, replay=not args.no_replay)
@@ -253,7 +276,7 @@ def _run_encounter(args: argparse.Namespace) -> int:
     turn = (
         f"turn start {outcome.turn_start_s:.2f} s, {outcome.turn_after_true_landing_s * 1000:+.0f}"
         f" ms from the true landing, {outcome.turn_after_estimated_landing_scans:.0f} scans "
-        f"after the tracker's"
+        f"after the {record.estimator.split('+')[0]}'s"
         if math.isfinite(outcome.turn_start_s)
         else "no turn"
     )
@@ -263,7 +286,8 @@ def _run_encounter(args: argparse.Namespace) -> int:
         else "the goal not reached"
     )
     print(
-        f"{record.controller} in {chosen.name} (seed {args.seed}): {outcome.outcome}"
+        f"{record.controller} in {chosen.name} (seed {args.seed}"
+        f"{'' if record.estimator == 'tracker' else ', ' + record.estimator}): {outcome.outcome}"
         f" ({record.end}); minimum separation {outcome.min_separation_m:.2f} m, "
         f"{outcome.intimate_s:.2f} s intimate, {outcome.personal_s:.2f} s personal; {goal}; "
         f"{turn}; {outcome.dances} dances; "

@@ -27,6 +27,7 @@ reports and the replay.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import time as _time
 from collections.abc import Callable
@@ -151,6 +152,9 @@ class EncounterRecord:
             ``"walker"`` (another walker), ``"furniture"`` (a wall or furniture) or
             ``"timeout"``.
         wall_s: Wall time of the run [s].
+        estimator: What estimated the persons: ``"tracker"`` (from the scans) or
+            ``"oracle"`` (:mod:`validation.run.oracle`; its delay in the name,
+            ``"oracle+0.05s"``).
     """
 
     scenario: Scenario
@@ -177,6 +181,7 @@ class EncounterRecord:
     end: str
     wall_s: float
     timings: dict[str, float] = field(default_factory=dict)
+    estimator: str = "tracker"
     others_q: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 0)))
     others_centroid: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 2, 2)))
     others_separation_m: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -412,6 +417,8 @@ def run_encounter(
     cache: SwingCache | None = None,
     tracker_parameters: TrackerParameters | None = None,
     progress: Progress | None = None,
+    estimator: str = "tracker",
+    oracle_delay_s: float = 0.0,
 ) -> EncounterRecord:
     """Run one encounter in closed loop (see the module's docstring).
 
@@ -422,7 +429,18 @@ def run_encounter(
         cache: Swing solutions (shared between runs: most swings repeat).
         tracker_parameters: The tracker's parameters (default: the seed's filter).
         progress: Reports the simulated time now and then.
+        estimator: ``"tracker"`` (the scans, as a robot has them) or ``"oracle"`` (the true
+            legs, stages and landings, from past events only: :mod:`validation.run.oracle`).
+        oracle_delay_s: How late the oracle learns of each gait event [s].
+
+    Raises:
+        ValueError: For an unknown estimator, or a delay out of [0, 1] s.
     """
+    from validation.run.oracle import ESTIMATORS, OracleEstimator, WalkerTruth
+
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
+    oracle = OracleEstimator(oracle_delay_s) if estimator == "oracle" else None
     started = _time.perf_counter()
     control = make_controller(controller) if isinstance(controller, str) else controller
     control.reset()
@@ -436,6 +454,10 @@ def run_encounter(
     spec = scenario.laser_spec()
     scanner = LaserScanner(spec)
     tracker = MultiPersonTracker(tracker_parameters)
+    crowd_events = [
+        tuple(GaitEvent(e.time_s + placed.start_s, e.side, e.kind) for e in placed.walk.events)
+        for placed in crowd.walks
+    ]
     drive = DifferentialDrive(control.cruise.limits, wheel_separation_m=bot.wheel_separation_m)
     goal = scenario.goal_xy
     base = BaseState()
@@ -462,7 +484,15 @@ def run_encounter(
         scan = scanner.scan_from_true_ranges(pose, true_ranges, sensor_rng, stamp_s=t)
         timing["laser"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
-        estimates = tracker.step(scan)
+        if oracle is None:
+            estimates = tracker.step(scan)
+        else:
+            truths = [WalkerTruth(1, sections, tuple(pedestrian.walk.events))]
+            truths += [
+                WalkerTruth(2 + i, cut, events)
+                for i, (cut, events) in enumerate(zip(others, crowd_events, strict=True))
+            ]
+            estimates = oracle.step(t, truths)
         timing["tracker"] += _time.perf_counter() - clock
         clock = _time.perf_counter()
         nearest = nearest_person(estimates, scan.sensor_pose[:2])
@@ -499,7 +529,11 @@ def run_encounter(
             break
         base = drive.step(base, command.v_mps, command.omega_radps, dt).state
     wall = _time.perf_counter() - started
-    return recorder.record(scenario, control, seed, pedestrian, bot, end, wall, timing, crowd)
+    record = recorder.record(scenario, control, seed, pedestrian, bot, end, wall, timing, crowd)
+    if oracle is None:
+        return record
+    name = "oracle" if oracle_delay_s == 0.0 else f"oracle+{oracle_delay_s:g}s"
+    return dataclasses.replace(record, estimator=name)
 
 
 ESTIMATE_OF_M = 1.0
@@ -604,6 +638,7 @@ def _save_record(record: EncounterRecord, folder: Path) -> tuple[Path, Path]:
         "pedlab_version": pedlab_version(),
         "scenario": record.scenario.to_dict(),
         "controller": record.controller,
+        "estimator": record.estimator,
         "seed": record.seed,
         "end": record.end,
         "goal_xy": record.goal_xy.tolist(),
@@ -686,6 +721,7 @@ def load_record(folder: str | Path) -> EncounterRecord:
         return EncounterRecord(
             scenario=Scenario.from_dict(meta["scenario"]),
             controller=meta["controller"],
+            estimator=str(meta.get("estimator", "tracker")),
             seed=int(meta["seed"]),
             estimated_landings=[
                 (float(t), str(side), float(reported))
