@@ -611,12 +611,13 @@ class ChangeLandingDetector:
         return best
 
     def _support_level(self, swing: Swing, supporting: np.ndarray, direction: np.ndarray) -> float:
-        """Where the supporting foot stands along the walk: its centres before this scan.
+        """Where the supporting foot stands along the walk.
 
-        The median of its measured centres over the last ``SUPPORT_WINDOW_S`` up to the
-        previous scan's: at a few scans a second its lift-off may come before the swinging
-        leg's landing is confirmed, and its filtered position then runs ahead. Its filtered
-        position without two such centres.
+        The median of its measured centres since the swing's lift-off, over the last
+        ``SUPPORT_WINDOW_S`` before the idling leg's latest centre, or its filtered position
+        if that is farther back (or there are not two such centres): at a few scans a second
+        its own lift-off may come before the swinging leg's landing is confirmed, and its
+        filtered position then runs ahead.
         """
         kept = self._observed[other(swing.side)]
         latest = self._observed[swing.side][-1][0] if self._observed[swing.side] else np.inf
