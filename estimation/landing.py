@@ -265,12 +265,8 @@ class SpeedLandingDetector:
         return None
 
 
-class FootprintLandingDetector:
-    """The footprint rule (module docstring).
-
-    Args:
-        parameters: The stage parameters it reads.
-    """
+class _CentresKept:
+    """The measured centres of both legs, kept for the longest swing and 0.5 s more."""
 
     def __init__(self, parameters: StageParameters) -> None:
         self.parameters = parameters
@@ -299,12 +295,20 @@ class FootprintLandingDetector:
             while self._observed[side] and self._observed[side][0][0] < oldest:
                 self._observed[side].popleft()
 
-    def restart(self) -> None:
-        """Nothing of a swing is kept between swings but the measured centres."""
-
     def swap_sides(self) -> None:
         """Rename left and right."""
         self._observed = {"left": self._observed["right"], "right": self._observed["left"]}
+
+
+class FootprintLandingDetector(_CentresKept):
+    """The footprint rule (module docstring).
+
+    Args:
+        parameters: The stage parameters it reads.
+    """
+
+    def restart(self) -> None:
+        """Nothing of a swing is kept between swings but the measured centres."""
 
     def _footprint(
         self, swing: Swing, direction: np.ndarray
@@ -434,7 +438,7 @@ Z_99 = 2.3263478740408408
 """The standard normal's 0.99 quantile."""
 
 
-class ChangeLandingDetector:
+class ChangeLandingDetector(_CentresKept):
     """A quickest change detector for the landing: the generalised likelihood ratio test.
 
     The idling leg's measured centres since its lift-off (with the last one before it, the
@@ -482,35 +486,12 @@ class ChangeLandingDetector:
     """
 
     def __init__(self, parameters: StageParameters) -> None:
-        self.parameters = parameters
-        self._observed: dict[str, deque[tuple[float, np.ndarray]]] = {
-            side: deque() for side in SIDES
-        }
+        super().__init__(parameters)
         self._best: tuple[float, float] | None = None  # (Λ, time) of the last scan's best
-
-    def observe(
-        self,
-        time_s: float,
-        positions: dict[str, np.ndarray],
-        measured: dict[str, bool],
-        observed: dict[str, np.ndarray | None] | None,
-    ) -> None:
-        """Remember this scan's measured centres (not shares of a merged cluster)."""
-        oldest = time_s - self.parameters.idle_time_range_s[1] - OBSERVATIONS_KEPT_S
-        for side in SIDES:
-            seen = observed.get(side) if observed is not None else None
-            if seen is not None:
-                self._observed[side].append((time_s, np.asarray(seen, dtype=float).copy()))
-            while self._observed[side] and self._observed[side][0][0] < oldest:
-                self._observed[side].popleft()
 
     def restart(self) -> None:
         """A swing began or ended."""
         self._best = None
-
-    def swap_sides(self) -> None:
-        """Rename left and right."""
-        self._observed = {"left": self._observed["right"], "right": self._observed["left"]}
 
     def settling(self, swing: Swing | None, time_s: float) -> bool:
         """Whether a stance hypothesis has half the evidence a landing needs at this scan."""
