@@ -265,6 +265,21 @@ class SpeedLandingDetector:
         return None
 
 
+def _median(values: list[float]) -> float:
+    """The median of a short list (numpy's costs more than the sort for a few dozen)."""
+    ordered = sorted(values)
+    middle = len(ordered) // 2
+    return ordered[middle] if len(ordered) % 2 else 0.5 * (ordered[middle - 1] + ordered[middle])
+
+
+def _line(x: np.ndarray, y: np.ndarray) -> tuple[float, float]:
+    """The least-squares line y = slope x + offset through two points or more: (slope, offset)."""
+    mx, my = float(np.mean(x)), float(np.mean(y))
+    dx = x - mx
+    slope = float(dx @ (y - my)) / float(dx @ dx)
+    return slope, my - slope * mx
+
+
 class _CentresKept:
     """The measured centres of both legs, kept for the longest swing and 0.5 s more."""
 
@@ -535,6 +550,7 @@ class ChangeLandingDetector(_CentresKept):
         stride = swing.stride_m if swing.stride_m is not None else p.prior.stride_m
         mean_speed = stride / idle  # the foot covers the stride in the swing time
         cap = (ROBUST_CAP * sigma) ** 2
+        u_list, w_list = u.tolist(), w.tolist()
         best: tuple[float, int, float, np.ndarray] | None = None
         for k in range(1, len(times)):
             if (
@@ -547,7 +563,7 @@ class ChangeLandingDetector(_CentresKept):
             # A heel strike's first centres may run ahead of the footprint (the plane cuts the
             # dorsiflexed forefoot, which then rolls down): a leading run of them, within
             # SETTLE_S of the change, belongs to the landing but not to the footprint.
-            level = float(np.median(u[k:]))
+            level = _median(u_list[k:])
             lead = 0
             while (
                 k + lead < len(times) - 2
@@ -556,9 +572,10 @@ class ChangeLandingDetector(_CentresKept):
             ):
                 lead += 1
             f = k + lead
-            level, across = float(np.median(u[f:])), float(np.median(w[f:]))
+            level = _median(u_list[f:]) if lead else level
             if level - level_of_support < p.change_ahead * step:
                 continue
+            across = _median(w_list[f:])
             inlier = (u[f:] - level) ** 2 + (w[f:] - across) ** 2 <= cap
             kept = times[f:][inlier]
             if (
@@ -575,8 +592,7 @@ class ChangeLandingDetector(_CentresKept):
             before &= times > swing.liftoff_s - CHANGE_SPEED_WINDOW_S
             speed, start = mean_speed, float(u[k - 1])
             if np.count_nonzero(before) >= 2:
-                slope, offset = np.polyfit(times[before] - times[k - 1], u[before], 1)
-                speed, start = float(slope), float(offset)
+                speed, start = _line(times[before] - times[k - 1], u[before])
             if speed < SLOWEST_SWING * mean_speed:
                 continue  # not swinging before j: nothing to change from
             line = start + speed * (times[f:] - times[k - 1])
