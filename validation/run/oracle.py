@@ -18,7 +18,14 @@ from itertools import pairwise
 
 import numpy as np
 
-from biped.gait import SIDES, AccelerationForm, GaitEvent, Stage, seed_acceleration_magnitude
+from biped.gait import (
+    SIDES,
+    AccelerationForm,
+    GaitEvent,
+    GaitParameters,
+    Stage,
+    seed_acceleration_magnitude,
+)
 from biped.section import LegSection
 from common.checks import check_in_range
 from estimation.landing import Landing
@@ -76,6 +83,7 @@ class OracleEstimator:
         check_in_range("oracle delay_s", delay_s, 0.0, 1.0, "s")
         self.delay_s = delay_s
         self.form = form
+        self._prior = GaitParameters.normal()  # T_i, d and T until the events give them
         self._memory: dict[int, _Memory] = {}
 
     def step(self, time_s: float, walkers: list[WalkerTruth]) -> list[PedestrianEstimate]:
@@ -132,7 +140,7 @@ class OracleEstimator:
                 if strike is strikes[-1]:  # older ones were before this walker was seen
                     landing = Landing(strike.time_s, strike.side, positions[strike.side], 1.0)
                     memory.landings.append(landing)
-        idle, stride, cycle = _learned(known, memory)
+        idle, stride, cycle = _learned(known, memory, self._prior)
         last = known[-1] if known else None
         idling, liftoff, stage = None, None, Stage.DOUBLE_SUPPORT
         if last is not None and last.kind in ("toe_off", "mid_swing"):
@@ -167,11 +175,10 @@ class OracleEstimator:
         )
 
 
-def _learned(known: list[GaitEvent], memory: _Memory) -> tuple[float, float, float]:
-    """(T_i, d, T) from the known events; normative priors until there are some."""
-    from biped.gait import GaitParameters
-
-    prior = GaitParameters.normal()
+def _learned(
+    known: list[GaitEvent], memory: _Memory, prior: GaitParameters
+) -> tuple[float, float, float]:
+    """(T_i, d, T) from the known events; ``prior``'s until there are some."""
     swings = []
     for strike in (e for e in known if e.kind == "heel_strike"):
         offs = [
