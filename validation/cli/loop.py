@@ -172,6 +172,26 @@ def _add_evaluate(commands: Any) -> None:
     )
     _add_crowd(evaluate)
     evaluate.add_argument(
+        "--estimator",
+        choices=["tracker", "oracle"],
+        default="tracker",
+        help="what estimates the persons in every run: tracker (the scans) or oracle (the true "
+        "legs, stages and landings from past gait events) (default %(default)s)",
+    )
+    evaluate.add_argument(
+        "--oracle-delay",
+        type=float,
+        default=0.0,
+        help="with --estimator oracle: how late it learns of each gait event, in [0, 1] s "
+        "(default %(default)s)",
+    )
+    evaluate.add_argument(
+        "--landing-rule",
+        choices=["speed", "footprint", "change"],  # LandingRule values (imported late)
+        default=None,
+        help="the tracker's landing rule (default: the tracker's default, the seed's speed rule)",
+    )
+    evaluate.add_argument(
         "--workers",
         type=int,
         default=max(1, min(4, os.cpu_count() or 1)),
@@ -308,7 +328,15 @@ def _run_evaluate(args: argparse.Namespace) -> int:
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
     scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here,
-    check_evaluation(args.trials, names, args.workers, args.scheduler)  # before any file
+    check_evaluation(  # before any file
+        args.trials,
+        names,
+        args.workers,
+        args.scheduler,
+        estimator=args.estimator,
+        oracle_delay_s=args.oracle_delay,
+        landing_rule=args.landing_rule,
+    )
     settings: dict[str, object] = {
         "trials": args.trials,
         "controllers": names,
@@ -316,6 +344,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         "base": args.scenario,
         "scene": args.scene,
         "walkers": args.walkers,
+        "estimator": args.estimator,
+        "oracle_delay_s": args.oracle_delay,
+        "landing_rule": args.landing_rule,
     }
     done = _earlier_runs(args.output, settings, resume=args.resume, force=args.force)
     if done:
@@ -332,6 +363,9 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             base=args.scenario,
             scene=args.scene,
             walkers=args.walkers,
+            estimator=args.estimator,
+            oracle_delay_s=args.oracle_delay,
+            landing_rule=args.landing_rule,
             done=done,
             journal=journal.add,
             progress=ProgressBar(),
@@ -353,7 +387,7 @@ JOURNAL = "journal.jsonl"
 """An evaluation's runs as they finish, one JSON line each after a line of its settings;
 removed once the results are written (``--resume`` reads it after an interruption)."""
 
-_SAME = ("seed", "base", "scene", "walkers")
+_SAME = ("seed", "base", "scene", "walkers", "estimator", "oracle_delay_s", "landing_rule")
 """The settings a resumed or extended evaluation must share with the runs it keeps."""
 
 
@@ -393,17 +427,25 @@ def _earlier_runs(
     if journal.exists():
         lines = journal.read_text().splitlines()
         header = json.loads(lines[0]) if lines else {}
-        _check_same(folder, {key: header.get(key) for key in _SAME}, wanted)
+        _check_same(folder, {key: header.get(key, _DEFAULTS.get(key)) for key in _SAME}, wanted)
         for line in lines[1:]:
             try:
                 row, timing = json.loads(line)
             except (json.JSONDecodeError, ValueError):
                 continue  # the line being written when the run was stopped
             done[(int(row["trial"]), str(row["controller"]))] = (row, timing)
+    for row, _ in done.values():  # rows written before the estimator was recorded
+        row.setdefault("estimator", "tracker")
     return done
 
 
-_DEFAULTS: dict[str, object] = {"scene": "empty", "walkers": 1}
+_DEFAULTS: dict[str, object] = {
+    "scene": "empty",
+    "walkers": 1,
+    "estimator": "tracker",
+    "oracle_delay_s": 0.0,
+    "landing_rule": None,
+}
 """Settings results written before they were recorded had."""
 
 

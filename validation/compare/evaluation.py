@@ -14,18 +14,22 @@ depend on which.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from biped import SwingCache
-from common.checks import check_integer
+from common.checks import check_in_range, check_integer
 from control import CONTROLLERS
 from validation.parallel import check_scheduler, map_jobs
 from validation.run.outcome import clopper_pearson, encounter_outcome
 from validation.run.scenario import Scenario, sample_scenario, scenario
+
+if TYPE_CHECKING:
+    from estimation.tracker import TrackerParameters
 
 __all__ = [
     "RATES",
@@ -63,13 +67,33 @@ def sample_encounters(
 
 
 def check_evaluation(
-    trials: int, controllers: Sequence[str], workers: int, scheduler: str | None
+    trials: int,
+    controllers: Sequence[str],
+    workers: int,
+    scheduler: str | None,
+    *,
+    estimator: str = "tracker",
+    oracle_delay_s: float = 0.0,
+    landing_rule: str | None = None,
 ) -> None:
     """Refuse what :func:`evaluate` would refuse, before anything is run or written.
 
     Raises:
         ValueError: Naming the value and the valid ones.
     """
+    from estimation.stage import LandingRule
+    from validation.run.oracle import ESTIMATORS
+
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
+    check_in_range("oracle delay", oracle_delay_s, 0.0, 1.0, "s")
+    rules = [rule.value for rule in LandingRule]
+    if landing_rule is not None and landing_rule not in rules:
+        raise ValueError(f"landing rule must be one of {', '.join(rules)}, got {landing_rule!r}")
+    if oracle_delay_s and estimator != "oracle":
+        raise ValueError(f"an oracle delay is the oracle's; the {estimator} estimator has none")
+    if landing_rule is not None and estimator != "tracker":
+        raise ValueError(f"a landing rule is the tracker's; the {estimator} estimator has none")
     unknown = sorted(set(controllers) - set(CONTROLLERS))
     if unknown or not controllers:
         raise ValueError(
@@ -80,17 +104,30 @@ def check_evaluation(
     check_scheduler(scheduler)
 
 
+Estimation = tuple[str, float, "str | None"]
+"""What estimated the persons in a run: (estimator, oracle delay [s], landing rule or None)."""
+
+
 def _run(
-    job: tuple[int, str, dict[str, object], int, str | None],
+    job: tuple[int, str, dict[str, object], int, str | None, Estimation],
 ) -> tuple[dict[str, object], dict[str, object]]:
     """One run: its outcome row and its timing (module level, so Dask can pickle it)."""
     from validation.run.simulation import run_encounter
 
-    trial, controller, scenario_values, seed, cache_dir = job
+    trial, controller, scenario_values, seed, cache_dir, (estimator, delay, rule) = job
     cache = _CACHES.setdefault(cache_dir or "", SwingCache(cache_dir))
-    record = run_encounter(Scenario.from_dict(scenario_values), controller, seed=seed, cache=cache)
+    record = run_encounter(
+        Scenario.from_dict(scenario_values),
+        controller,
+        seed=seed,
+        cache=cache,
+        tracker_parameters=_tracker_parameters(rule),
+        estimator=estimator,
+        oracle_delay_s=delay,
+    )
     row = encounter_outcome(record).to_dict()
     row["trial"] = trial
+    row["estimator"] = record.estimator if rule is None else f"{record.estimator}/{rule}"
     timing = {
         "trial": trial,
         "controller": record.controller,
@@ -101,6 +138,18 @@ def _run(
 
 
 _CACHES: dict[str, SwingCache] = {}
+
+
+def _tracker_parameters(rule: str | None) -> TrackerParameters | None:
+    """The default tracker's, with ``rule`` as its landing rule (None: the default's)."""
+    if rule is None:
+        return None
+    from estimation.stage import LandingRule
+    from estimation.tracker import TrackerParameters
+
+    defaults = TrackerParameters()
+    stage = dataclasses.replace(defaults.stage, landing_rule=LandingRule(rule))
+    return dataclasses.replace(defaults, stage=stage)
 
 
 def evaluate(
@@ -114,6 +163,9 @@ def evaluate(
     base: str = "head-on",
     scene: str = "empty",
     walkers: int = 1,
+    estimator: str = "tracker",
+    oracle_delay_s: float = 0.0,
+    landing_rule: str | None = None,
     done: Mapping[tuple[int, str], tuple[dict[str, object], dict[str, object]]] | None = None,
     journal: Callable[[dict[str, object], dict[str, object]], None] | None = None,
     progress: Callable[[str, int, int], None] | None = None,
@@ -133,6 +185,11 @@ def evaluate(
         base: The scenario the trials vary.
         scene: Its scene (a preset or a scene file).
         walkers: The people in it, the head-on pedestrian among them.
+        estimator: ``"tracker"`` (from the scans) or ``"oracle"`` (the true legs, stages and
+            landings from past gait events: :mod:`validation.run.oracle`), for every run.
+        oracle_delay_s: How late the oracle learns of each gait event [s], in [0, 1].
+        landing_rule: The tracker's landing rule (a :class:`~estimation.stage.LandingRule`
+            value; None: the default tracker's).
         done: Runs already made with these settings, (row, timing) by (trial, controller):
             they are not run again (a resumed or extended evaluation).
         journal: Called with each new run's (row, timing) as soon as it is made.
@@ -143,11 +200,21 @@ def evaluate(
         machine — and each run's wall time and real-time factor, in the same order.
 
     Raises:
-        ValueError: For an unknown controller (the message lists them).
+        ValueError: For an unknown controller, estimator or landing rule (the message lists
+            them), or a delay out of range.
     """
-    check_evaluation(trials, controllers, workers, scheduler)
+    check_evaluation(
+        trials,
+        controllers,
+        workers,
+        scheduler,
+        estimator=estimator,
+        oracle_delay_s=oracle_delay_s,
+        landing_rule=landing_rule,
+    )
+    estimation: Estimation = (estimator, float(oracle_delay_s), landing_rule)
     jobs = [
-        (trial, name, sampled.to_dict(), run_seed, cache_dir)
+        (trial, name, sampled.to_dict(), run_seed, cache_dir, estimation)
         for trial, (sampled, run_seed) in enumerate(
             sample_encounters(trials, seed, base, scene=scene, walkers=walkers)
         )

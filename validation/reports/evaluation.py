@@ -142,7 +142,7 @@ def write_evaluation_report(
 <p>{settings.get("trials")} trials of the {html.escape(str(settings.get("base")))} encounter
 (seed {settings.get("seed")}) in the {html.escape(str(settings.get("scene", "empty")))} scene
 with {settings.get("walkers", 1)} walker(s), every controller on the same pedestrians and
-sensor noise.
+sensor noise; the persons estimated by {html.escape(_estimation(settings))}.
 Rates with Clopper-Pearson 95 % intervals; medians over the runs.</p>
 <table>{header}{"".join(body_rows)}</table>
 <h2>Sensitivity to the pedestrian's compliance</h2>
@@ -150,6 +150,15 @@ Rates with Clopper-Pearson 95 % intervals; medians over the runs.</p>
 <h2>Sensitivity to the sensor's noise</h2>{image_tag(plots["sensitivity_noise.png"], "noise")}"""
     write_atomic(folder / "report.html", page("pedlab evaluation", body))
     return summary
+
+
+def _estimation(settings: dict[str, object]) -> str:
+    """What estimated the persons, in words."""
+    if settings.get("estimator", "tracker") == "oracle":
+        delay = float(cast(float, settings.get("oracle_delay_s", 0.0)))
+        return "the oracle (true gait events" + (f", {delay:g} s late)" if delay else ")")
+    rule = settings.get("landing_rule")
+    return "the tracker" + (f" with the {rule} landing rule" if rule else "")
 
 
 def format_table(summary: dict[str, dict[str, object]]) -> str:
