@@ -368,12 +368,16 @@ def test_report_estimator_writes_the_page_the_plots_and_the_metrics(
     missing = [*command, "--real-log", str(tmp_path / "none.bag")]
     assert main(missing) == 2  # checked before any walk is made
     assert "--real-log: no such file or folder" in capsys.readouterr().err
-    assert main([*command, "--real-log", f"{log}:right_scan"]) == 0
+    assert main([*command, "--rates", "75,200"]) == 2
+    assert "--rates must be in [5, 100] Hz, each, got 200" in capsys.readouterr().err
+    # And at half the laser's rate: the same walk scanned again, every variant tracked.
+    assert main([*command, "--real-log", f"{log}:right_scan", "--rates", "75,37.5"]) == 0
     names = sorted(p.name for p in (tmp_path / "r").iterdir())
     assert names == [
         "accuracy.png",
         "fig4_leg_paths.png",
         "metrics.json",
+        "rates.png",
         "report.html",
         "timeline.png",
     ]
@@ -387,7 +391,13 @@ def test_report_estimator_writes_the_page_the_plots_and_the_metrics(
     }
     assert metrics["trials"][0]["stride_m"] == pytest.approx(0.7)
     html = (tmp_path / "r" / "report.html").read_text()
-    assert html.count("data:image/png;base64,") == 3
+    assert html.count("data:image/png;base64,") == 4
+    assert list(metrics["rates"]) == ["75", "37.5"] and "At other scan rates" in html
+    # The laser's own rate is the main runs' figures.
+    for name, figures in metrics["rates"]["75"].items():
+        for key, value in figures.items():
+            assert value == pytest.approx(metrics["variants"][name][key], nan_ok=True)
+    assert metrics["rates"]["37.5"]["change landing rule"]["tracked_fraction"] > 0.5
     rows = metrics["real_logs"]
     assert [row["rule"] for row in rows] == ["speed", "footprint", "change"]
     assert all(row["log"] == "positive_4.bag" and row["steps"] > 0 for row in rows)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from pathlib import Path
 from typing import Any, cast
@@ -77,6 +78,13 @@ def _add_report(commands: Any) -> None:
         metavar="LOG[:TOPIC]",
         help="estimator: also check each landing rule on a real log of a still sensor "
         "(landings per step counted from its scans); repeatable (default: none)",
+    )
+    report.add_argument(
+        "--rates",
+        default=None,
+        help="estimator: also scan and track the same walks at these rates, comma separated, "
+        "each in [5, 100] Hz, e.g. 75,37.5,10 (the laser's beams, range and noise kept; "
+        "default: the laser's own rate only)",
     )
     report.add_argument(
         "--crowd-specs",
@@ -174,12 +182,19 @@ def _run_report(args: argparse.Namespace) -> int:
     check_integer("--steps", args.steps, 4, 200)
     speeds = _numbers("--speeds", args.speeds, 0.3, 2.2, "m/s")
     heights = _numbers("--heights", args.heights, 1.2, 2.2, "m")
+    rates = [] if args.rates is None else _numbers("--rates", args.rates, 5.0, 100.0, "Hz")
     if args.what == "gait":
         return _run_gait_report(args, speeds, heights)
     import numpy as np
 
     from biped.swing import SwingCache
-    from validation.compare.estimator import run_estimator_trial, sample_trials
+    from robot.laser import LaserSpec
+    from validation.compare.estimator import (
+        run_estimator_rates,
+        run_estimator_trial,
+        sample_trials,
+    )
+    from validation.compare.metrics import EstimatorRun
     from validation.progress import ProgressBar
     from validation.reports.crowd import build_crowd_report
     from validation.reports.estimator import write_estimator_report
@@ -199,13 +214,20 @@ def _run_report(args: argparse.Namespace) -> int:
             raise ValueError(f"--real-log: no such file or folder: {path}")
     progress = ProgressBar()
     cache = SwingCache()
+    own_rate = LaserSpec.preset(args.spec).rate_hz
+    others = [rate for rate in dict.fromkeys(rates) if not math.isclose(rate, own_rate)]
+    by_rate: dict[float, list[dict[str, EstimatorRun]]] = {rate: [] for rate in others}
     walks, runs = [], []
     for k, trial in enumerate(trials):
         progress("trial", k, len(trials))
         walk, run = run_estimator_trial(trial, cache)
         walks.append(walk)
         runs.append(run)
+        for rate, at in run_estimator_rates(trial, walk, others).items():
+            by_rate[rate].append(at)
     progress("trial", len(trials), len(trials))
+    if rates:  # the laser's own rate is the main runs'
+        by_rate[own_rate] = runs
     crowd = None
     if with_crowd:
         crowd = build_crowd_report(
@@ -220,7 +242,13 @@ def _run_report(args: argparse.Namespace) -> int:
         progress("real logs", len(real_logs), len(real_logs))
     with outputs:
         metrics = write_estimator_report(
-            args.output, trials, walks, runs, crowd=crowd, real_logs=cadence
+            args.output,
+            trials,
+            walks,
+            runs,
+            crowd=crowd,
+            real_logs=cadence,
+            rates=by_rate or None,
         )
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())
     print(f"wrote {args.output}: {', '.join(written)}")
@@ -233,6 +261,13 @@ def _run_report(args: argparse.Namespace) -> int:
             f"{values['landing_precision'] * 100:.0f} %, "
             f"recall {values['landing_recall'] * 100:.0f} %"
         )
+    rate_figures = cast("dict[str, dict[str, dict[str, float]]]", metrics.get("rates", {}))
+    for label, by_variant in rate_figures.items():
+        cells = ", ".join(
+            f"{name} {v['landing_precision']:.2f}/{v['landing_recall']:.2f}"
+            for name, v in by_variant.items()
+        )
+        print(f"{label} Hz landing precision/recall: {cells}")
     for row in cadence or []:
         r = row.result
         print(

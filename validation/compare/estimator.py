@@ -1,18 +1,19 @@
-"""The estimator accuracy report: sampled walkers, scanned, tracked four ways, scored.
+"""The estimator accuracy report: sampled walkers, scanned, tracked five ways, scored.
 
 For each trial a walker (height, speed, or the seed's Fig. 4 strides) walks towards a standing
 PowerBot; its legs are scanned at the laser's rate with the chosen sensor noise; the scans go
-through four trackers — the seed's filter with A_ave as eq. 13 writes it, the same with the
-kinematically consistent A_ave, the constant-velocity baseline (u = 0), and the seed's filter
-with pedlab's footprint landing rule instead of the seed's — and each is scored against
-the ground truth with :mod:`validation.compare.metrics`. The report is ``report.html`` (plots
-embedded), the plots as PNG, and ``metrics.json``.
+through five trackers (:data:`VARIANTS`) — the seed's filter with A_ave as eq. 13 writes it,
+the same with the kinematically consistent A_ave, the constant-velocity baseline (u = 0), and
+the seed's filter with pedlab's footprint and change landing rules instead of the seed's — and
+each is scored against the ground truth with :mod:`validation.compare.metrics`. With
+:func:`run_estimator_rates` the same walks are scanned and tracked again at other rates. The
+report is ``report.html`` (plots embedded), the plots as PNG, and ``metrics.json``.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -23,7 +24,7 @@ from biped.population import Population
 from biped.swing import SwingCache
 from biped.trajectory import GaitTrajectory
 from biped.walk import Walker
-from common.checks import check_integer
+from common.checks import check_in_range, check_integer
 from estimation.stage import LandingRule, StageParameters
 from estimation.tracker import PedestrianTracker, TrackerParameters
 from robot.base import BaseState
@@ -41,8 +42,10 @@ from validation.compare.metrics import (
 
 __all__ = [
     "GOALS",
+    "RATE_RANGE_HZ",
     "VARIANTS",
     "EstimatorTrial",
+    "run_estimator_rates",
     "run_estimator_trial",
     "sample_trials",
     "summarise",
@@ -61,7 +64,7 @@ VARIANTS: dict[str, TrackerParameters] = {
 }
 """The trackers compared: the seed's filter with A_ave as written and consistent, the
 constant-velocity baseline — all three with the seed's landing rule (speed below v_min) —
-and the seed's filter with pedlab's footprint landing rule."""
+and the seed's filter with pedlab's footprint and change landing rules."""
 
 GOALS = {
     "hidden_position_rmse_m": 0.03,
@@ -198,6 +201,37 @@ def run_estimator_trial(
     scans = scan_walk(walk, spec, start, np.random.default_rng(trial.seed))
     runs = {name: _track(scans, walk, parameters) for name, parameters in VARIANTS.items()}
     return walk, runs
+
+
+RATE_RANGE_HZ = (5.0, 100.0)
+"""The scan rates a report may ask for [Hz]: the range drivers publish at (issue "Real
+rooms…": 5-100 Hz)."""
+
+
+def run_estimator_rates(
+    trial: EstimatorTrial, walk: GaitTrajectory, rates_hz: Sequence[float]
+) -> dict[float, dict[str, EstimatorRun]]:
+    """The trial's walk scanned and tracked again with every variant at each rate.
+
+    The laser is the trial's preset with only its rate changed (the beams, the range and the
+    noise stay; each beam's time within the sweep follows the rate), from the same robot
+    pose with the same noise seed, so the rates differ in their scan times alone.
+
+    Raises:
+        ValueError: For a rate outside :data:`RATE_RANGE_HZ`.
+    """
+    low, high = RATE_RANGE_HZ
+    for rate in rates_hz:
+        check_in_range("rate", rate, low, high, "Hz")
+    start = BaseState(ROBOT_AHEAD_M, 0.0, math.pi)
+    out = {}
+    for rate in rates_hz:
+        spec = LaserSpec.preset(trial.spec, noise_sigma_m=trial.noise_sigma_m, rate_hz=rate)
+        scans = scan_walk(walk, spec, start, np.random.default_rng(trial.seed))
+        out[float(rate)] = {
+            name: _track(scans, walk, parameters) for name, parameters in VARIANTS.items()
+        }
+    return out
 
 
 def _track(

@@ -11,7 +11,7 @@ import math
 import os
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 
@@ -178,8 +178,13 @@ def write_estimator_report(
     *,
     crowd: CrowdReport | None = None,
     real_logs: list[CadenceRow] | None = None,
+    rates: dict[float, list[dict[str, EstimatorRun]]] | None = None,
 ) -> dict[str, object]:
     """Write ``report.html``, the PNGs and ``metrics.json``; returns the metrics.
+
+    With ``rates`` (the trials' runs by scan rate,
+    :func:`~validation.compare.estimator.run_estimator_rates`), a section comparing the
+    variants at each rate, ``rates.png``, and their summaries under ``"rates"`` (by rate in Hz).
 
     With ``crowd``, the report also holds its multi-object section (and its PNGs, and its
     figures under ``"crowd"`` in the metrics); with ``real_logs``
@@ -205,6 +210,21 @@ def write_estimator_report(
             write_atomic(folder / name, data)
     if real_logs is not None:
         metrics["real_logs"] = [row.as_dict() for row in real_logs]
+    by_rate = None
+    if rates:
+        by_rate = {
+            rate: {name: summarise([r[name] for r in runs_at]) for name in VARIANTS}
+            for rate, runs_at in sorted(rates.items(), reverse=True)
+        }
+        metrics["rates"] = {
+            f"{rate:g}": {
+                name: {k: v for k, v in summary.items() if k in _RATE_FIGURES}
+                for name, summary in at.items()
+            }
+            for rate, at in by_rate.items()
+        }
+        plots["rates.png"] = _rates_plot(by_rate)
+        write_atomic(folder / "rates.png", plots["rates.png"])
     write_atomic(folder / "metrics.json", strict_json(metrics))
     rows = []
     shown = [
@@ -252,10 +272,87 @@ landing's latency is the time it is dated to minus the heel strike's; the row "r
 the heel strike" is when the tracker says so.</p>
 <table><tr><th></th>{"".join(f"<th>{n}</th>" for n in VARIANTS)}</tr>{"".join(rows)}</table>
 <h2>Trials</h2><table><tr><th>walker</th><th>stride [m]</th><th>period [s]</th><th>noise [mm]</th>
-<th>laser</th></tr>{trial_rows}</table>{crowd.html() if crowd else ""}{_cadence_html(real_logs)}
+<th>laser</th></tr>{trial_rows}</table>{_rates_html(by_rate, trials)}
+{crowd.html() if crowd else ""}{_cadence_html(real_logs)}
 {images}</body></html>"""
     write_atomic(folder / "report.html", html)
     return metrics
+
+
+_RATE_FIGURES = (
+    "landing_precision",
+    "landing_recall",
+    "landing_latency_median_s",
+    "landing_report_delay_median_s",
+    "stage_accuracy",
+    "hidden_position_rmse_m",
+    "position_rmse_m",
+    "swaps_per_100_scans",
+    "tracked_fraction",
+)
+"""The figures compared across rates."""
+
+
+def _rates_html(
+    by_rate: dict[float, dict[str, dict[str, object]]] | None, trials: list[EstimatorTrial]
+) -> str:
+    """The section comparing the variants at each scan rate (empty without rates)."""
+    if not by_rate:
+        return ""
+    names = list(VARIANTS)
+    rows = []
+    for rate, at in by_rate.items():
+        cells = []
+        for name in names:
+            f = {k: float(cast(float, at[name][k])) for k in _RATE_FIGURES}
+            cells.append(
+                f"<td>{f['landing_precision']:.2f} / {f['landing_recall']:.2f}<br>"
+                f"{f['landing_report_delay_median_s'] * 1e3:.0f} ms · stage "
+                f"{f['stage_accuracy']:.2f}<br>hidden {f['hidden_position_rmse_m'] * 100:.1f} cm"
+                f" · swaps {f['swaps_per_100_scans']:.1f}</td>"
+            )
+        rows.append(f"<tr><th>{rate:g} Hz</th>{''.join(cells)}</tr>")
+    specs = ", ".join(sorted({t.spec for t in trials}))
+    return f"""<h2>At other scan rates</h2>
+<p>The same {len(trials)} walks scanned again by the same laser ({specs}) with only its rate
+changed, from the same pose with the same noise seed, and tracked by every variant. Each cell:
+landing precision / recall (±100 ms); the median delay from the heel strike to the scan that
+reports its landing; stage accuracy in single support; position RMSE while hidden; left/right
+swaps per 100 scans. Parameters are in seconds, so no variant is retuned per rate.</p>
+<table><tr><th>rate</th>{"".join(f"<th>{n}</th>" for n in names)}</tr>{"".join(rows)}</table>
+<p>The figure rates.png, below with the others, draws the same figures against the rate.</p>"""
+
+
+def _rates_plot(by_rate: dict[float, dict[str, dict[str, object]]]) -> bytes:
+    """Landing precision, recall and report delay, and stage accuracy, against the rate."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rates = sorted(by_rate)
+    figure, axes = plt.subplots(1, 4, figsize=(14, 3.2), constrained_layout=True)
+    panels = (
+        ("landing_precision", "landing precision", 1.0),
+        ("landing_recall", "landing recall", 1.0),
+        ("landing_report_delay_median_s", "reported after the heel strike [ms]", 1e3),
+        ("stage_accuracy", "stage accuracy (single support)", 1.0),
+    )
+    for axis, (key, label, scale) in zip(axes, panels, strict=True):
+        for name in VARIANTS:
+            values = [float(cast(float, by_rate[r][name][key])) * scale for r in rates]
+            axis.plot(rates, values, marker="o", label=name)
+        axis.set_xscale("log")
+        axis.set_xticks(rates, [f"{r:g}" for r in rates])
+        axis.minorticks_off()
+        axis.set_xlabel("scan rate [Hz]")
+        axis.set_ylabel(label)
+        if scale == 1.0:
+            axis.set_ylim(0, 1.02)
+    axes[0].legend(fontsize=7)
+    png = figure_png(figure)
+    plt.close(figure)
+    return png
 
 
 def _cadence_html(rows: list[CadenceRow] | None) -> str:
