@@ -8,6 +8,7 @@ from estimation.association import (
     leg_costs,
 )
 from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.cut import CutModel, CutOffset
 from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import EstimationError, TimestampError
 from estimation.initiation import InitiationParameters, PersonInitiator
@@ -47,6 +48,8 @@ __all__ = [
     "AssociationParameters",
     "BackgroundParameters",
     "ChangeLandingDetector",
+    "CutModel",
+    "CutOffset",
     "DeletionParameters",
     "DetectorParameters",
     "EstimationError",

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -31,6 +31,9 @@ from estimation.kalman import FilterParameters, LegFilter, seed_acceleration_inp
 from estimation.landing import Landing
 from estimation.legs import LegCandidate
 from estimation.stage import SIDES, StageEstimator, StageParameters, StageState
+
+if TYPE_CHECKING:
+    from estimation.cut import CutModel
 
 __all__ = [
     "MOVING",
@@ -180,6 +183,34 @@ class PedestrianEstimate:
     def last_landing(self) -> Landing | None:
         """The latest landing so far."""
         return self.stage.last_landing
+
+    def ankles(
+        self, model: CutModel | None = None, laser_height_m: float = 0.1
+    ) -> dict[str, np.ndarray]:
+        """The ankles (x, y) under the legs' centres, through the cut model.
+
+        Args:
+            model: The measured centre's offset from the ankle by phase (default: the
+                shipped table, :meth:`estimation.cut.CutModel.load`).
+            laser_height_m: The scan plane's height above the floor [m].
+
+        Raises:
+            ValueError: For a laser height the model was not learned for.
+        """
+        from estimation.cut import CutModel, ankle_from_centre, phase_of
+
+        model = model if model is not None else CutModel.load()
+        return {
+            side: ankle_from_centre(
+                leg.position,
+                side,
+                phase_of(self.stage, side, self.time_s),
+                self.body_velocity,
+                model,
+                laser_height_m,
+            )
+            for side, leg in self.legs.items()
+        }
 
     @property
     def seen(self) -> bool:

@@ -352,6 +352,23 @@ def test_track_on_a_scan_log_finds_the_walks_landings(
     elif rule == "change":
         score = landing_score(landings, truth, window_s=0.1)
         assert score.recall >= 0.75 and score.precision >= 0.75
+        # The ankles through the cut model: near the walk's, and never farther from the
+        # leg's centre than the table's largest offset.
+        import numpy as np
+
+        from estimation.cut import CutModel
+
+        model = CutModel.load()
+        largest = max(float(np.abs(t[..., :2]).max()) for t in (model.stance, model.swing))
+        for side in ("left", "right"):
+            ankle = np.column_stack([table[f"{side}_ankle_x_m"], table[f"{side}_ankle_y_m"]])
+            centre = np.column_stack([table[f"{side}_x_m"], table[f"{side}_y_m"]])
+            assert np.all(np.hypot(*(ankle - centre).T) <= np.sqrt(2) * largest + 1e-9)
+            true = np.column_stack(
+                [np.interp(table["t_s"], walk.time_s, walk.ankle_m[side][:, k]) for k in (0, 1)]
+            )
+            assert np.median(np.hypot(*(ankle - true).T)) < 0.05
+        assert main([*command, "--laser-height", "0.6", "--force"]) == 2
     else:
         score = landing_score(landings, truth, window_s=0.2)
         assert score.recall >= 0.6 and score.precision >= 0.5

@@ -17,13 +17,22 @@ from concurrent.futures.process import BrokenProcessPool
 from biped.errors import BipedError
 from control.errors import ControlError
 from robot.errors import RobotError
-from validation.cli import bench, compare, loop, models, reports, scan, track
+from validation.cli import bench, compare, learn, loop, models, reports, scan, track
 from validation.cli.arguments import Runner, check_seed, command_options, named_options
 from validation.errors import ValidationError
 
 __all__ = ["build_parser", "main"]
 
-_GROUPS = (models, track, reports, scan, loop, compare, bench)  # in the order --help lists them
+_GROUPS = (
+    models,
+    track,
+    reports,
+    learn,
+    scan,
+    loop,
+    compare,
+    bench,
+)  # in the order --help lists them
 
 
 def build_parser() -> tuple[argparse.ArgumentParser, dict[str, Runner]]:

@@ -255,7 +255,9 @@ def _run_report(args: argparse.Namespace) -> int:
     variants = cast("dict[str, dict[str, float]]", metrics["variants"])
     for name, values in variants.items():
         print(
-            f"{name:>18}: hidden RMSE {values['hidden_position_rmse_m'] * 100:.1f} cm, "
+            f"{name:>18}: hidden RMSE {values['hidden_position_rmse_m'] * 100:.1f} cm (ankle "
+            f"{values['hidden_ankle_rmse_m'] * 100:.1f} cm, measured "
+            f"{values['visible_ankle_rmse_m'] * 100:.1f} cm), "
             f"stage {values['stage_accuracy'] * 100:.1f} %, landing latency median "
             f"{values['landing_latency_median_s'] * 1000:.0f} ms, precision "
             f"{values['landing_precision'] * 100:.0f} %, "

@@ -74,6 +74,14 @@ def add_parser(commands: Any) -> None:
         "a likelihood ratio test of standing against still swinging (see the README)",
     )
     track.add_argument(
+        "--laser-height",
+        type=float,
+        default=0.1,
+        help="the scan plane's height above the floor, in the cut model's [0.06, 0.3] m: the "
+        "ankle columns are the legs' centres less the offset learned at that height "
+        "(default %(default)s, the seed's)",
+    )
+    track.add_argument(
         "--unseen",
         action="store_true",
         help="also write the rows of persons not seen at a scan (both legs predicted, kept "
@@ -125,7 +133,9 @@ def _parameters(args: argparse.Namespace) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``pedlab track``; returns the exit status."""
+    from common.checks import check_in_range
     from common.files import write_atomic
+    from estimation.cut import CutModel
     from estimation.tracker import MultiPersonTracker
     from robot.recording import read_log
     from validation.progress import ProgressBar
@@ -138,6 +148,8 @@ def run(args: argparse.Namespace) -> int:
         force=args.force,
     )
     parameters = _parameters(args)
+    heights = CutModel.load().laser_heights_m
+    check_in_range("--laser-height", args.laser_height, heights[0], heights[-1], "m")
     log = read_log(
         args.log, topic=args.topic, fixed_frame=args.fixed_frame, sensor_frame=args.sensor_frame
     )
@@ -167,6 +179,7 @@ def run(args: argparse.Namespace) -> int:
         "rows": "every tracked person" if args.unseen else "persons with a leg measured",
         "retrodicted": bool(args.retrodict),
         "parameters": parameters.to_toml(),
+        "laser_height_m": args.laser_height,
     }
     picture = None
     if args.plot is not None:
@@ -176,7 +189,9 @@ def run(args: argparse.Namespace) -> int:
     estimates = [e for scan_estimates in per_scan for e in scan_estimates]
     with outputs:
         write_atomic(params_path, parameters.to_toml())
-        _, rows, landings = write_tracks(args.output, estimates, metadata)
+        _, rows, landings = write_tracks(
+            args.output, estimates, metadata, laser_height_m=args.laser_height
+        )
         if picture is not None:
             write_atomic(args.plot, picture)
     persons = len({e.person_id for e in estimates})

@@ -266,6 +266,8 @@ def _track(
             scans=len(scans),
         )
     position, velocity, stage = _truth_at(walk, times)
+    laser_height = PowerBot.load().laser_height_m
+    ankles = [e.ankles(laser_height_m=laser_height) for e in rows]
     start, end = times[0], times[-1]
     strikes = [
         (e.time_s, e.side) for e in walk.events_of("heel_strike") if start <= e.time_s <= end
@@ -285,6 +287,13 @@ def _track(
         reported_s=reported,
         heel_strikes=strikes,
         scans=len(scans),
+        ankle={s: np.array([a[s] for a in ankles]) for s in SIDES},
+        true_ankle={
+            s: np.column_stack(
+                [np.interp(times, walk.time_s, walk.ankle_m[s][:, k]) for k in range(2)]
+            )
+            for s in SIDES
+        },
     )
 
 
@@ -322,6 +331,12 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
     return {
         "position_rmse_m": rmse(gather(lambda r, s: r.position_errors(s))),
         "hidden_position_rmse_m": rmse(gather(lambda r, s: r.position_errors(s, True))),
+        "ankle_rmse_m": rmse(gather(lambda r, s: r.ankle_errors(s))),
+        "visible_ankle_rmse_m": rmse(gather(lambda r, s: r.ankle_errors(s, "visible"))),
+        "hidden_ankle_rmse_m": rmse(gather(lambda r, s: r.ankle_errors(s, "hidden"))),
+        "hidden_centre_to_ankle_rmse_m": rmse(
+            gather(lambda r, s: r.ankle_errors(s, "hidden", through_cut=False))
+        ),
         "velocity_rmse_mps": rmse(gather(lambda r, s: r.velocity_errors(s))),
         "hidden_velocity_rmse_mps": rmse(gather(lambda r, s: r.velocity_errors(s, True))),
         "hidden_fraction": float(

@@ -61,6 +61,10 @@ class EstimatorRun:
             which may come after the time it is dated to [s].
         heel_strikes: True heel strikes (time [s], side) within the tracked time.
         scans: Scans processed in the trial (with or without an estimate).
+        ankle: Estimated ankles (x, y) through the cut model
+            (:meth:`~estimation.person.PedestrianEstimate.ankles`), per side (n, 2) [m]; empty
+            when not scored.
+        true_ankle: True ankles (x, y), per side (n, 2) [m]; empty when not scored.
     """
 
     time_s: np.ndarray
@@ -77,6 +81,30 @@ class EstimatorRun:
     reported_s: list[float] = field(default_factory=list)
     heel_strikes: list[tuple[float, str]] = field(default_factory=list)
     scans: int = 0
+    ankle: dict[str, np.ndarray] = field(default_factory=dict)
+    true_ankle: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def ankle_errors(
+        self, side: str, only: str | None = None, *, through_cut: bool = True
+    ) -> np.ndarray:
+        """Estimated minus true ankle, shape (k, 2) [m] (none when the ankles are not scored).
+
+        Args:
+            side: The leg.
+            only: ``"hidden"`` or ``"visible"``: only the scans at which the leg was (not)
+                measured; ``None``: all.
+            through_cut: The ankle through the cut model; ``False`` scores the leg's centre
+                estimate against the ankle (what the filter alone gives).
+        """
+        if side not in self.true_ankle:
+            return np.zeros((0, 2))
+        mask = np.all(np.isfinite(self.true_ankle[side]), axis=1)
+        if only == "hidden":
+            mask &= self.hidden[side]
+        elif only == "visible":
+            mask &= ~self.hidden[side]
+        estimate = self.ankle[side] if through_cut else self.position[side]
+        return estimate[mask] - self.true_ankle[side][mask]
 
     def position_errors(self, side: str, hidden_only: bool = False) -> np.ndarray:
         """Estimated minus true position where the truth exists, shape (k, 2) [m]."""

@@ -228,8 +228,12 @@ def write_estimator_report(
     write_atomic(folder / "metrics.json", strict_json(metrics))
     rows = []
     shown = [
-        ("position_rmse_m", "position RMSE [m]"),
+        ("position_rmse_m", "position RMSE against the section centroid [m]"),
         ("hidden_position_rmse_m", "position RMSE while hidden [m]"),
+        ("ankle_rmse_m", "ankle RMSE through the cut model [m]"),
+        ("visible_ankle_rmse_m", "ankle RMSE, leg measured [m]"),
+        ("hidden_ankle_rmse_m", "ankle RMSE while hidden [m]"),
+        ("hidden_centre_to_ankle_rmse_m", "leg centre − ankle while hidden, RMSE [m]"),
         ("velocity_rmse_mps", "velocity RMSE [m/s]"),
         ("hidden_velocity_rmse_mps", "velocity RMSE while hidden [m/s]"),
         ("hidden_fraction", "fraction of leg-scans hidden"),
@@ -287,6 +291,8 @@ _RATE_FIGURES = (
     "stage_accuracy",
     "hidden_position_rmse_m",
     "position_rmse_m",
+    "hidden_ankle_rmse_m",
+    "visible_ankle_rmse_m",
     "swaps_per_100_scans",
     "tracked_fraction",
 )

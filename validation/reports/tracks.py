@@ -26,24 +26,37 @@ from robot.laser import Scan
 
 __all__ = ["TRACKS_SCHEMA_VERSION", "tracks_figure", "tracks_table", "write_tracks"]
 
-TRACKS_SCHEMA_VERSION = 4
+TRACKS_SCHEMA_VERSION = 5
 """Version of the tracks table: 2 added ``person_id`` (one row per person per scan), 3
 ``retrodicted`` (rows a person got after the fact, from the scans of its walking evidence), 4
-null instead of an empty string in ``idling`` and ``landing_side`` where there is none."""
+null instead of an empty string in ``idling`` and ``landing_side`` where there is none, 5 the
+ankles through the cut model (``<side>_ankle_{x,y}_m``)."""
 
 
 def tracks_table(
-    estimates: Iterable[PedestrianEstimate | None], metadata: dict[str, object] | None = None
+    estimates: Iterable[PedestrianEstimate | None],
+    metadata: dict[str, object] | None = None,
+    *,
+    laser_height_m: float = 0.1,
 ) -> pa.Table:
     """The estimates as a table, one row per person per scan.
 
-    Columns: ``t_s``; ``person_id``; per leg ``<side>_{x,y}_m``, ``<side>_v{x,y}_mps``,
-    ``<side>_hidden``; ``stage``, ``seed_stage``, ``idling`` (``left``/``right``/null);
-    ``landing_side`` (null when none at this scan) and ``landing_t_s``; ``next_landing_t_s``;
-    ``stride_m``, ``idle_time_s``; ``retrodicted``. ``metadata`` goes to the file under the key
-    ``pedlab``.
+    Columns: ``t_s``; ``person_id``; per leg ``<side>_{x,y}_m`` (the leg's centre at the
+    scan plane), ``<side>_v{x,y}_mps``, ``<side>_hidden``, ``<side>_ankle_{x,y}_m`` (the ankle
+    under it through the cut model at ``laser_height_m``,
+    :meth:`~estimation.person.PedestrianEstimate.ankles`); ``stage``, ``seed_stage``,
+    ``idling`` (``left``/``right``/null); ``landing_side`` (null when none at this scan) and
+    ``landing_t_s``; ``next_landing_t_s``; ``stride_m``, ``idle_time_s``; ``retrodicted``.
+    ``metadata`` goes to the file under the key ``pedlab``.
+
+    Raises:
+        ValueError: For a laser height the cut model was not learned for.
     """
+    from estimation.cut import CutModel
+
     rows = [e for e in estimates if e is not None]
+    model = CutModel.load()
+    ankles = [e.ankles(model, laser_height_m) for e in rows]
     columns: dict[str, object] = {
         "t_s": np.array([e.time_s for e in rows], dtype=float),
         "person_id": np.array([e.person_id for e in rows], dtype=np.int32),
@@ -54,6 +67,8 @@ def tracks_table(
         for k, axis in enumerate("xy"):
             columns[f"{side}_v{axis}_mps"] = np.array([e.legs[side].velocity[k] for e in rows])
         columns[f"{side}_hidden"] = np.array([e.legs[side].hidden for e in rows], dtype=bool)
+        for k, axis in enumerate("xy"):
+            columns[f"{side}_ankle_{axis}_m"] = np.array([a[side][k] for a in ankles])
     columns["stage"] = np.array([e.stage.stage for e in rows], dtype=np.int8)
     columns["seed_stage"] = np.array([e.stage.seed_stage for e in rows], dtype=np.int8)
     columns["idling"] = pa.array([e.stage.idling for e in rows], type=pa.string())
@@ -81,9 +96,11 @@ def write_tracks(
     path: str | os.PathLike[str],
     estimates: Iterable[PedestrianEstimate | None],
     metadata: dict[str, object] | None = None,
+    *,
+    laser_height_m: float = 0.1,
 ) -> tuple[Path, int, int]:
     """Write :func:`tracks_table` to Parquet atomically; returns (path, rows, landings)."""
-    table = tracks_table(estimates, metadata)
+    table = tracks_table(estimates, metadata, laser_height_m=laser_height_m)
     buffer = io.BytesIO()
     pq.write_table(table, buffer, compression="zstd")
     landings = sum(1 for side in table.column("landing_side").to_pylist() if side)
