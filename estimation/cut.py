@@ -38,11 +38,14 @@ import math
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from common.checks import check_in_range
-from estimation.stage import StageState
+
+if TYPE_CHECKING:  # the stage machine's landing detectors read this module
+    from estimation.stage import StageState
 
 __all__ = ["MIN_WALKING_SPEED_MPS", "CutModel", "CutOffset", "ankle_from_centre", "phase_of"]
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -63,3 +65,37 @@ def test_swaps_count_flips_into_the_wrong_assignment() -> None:
     left[3:6], right[3:6] = true_right[3:6], true_left[3:6]  # swapped for three scans, once
     assert swaps_per_100_scans(_run(left, right, true_left, true_right)) == pytest.approx(10.0)
     assert swaps_per_100_scans(_run(true_left, true_right, true_left, true_right)) == 0.0
+
+
+def test_ankle_errors_split_by_measurement_and_by_the_cut() -> None:
+    true_left = np.tile([0.0, 0.1], (4, 1))
+    true_right = np.tile([0.0, -0.1], (4, 1))
+    run = _run(true_left + np.array([0.05, 0.0]), true_right, true_left, true_right)
+    assert len(run.ankle_errors("left")) == 0  # ankles not scored
+    hidden = {"left": np.array([True, False, False, True]), "right": np.zeros(4, bool)}
+    ankle = {"left": true_left + np.array([0.02, 0.0]), "right": true_right.copy()}
+    run = dataclasses.replace(
+        run, hidden=hidden, ankle=ankle, true_ankle={"left": true_left, "right": true_right}
+    )
+    np.testing.assert_allclose(run.ankle_errors("left", "hidden"), [[0.02, 0.0]] * 2)
+    assert len(run.ankle_errors("left", "visible")) == 2 and len(run.ankle_errors("left")) == 4
+    np.testing.assert_allclose(run.ankle_errors("left", through_cut=False), [[0.05, 0.0]] * 4)
+
+
+def test_landings_are_scored_after_the_first_step_apart() -> None:
+    from validation.compare.estimator import summarise
+
+    run = _run(*(np.zeros((10, 2)) for _ in range(4)))
+    run = dataclasses.replace(
+        run,
+        landings=[(3.0, "left"), (5.02, "right"), (7.5, "left")],
+        reported_s=[3.1, 5.1, 7.6],
+        heel_strikes=[(1.0, "right"), (3.0, "left"), (5.0, "right"), (7.0, "left")],
+        first_heel_strike_s=1.0,
+    )
+    figures = summarise([run])
+    assert figures["landing_recall"] == pytest.approx(2 / 4)
+    assert figures["landing_precision"] == pytest.approx(2 / 3)
+    # Without the first heel strike (the start from standing): 2 of 3 found.
+    assert figures["steady_landing_recall"] == pytest.approx(2 / 3)
+    assert figures["steady_landing_precision"] == pytest.approx(2 / 3)

@@ -272,6 +272,10 @@ def _track(
     strikes = [
         (e.time_s, e.side) for e in walk.events_of("heel_strike") if start <= e.time_s <= end
     ]
+    # Scored over the tracked time, both ways: a landing the tracker dates before its first
+    # row (a person confirmed mid-step, its evidence replayed) has no heel strike to meet.
+    kept = [i for i, (t, _) in enumerate(landings) if t >= start]
+    landings, reported = [landings[i] for i in kept], [reported[i] for i in kept]
     return EstimatorRun(
         time_s=times,
         position={s: np.array([e.legs[s].position for e in rows]) for s in SIDES},
@@ -287,6 +291,9 @@ def _track(
         reported_s=reported,
         heel_strikes=strikes,
         scans=len(scans),
+        first_heel_strike_s=min(
+            (e.time_s for e in walk.events_of("heel_strike")), default=float("nan")
+        ),
         ankle={s: np.array([a[s] for a in ankles]) for s in SIDES},
         true_ankle={
             s: np.column_stack(
@@ -323,6 +330,19 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
             for i, k in score.matches
         ]
     )
+    # In steady gait: the heel strikes after the walk's first (its start from standing, where
+    # the two feet stand side by side and a lift-off is hardest to tell), and the landings
+    # dated after it by more than the match window.
+    steady = [
+        landing_score(
+            [(t, side) for t, side in r.landings if t > r.first_heel_strike_s + 0.1],
+            [(t, side) for t, side in r.heel_strikes if t > r.first_heel_strike_s + 0.05],
+        )
+        for r in runs
+    ]
+    steady_matched = sum(len(s.latencies_s) for s in steady)
+    steady_estimated = sum(s.estimated for s in steady)
+    steady_true = sum(s.true for s in steady)
     nis = np.concatenate([r.nis[s][np.isfinite(r.nis[s])] for r in runs for s in SIDES])
     nees = np.concatenate([r.nees(s) for r in runs for s in SIDES])
     swaps = [swaps_per_100_scans(r) for r in runs]
@@ -355,6 +375,10 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         "landing_report_delay_median_s": float(np.median(delays)) if len(delays) else float("nan"),
         "landing_precision": matched / estimated if estimated else float("nan"),
         "landing_recall": matched / true if true else float("nan"),
+        "steady_landing_precision": steady_matched / steady_estimated
+        if steady_estimated
+        else float("nan"),
+        "steady_landing_recall": steady_matched / steady_true if steady_true else float("nan"),
         "swaps_per_100_scans": float(np.nanmean(swaps)) if swaps else float("nan"),
         "nis_mean": float(np.mean(nis)) if len(nis) else float("nan"),
         "nees_mean": float(np.mean(nees)) if len(nees) else float("nan"),

@@ -65,6 +65,8 @@ class EstimatorRun:
             (:meth:`~estimation.person.PedestrianEstimate.ankles`), per side (n, 2) [m]; empty
             when not scored.
         true_ankle: True ankles (x, y), per side (n, 2) [m]; empty when not scored.
+        first_heel_strike_s: The walk's first heel strike, which ends its gait initiation
+            from standing [s] (NaN: not known).
     """
 
     time_s: np.ndarray
@@ -83,6 +85,7 @@ class EstimatorRun:
     scans: int = 0
     ankle: dict[str, np.ndarray] = field(default_factory=dict)
     true_ankle: dict[str, np.ndarray] = field(default_factory=dict)
+    first_heel_strike_s: float = float("nan")
 
     def ankle_errors(
         self, side: str, only: str | None = None, *, through_cut: bool = True

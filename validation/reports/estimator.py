@@ -244,6 +244,8 @@ def write_estimator_report(
         ("landing_report_delay_median_s", "landing reported after the heel strike, median [s]"),
         ("landing_precision", "landing precision (±100 ms)"),
         ("landing_recall", "landing recall (±100 ms)"),
+        ("steady_landing_precision", "landing precision after the first step"),
+        ("steady_landing_recall", "landing recall after the first step"),
         ("swaps_per_100_scans", "left/right swaps per 100 scans"),
         ("nis_mean", "mean NIS (χ² 2 dof: 2)"),
         ("nees_mean", "mean NEES (χ² 4 dof: 4)"),
