@@ -117,6 +117,11 @@ def test_compare_prints_and_writes_the_paired_table(
     out = capsys.readouterr().out
     assert "a (A) against oracle (B)" in out
     assert "| guidance | collision | 12 | 66.7% | 8.3% | 8 | 1 | -58.3%" in out
+    assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
+        "paired.json",
+        "paired.md",
+        "paired.png",
+    ]
     saved = json.loads((tmp_path / "out" / "paired.json").read_text())
     collision = next(r for r in saved["pairs"][0]["rates"] if r["rate"] == "collision")
     assert collision["p_value"] == pytest.approx(binomtest(1, 9).pvalue)

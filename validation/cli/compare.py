@@ -23,11 +23,16 @@ def register(commands: Any) -> dict[str, Runner]:
         "seed, scenario, scene and walkers (so the same pedestrians and sensor noise), each "
         "against the first, and print per controller the success, collision, blocking, "
         "furniture and timeout rates, the discordant pairs, the difference with a 95 %% "
-        "interval and McNemar's exact p-value. With -o, writes paired.md and paired.json.",
+        "interval and McNemar's exact p-value. With -o, writes paired.md, paired.json and "
+        "paired.png (the rates with 95 %% intervals, p against the first).",
     )
     compare.add_argument("folders", type=Path, nargs="+", metavar="DIR", help="evaluation folders")
     compare.add_argument(
-        "-o", "--output", type=Path, default=None, help="folder to write paired.md and paired.json"
+        "-o",
+        "--output",
+        type=Path,
+        default=None,
+        help="folder to write paired.md, paired.json and paired.png",
     )
     return {"compare": _run_compare}
 
@@ -59,7 +64,7 @@ def _label(settings: dict[str, Any], folder: Path) -> str:
 
 def _run_compare(args: argparse.Namespace) -> int:
     from common.files import strict_json, write_atomic
-    from validation.compare.paired import format_paired, paired_rates
+    from validation.compare.paired import format_paired, paired_figure, paired_rates
 
     if len(args.folders) < 2:
         raise ValueError(f"compare needs two or more evaluation folders, got {len(args.folders)}")
@@ -72,7 +77,7 @@ def _run_compare(args: argparse.Namespace) -> int:
     ]
     if len(set(labels)) < len(labels):
         labels = [str(folder) for folder in args.folders]
-    parts, payload = [], []
+    parts, payload, comparisons = [], [], []
     for (settings, rows_b), folder, label in zip(
         evaluations[1:], args.folders[1:], labels[1:], strict=True
     ):
@@ -83,6 +88,7 @@ def _run_compare(args: argparse.Namespace) -> int:
                 "evaluations with the same seed, scenario, scene and walkers pair"
             )
         compared = paired_rates(rows_a, rows_b)
+        comparisons.append(compared)
         parts.append(
             f"## {labels[0]} (A) against {label} (B)\n\n" + format_paired(compared, "A", "B")
         )
@@ -97,5 +103,6 @@ def _run_compare(args: argparse.Namespace) -> int:
         write_atomic(
             args.output / "paired.json", strict_json({"settings": shared, "pairs": payload})
         )
-        print(f"wrote {args.output / 'paired.md'} and {args.output / 'paired.json'}")
+        write_atomic(args.output / "paired.png", paired_figure(comparisons, labels))
+        print(f"wrote {args.output}: paired.md, paired.json, paired.png")
     return 0

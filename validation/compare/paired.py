@@ -17,7 +17,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-__all__ = ["PAIRED_RATES", "PairedRate", "format_paired", "mcnemar_exact", "paired_rates"]
+import numpy as np
+
+__all__ = [
+    "PAIRED_RATES",
+    "PairedRate",
+    "format_paired",
+    "mcnemar_exact",
+    "paired_figure",
+    "paired_rates",
+]
 
 PAIRED_RATES = ("success", "collision", "blocking", "furniture_collision", "timeout")
 """The outcomes compared, in the table's order."""
@@ -165,3 +174,68 @@ def format_paired(compared: Sequence[PairedRate], name_a: str, name_b: str) -> s
             f"[{low:+.1%}, {high:+.1%}] | {c.p_value:.3g} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def paired_figure(
+    comparisons: Sequence[Sequence[PairedRate]],
+    labels: Sequence[str],
+    rates: Sequence[str] = ("success", "collision", "blocking"),
+) -> bytes:
+    """Each evaluation's rates with Clopper-Pearson 95 % intervals, per controller (PNG).
+
+    Args:
+        comparisons: For each evaluation after the first, :func:`paired_rates` against the
+            first (whose own rates they carry as ``count_a``).
+        labels: The evaluations' names, the first one's first.
+        rates: The outcomes drawn, one panel each.
+
+    Each bar after the first is marked with McNemar's p against the first.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from validation.reports.html import figure_png
+    from validation.run.outcome import clopper_pearson
+
+    controllers = list(dict.fromkeys(c.controller for c in comparisons[0]))
+    figure, axes = plt.subplots(
+        1, len(rates), figsize=(4.2 * len(rates), 3.4), squeeze=False, constrained_layout=True
+    )
+    width = 0.8 / len(labels)
+    for axis, rate in zip(axes[0], rates, strict=True):
+        for j, label in enumerate(labels):
+            values, lows, highs, notes = [], [], [], []
+            for controller in controllers:
+                mine = [
+                    c
+                    for c in (comparisons[max(j - 1, 0)])
+                    if c.controller == controller and c.rate == rate
+                ]
+                if not mine:
+                    values.append(float("nan"))
+                    lows.append(0.0)
+                    highs.append(0.0)
+                    notes.append("")
+                    continue
+                c = mine[0]
+                count = c.count_a if j == 0 else c.count_b
+                low, high = clopper_pearson(count, c.pairs)
+                value = count / c.pairs
+                values.append(100 * value)
+                lows.append(100 * (value - low))
+                highs.append(100 * (high - value))
+                notes.append("" if j == 0 else f"p={c.p_value:.2g}")
+            x = np.arange(len(controllers)) + (j - (len(labels) - 1) / 2) * width
+            axis.bar(x, values, width, yerr=[lows, highs], capsize=3, label=label)
+            for xi, value, high, note in zip(x, values, highs, notes, strict=True):
+                if note and math.isfinite(value):
+                    axis.text(xi, value + high + 1, note, ha="center", fontsize=7)
+        axis.set_xticks(np.arange(len(controllers)), controllers, fontsize=8)
+        axis.set_ylabel(f"{rate} [%]")
+        axis.set_ylim(0, 105 if rate == "success" else None)
+    axes[0][0].legend(fontsize=7, loc="lower left")
+    png = figure_png(figure)
+    plt.close(figure)
+    return png
