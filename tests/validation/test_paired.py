@@ -115,7 +115,7 @@ def test_compare_prints_and_writes_the_paired_table(
     b = _folder(tmp_path / "b", {**same, "estimator": "oracle"}, [False] * 11 + [True])
     assert main(["compare", str(a), str(b), "-o", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "a (A) against oracle (B)" in out
+    assert "tracker (A) against oracle (B)" in out
     assert "| guidance | collision | 12 | 66.7% | 8.3% | 8 | 1 | -58.3%" in out
     assert sorted(p.name for p in (tmp_path / "out").iterdir()) == [
         "paired.json",

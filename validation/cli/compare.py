@@ -53,13 +53,13 @@ def _evaluation(folder: Path) -> tuple[dict[str, Any], list[dict[str, object]]]:
     return settings, pq.read_table(results).to_pylist()
 
 
-def _label(settings: dict[str, Any], folder: Path) -> str:
-    """A short name for the evaluation: what estimated the persons, else its folder."""
+def _label(settings: dict[str, Any]) -> str:
+    """A short name for an evaluation: what estimated its persons."""
     if settings.get("estimator", "tracker") == "oracle":
         delay = float(settings.get("oracle_delay_s") or 0.0)
         return "oracle" + (f"+{delay:g}s" if delay else "")
     rule = settings.get("landing_rule")
-    return f"tracker/{rule}" if rule else folder.name
+    return f"tracker/{rule}" if rule else "tracker"
 
 
 def _run_compare(args: argparse.Namespace) -> int:
@@ -71,11 +71,8 @@ def _run_compare(args: argparse.Namespace) -> int:
     evaluations = [_evaluation(folder) for folder in args.folders]
     (first, rows_a), folder_a = evaluations[0], args.folders[0]
     shared = {key: first.get(key) for key in SHARED}
-    labels = [
-        _label(settings, folder)
-        for (settings, _), folder in zip(evaluations, args.folders, strict=True)
-    ]
-    if len(set(labels)) < len(labels):
+    labels = [_label(settings) for settings, _ in evaluations]
+    if len(set(labels)) < len(labels):  # two of the same kind: their folders tell them apart
         labels = [str(folder) for folder in args.folders]
     parts, payload, comparisons = [], [], []
     for (settings, rows_b), folder, label in zip(

@@ -234,7 +234,8 @@ def paired_figure(
                     axis.text(xi, value + high + 1, note, ha="center", fontsize=7)
         axis.set_xticks(np.arange(len(controllers)), controllers, fontsize=8)
         axis.set_ylabel(f"{rate} [%]")
-        axis.set_ylim(0, 105 if rate == "success" else None)
+        top = axis.get_ylim()[1]
+        axis.set_ylim(0, 105 if rate == "success" else 1.12 * top)
     axes[0][0].legend(fontsize=7, loc="lower left")
     png = figure_png(figure)
     plt.close(figure)
