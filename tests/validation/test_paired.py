@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 from scipy.stats import binomtest
 
-from validation.compare.evaluation import evaluate
+from validation.compare.evaluation import FIGURES, RATES, evaluate
 from validation.compare.paired import mcnemar_exact, paired_rates
 from validation.reports.evaluation import write_evaluation_report
 
@@ -83,22 +83,10 @@ def _folder(path: Path, settings: dict[str, object], hits: list[bool]) -> Path:
             "controller": "guidance",
             "outcome": "collision" if hit else "a-1",
         }
-        for rate in ("success", "furniture_collision", "blocking", "timeout", "same_way"):
+        for rate in RATES:
             row[rate] = False
         row["success"], row["collision"] = not hit, hit
-        for key in (
-            "min_separation_m",
-            "time_to_goal_s",
-            "intimate_s",
-            "personal_s",
-            "path_length_ratio",
-            "dances",
-            "turn_after_true_landing_s",
-            "turn_after_estimated_landing_scans",
-            "turn_after_dated_landing_s",
-            "p_comply",
-            "noise_sigma_m",
-        ):
+        for key in (*FIGURES, "p_comply", "noise_sigma_m"):
             row[key] = 0.5
         rows.append(row)
     write_evaluation_report(path, rows, settings=settings)

@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     from estimation.tracker import TrackerParameters
 
 __all__ = [
+    "FIGURES",
     "RATES",
     "check_evaluation",
     "evaluate",
@@ -41,6 +42,19 @@ __all__ = [
 
 RATES = ("success", "collision", "furniture_collision", "blocking", "timeout", "same_way")
 """The outcomes counted as rates, in the table's order."""
+
+FIGURES = (
+    "min_separation_m",
+    "time_to_goal_s",
+    "intimate_s",
+    "personal_s",
+    "path_length_ratio",
+    "dances",
+    "turn_after_true_landing_s",
+    "turn_after_estimated_landing_scans",
+    "turn_after_dated_landing_s",
+)
+"""The figures summarised by their median and mean over a controller's runs."""
 
 
 def sample_encounters(
@@ -259,17 +273,7 @@ def summarise_outcomes(rows: list[dict[str, object]]) -> dict[str, dict[str, obj
             data = np.array([float(cast(float, r[key])) for r in rows_], dtype=float)
             return data[np.isfinite(data)]
 
-        for key in (
-            "min_separation_m",
-            "time_to_goal_s",
-            "intimate_s",
-            "personal_s",
-            "path_length_ratio",
-            "dances",
-            "turn_after_true_landing_s",
-            "turn_after_estimated_landing_scans",
-            "turn_after_dated_landing_s",
-        ):
+        for key in FIGURES:
             data = values(key)
             entry[key] = {
                 "median": float(np.median(data)) if len(data) else math.nan,
