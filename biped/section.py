@@ -13,7 +13,9 @@ meshes. :class:`LegSectioner` computes those cuts for a configuration, fast:
 
       A = ½ Σ (x_a y_b - x_b y_a),   c = 1/(6A) Σ (a + b)(x_a y_b - x_b y_a)
 
-Segments are returned in the world frame ``W`` (x, y at z = h) for the ray caster.
+Segments are returned in the world frame ``W`` (x, y at z = h) for the ray caster. The cut
+runs compiled (:mod:`biped.section_kernel`, one face at a time); the numpy form it was written
+from is kept as its reference (``sections(..., compiled=False)``), and gives the same bits.
 """
 
 from __future__ import annotations
@@ -159,52 +161,95 @@ class LegSectioner:
         self._slab_radii = np.array(slab_radii)
         self._slab_mesh = np.array(slab_mesh)
         self._left_mesh = np.array([side == "left" for side in self._sides])
+        # The compiled cut's flat form: cell k's faces are flat[start[k]:start[k + 1]].
+        self._slab_face_start = np.cumsum([0] + [len(f) for f in slab_faces]).astype(np.int64)
+        self._slab_face_flat = np.concatenate(slab_faces).astype(np.int64)
+        self._slab_vertex_start = np.cumsum([0] + [len(v) for v in slab_vertices]).astype(np.int64)
+        self._slab_vertex_flat = np.concatenate(slab_vertices).astype(np.int64)
+        self._distance = np.empty(len(self._vertices))
 
-    def sections(self, q: np.ndarray, height_m: float = 0.1) -> dict[str, LegSection]:
+    def sections(
+        self, q: np.ndarray, height_m: float = 0.1, *, compiled: bool = True
+    ) -> dict[str, LegSection]:
         """Both legs' cuts at configuration ``q``.
 
         Args:
             q: Configuration of the human, shape (nq,).
             height_m: Height of the cutting plane above the floor [m].
+            compiled: Cut with the compiled kernel (:mod:`biped.section_kernel`); ``False``
+                runs the numpy form it is checked against (same segments, 10× slower).
 
         Returns:
             ``{"left": LegSection, "right": LegSection}``.
         """
-        pin.forwardKinematics(self._model, self._data, np.asarray(q, dtype=float))
-        placements = [pin.updateFramePlacement(self._model, self._data, i) for i in self._frame_ids]
-        rotations = np.array([p.rotation for p in placements])  # (M, 3, 3)
-        translations = np.array([p.translation for p in placements])  # (M, 3)
+        rotations, translations = self._placements(q)
         # The plane in each link frame: n_L · x = d_L with n_L = Rᵀ e_z, d_L = h - t_z.
-        normals = rotations[:, 2, :]
+        normals = np.ascontiguousarray(rotations[:, 2, :])
         offsets = height_m - translations[:, 2]
-        slab_distance = np.einsum("ij,ij->i", self._slab_centres, normals[self._slab_mesh])
-        near = np.nonzero(np.abs(slab_distance - offsets[self._slab_mesh]) <= self._slab_radii)[0]
-        segments = np.zeros((0, 2, 2))
-        owner = np.zeros(0, dtype=bool)
-        if len(near):
-            segments, owner = self._cut(near, normals, offsets, rotations, translations)
+        if compiled:
+            from biped.section_kernel import cut
+
+            left, right, areas, centroids = cut(
+                self._vertices,
+                self._faces,
+                self._normals,
+                self._face_mesh,
+                self._vertex_mesh,
+                self._slab_centres,
+                self._slab_radii,
+                self._slab_mesh,
+                self._slab_face_start,
+                self._slab_face_flat,
+                self._slab_vertex_start,
+                self._slab_vertex_flat,
+                self._left_mesh,
+                normals,
+                offsets,
+                rotations,
+                translations,
+                self._distance,
+            )
+            parts = {
+                "left": (left, float(areas[0]), centroids[0]),
+                "right": (right, float(areas[1]), centroids[1]),
+            }
+        else:
+            segments, owner = self._cut_numpy(normals, offsets, rotations, translations)
+            parts = {}
+            for side, mask in (("left", owner), ("right", ~owner)):
+                part = segments[mask]
+                parts[side] = (part, *area_centroid_numpy(part))
         result = {}
-        for side, mask in (("left", owner), ("right", ~owner)):
-            part = segments[mask]
-            area, centroid = _area_centroid(part)
+        for side, (part, area, centroid) in parts.items():
             part.setflags(write=False)
             centroid.setflags(write=False)
             result[side] = LegSection(side, height_m, part, area, centroid)
         return result
 
-    def _cut(
+    def _placements(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Each leg mesh's link rotation (M, 3, 3) and translation (M, 3) in the world."""
+        pin.forwardKinematics(self._model, self._data, np.asarray(q, dtype=float))
+        placements = [pin.updateFramePlacement(self._model, self._data, i) for i in self._frame_ids]
+        rotations = np.array([p.rotation for p in placements])
+        translations = np.array([p.translation for p in placements])
+        return rotations, translations
+
+    def _cut_numpy(
         self,
-        near: np.ndarray,
         normals: np.ndarray,
         offsets: np.ndarray,
         rotations: np.ndarray,
         translations: np.ndarray,
     ) -> tuple[np.ndarray, np.ndarray]:
-        """World-frame oriented segments from the faces of the cells ``near``.
+        """World-frame oriented segments, in numpy: the reference of the compiled cut.
 
         Returns:
             The segments, shape (n, 2, 2), and whether each belongs to the left leg.
         """
+        slab_distance = np.einsum("ij,ij->i", self._slab_centres, normals[self._slab_mesh])
+        near = np.nonzero(np.abs(slab_distance - offsets[self._slab_mesh]) <= self._slab_radii)[0]
+        if len(near) == 0:
+            return np.zeros((0, 2, 2)), np.zeros(0, dtype=bool)
         candidates = np.concatenate([self._slab_faces[i] for i in near])
         used = np.concatenate([self._slab_vertices[i] for i in near])
         mesh_of = self._vertex_mesh[used]
@@ -243,7 +288,11 @@ class LegSectioner:
         return np.stack([world_start, world_end], axis=1), self._left_mesh[mesh]
 
 
-def _area_centroid(segments: np.ndarray) -> tuple[float, np.ndarray]:
+def area_centroid_numpy(segments: np.ndarray) -> tuple[float, np.ndarray]:
+    """Area [m²] and centroid [m] of oriented segments (module docstring), in numpy.
+
+    The reference of :func:`biped.section_kernel.area_centroid`.
+    """
     if len(segments) == 0:
         return 0.0, np.array([np.nan, np.nan])
     a, b = segments[:, 0, :], segments[:, 1, :]

@@ -117,9 +117,59 @@ class LegCandidate:
     first_beam: int
 
 
-def detect_legs(scan: Scan, parameters: DetectorParameters | None = None) -> list[LegCandidate]:
-    """Leg candidates in one scan, in beam order (see the module docstring)."""
+def detect_legs(
+    scan: Scan, parameters: DetectorParameters | None = None, *, compiled: bool = True
+) -> list[LegCandidate]:
+    """Leg candidates in one scan, in beam order (see the module docstring).
+
+    ``compiled`` detects with :mod:`estimation.legs_kernel`; ``False`` with the numpy form
+    it is checked against (:func:`detect_legs_numpy`).
+    """
     p = parameters if parameters is not None else DetectorParameters()
+    if not compiled:
+        return detect_legs_numpy(scan, p)
+    ranges = np.asarray(scan.ranges, dtype=float)
+    if ranges.size == 0:
+        return []
+    from estimation.legs_kernel import detect
+
+    x0, y0, yaw = scan.sensor_pose
+    points, index, found, merged = detect(
+        ranges,
+        scan.angles,
+        float(x0),
+        float(y0),
+        float(yaw),
+        float(scan.range_min),
+        float(scan.angle_increment),
+        p.jump_m,
+        p.jump_footprints,
+        p.min_width_m,
+        p.max_width_m,
+        p.merged_max_m,
+        float(p.radius_range_m[0]),
+        float(p.radius_range_m[1]),
+        p.max_range_m,
+        p.min_leg_width_m,
+        p.max_spacing_beams,
+        int(p.surface_chain),
+        p.surface_line_m,
+        bool(p.open_flank),
+    )
+    candidates = []
+    for row, two in zip(found, merged, strict=True):
+        lo, hi = int(row[3]), int(row[4])
+        candidates.append(
+            LegCandidate(
+                row[:2].copy(), float(row[2]), points[lo:hi].copy(), bool(two), int(index[lo])
+            )
+        )
+    return candidates
+
+
+def detect_legs_numpy(scan: Scan, parameters: DetectorParameters) -> list[LegCandidate]:
+    """:func:`detect_legs` in numpy: the reference of the compiled detector."""
+    p = parameters
     ranges = np.asarray(scan.ranges, dtype=float)
     if ranges.size == 0:
         return []

@@ -270,27 +270,49 @@ class LaserScanner:
         sensor_pose: tuple[float, float, float],
         segments: np.ndarray,
         clutter: Obstacles | None = None,
+        *,
+        compiled: bool = True,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Noise-free ranges and hit indices (see :func:`cast_rays`).
 
         Leg outlines are thousands of millimetre-long segments, each spanning at most a beam or
         two; so each segment is tested only against the beams between its end points' bearings
-        (the same closed form as :func:`cast_rays`), not against every beam.
+        (the same closed form as :func:`cast_rays`), not against every beam. ``compiled``
+        casts with :mod:`robot.raycast_kernel`; ``False`` with the numpy form it is checked
+        against.
         """
         x, y, yaw = sensor_pose
-        origin = np.array([x, y])
-        directions = self.directions(yaw)
-        everything = segments
+        origin = np.array([x, y], dtype=float)
+        everything = np.asarray(segments, dtype=float)
         if clutter is not None and len(clutter.segments):
-            everything = np.concatenate([segments, clutter.segments])
-        ranges, hit = self._cast_by_bearing(origin, yaw, directions, everything)
+            everything = np.concatenate([everything, clutter.segments])
         circles = np.zeros((0, 3))
         if clutter is not None and len(clutter.circles):
             circles = np.asarray(clutter.circles, dtype=float)
-            circle_ranges, circle_hit = cast_rays(origin, directions, np.zeros((0, 2, 2)), circles)
-            closer = circle_ranges < ranges
-            ranges[closer] = circle_ranges[closer]
-            hit[closer] = circle_hit[closer] + len(everything)
+        if compiled:
+            from robot.raycast_kernel import cast
+
+            spec = self.spec
+            ranges, hit, directions = cast(
+                origin,
+                float(yaw),
+                self._angles,
+                np.ascontiguousarray(everything).reshape(-1, 2, 2),
+                np.ascontiguousarray(circles),
+                spec.angle_min_rad,
+                spec.angle_max_rad,
+                spec.angle_increment_rad,
+            )
+        else:
+            directions = self.directions(yaw)
+            ranges, hit = self._cast_by_bearing(origin, yaw, directions, everything)
+            if len(circles):
+                circle_ranges, circle_hit = cast_rays(
+                    origin, directions, np.zeros((0, 2, 2)), circles
+                )
+                closer = circle_ranges < ranges
+                ranges[closer] = circle_ranges[closer]
+                hit[closer] = circle_hit[closer] + len(everything)
         if self.spec.grazing_limit_rad < math.pi / 2:
             cosine = incidence_cosine(origin, directions, ranges, hit, everything, circles)
             grazing = cosine < math.cos(self.spec.grazing_limit_rad)

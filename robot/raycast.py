@@ -4,7 +4,8 @@ Per beam of direction d from the sensor origin o:
 
 - segment a→b (e = b - a): o + t d = a + u e, with t = ((a - o) × e) / (d × e),
   u = ((a - o) × d) / (d × e); a hit when t > 0 and 0 ≤ u ≤ 1;
-- circle (c, r): t = d·(c - o) - sqrt(r² - |(c - o) - (d·(c - o)) d|²) when the root is real.
+- circle (c, r): t = d·(c - o) - sqrt(r² - (d × (c - o))²) when the root is real (the cross
+  product is the centre's distance from the beam's line).
 
 :class:`Clutter` (or any :class:`Obstacles`, such as a :class:`world.Scene`) is what stands
 still; :mod:`robot.laser` casts the legs' outlines with it.
@@ -96,12 +97,16 @@ def cast_rays(
         best[closer], hit[closer] = nearest[closer], index[closer]
     if circles is not None and len(circles):
         centre = circles[:, :2] - origin  # (C, 2)
-        along = directions @ centre.T  # (B, C)
-        squared = np.sum(centre**2, axis=1) - along**2
-        root = circles[:, 2] ** 2 - squared
+        dx, dy = directions[:, 0:1], directions[:, 1:2]  # (B, 1)
+        cx, cy = centre[:, 0], centre[:, 1]
+        along = dx * cx + dy * cy  # d·(c - o), (B, C)
+        # The squared distance of the centre from the beam's line as a cross product, not
+        # |c - o|² - along², which cancels where a beam grazes a circle.
+        across = dx * cy - dy * cx
+        root = circles[:, 2] ** 2 - across * across
         with np.errstate(invalid="ignore"):
             s = np.sqrt(root)
-        inside = np.sum(centre**2, axis=1) < circles[:, 2] ** 2
+        inside = cx * cx + cy * cy < circles[:, 2] ** 2
         t = np.where(inside, along + s, along - s)
         t = np.where((root >= 0.0) & (t > 0.0), t, np.inf)
         index = np.argmin(t, axis=1)

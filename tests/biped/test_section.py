@@ -7,6 +7,7 @@ import pytest
 
 from biped.model import HumanModel
 from biped.section import LegSectioner
+from biped.trajectory import GaitTrajectory
 
 
 def _trimesh_reference(
@@ -63,3 +64,25 @@ def test_outline_chains_into_closed_counter_clockwise_loops(human: HumanModel) -
         areas.append(0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
     assert all(area > 0 for area in areas)
     assert sum(areas) == pytest.approx(section.area_m2, rel=1e-9)
+
+
+def test_the_compiled_cut_gives_the_numpy_forms_segments(
+    human: HumanModel, walk: GaitTrajectory
+) -> None:
+    sectioner = LegSectioner(human)
+    times = np.linspace(walk.time_s[0], walk.time_s[-1], 40)
+    for t in times:
+        q = walk.configuration_at(float(t))
+        for height_m in (0.02, 0.1, 0.35, 0.7):
+            compiled = sectioner.sections(q, height_m)
+            numpy_ = sectioner.sections(q, height_m, compiled=False)
+            for side in ("left", "right"):
+                a, b = compiled[side], numpy_[side]
+                assert a.segments.shape == b.segments.shape
+                np.testing.assert_allclose(a.segments, b.segments, rtol=0, atol=1e-12)
+                assert a.area_m2 == pytest.approx(b.area_m2, rel=0, abs=1e-14)
+                np.testing.assert_allclose(a.centroid, b.centroid, rtol=0, atol=1e-12)
+    # and a plane above the legs cuts nothing in either
+    above = sectioner.sections(walk.configuration_at(float(times[0])), 5.0)
+    assert above["left"].is_empty and above["right"].is_empty
+    assert np.isnan(above["left"].centroid).all()

@@ -153,3 +153,52 @@ def test_open_flank_drops_a_piece_of_wall_seen_through_a_gap() -> None:
     kept = detect_legs(scan, DetectorParameters(open_flank=True))
     assert [c for c in kept if c.position[0] > 3.5] == []
     assert len([c for c in kept if c.position[0] < 2.5]) == 2  # the poles stand in front
+
+
+def _same_candidates(compiled: list, numpy_: list) -> None:  # type: ignore[type-arg]
+    assert len(compiled) == len(numpy_)
+    for a, b in zip(compiled, numpy_, strict=True):
+        np.testing.assert_allclose(a.position, b.position, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.points, b.points, rtol=0, atol=1e-12)
+        assert a.width_m == pytest.approx(b.width_m, rel=0, abs=1e-12)
+        assert (a.merged, a.first_beam) == (b.merged, b.first_beam)
+
+
+SETTINGS = [
+    DetectorParameters(),
+    DetectorParameters(open_flank=True, jump_footprints=2.5, surface_chain=3),
+    DetectorParameters(surface_chain=0, max_range_m=4.0),
+]
+
+
+def test_the_compiled_detector_finds_the_numpy_forms_candidates_in_a_real_log() -> None:
+    from pathlib import Path
+
+    from robot.recording import read_log
+
+    log = read_log(Path(__file__).parents[1] / "data" / "real-logs" / "positive_4.bag")
+    for parameters in SETTINGS:
+        for scan in log.scans[::3]:
+            _same_candidates(
+                detect_legs(scan, parameters), detect_legs(scan, parameters, compiled=False)
+            )
+
+
+def test_the_compiled_detector_finds_the_numpy_forms_candidates_in_an_office(
+    rng: np.random.Generator,
+) -> None:
+    from world import Scene
+
+    office = Scene.preset("office")
+    for preset in ("sick-lms200-1deg", "hokuyo-urg-04lx", "hokuyo-270deg-7.5hz"):
+        scanner = LaserScanner(LaserSpec.preset(preset))
+        for _ in range(30):
+            legs = np.concatenate(
+                [_circle(*rng.uniform(-3, 3, 2), rng.uniform(0.04, 0.07)) for _ in range(4)]
+            )
+            pose = (rng.uniform(-2, 2), rng.uniform(-1.5, 1.5), rng.uniform(-np.pi, np.pi))
+            scan = scanner.scan(pose, legs, rng, clutter=office)
+            for parameters in SETTINGS:
+                _same_candidates(
+                    detect_legs(scan, parameters), detect_legs(scan, parameters, compiled=False)
+                )

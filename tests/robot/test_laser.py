@@ -257,3 +257,43 @@ def test_logs_like_presets_are_the_shared_logs_scanners(
     assert spec.angle_increment_rad == pytest.approx(2 * math.pi / 1024, rel=1e-12)
     assert math.degrees(spec.angle_min_rad) == pytest.approx(-fov_deg / 2)
     assert (spec.rate_hz, spec.range_max_m) == (rate_hz, range_max_m)
+
+
+COMPILED_AGREEMENT_M = 1e-12
+
+
+@pytest.mark.parametrize("preset", sorted(PRESETS))
+def test_the_compiled_cast_gives_the_numpy_forms_ranges_and_hits(
+    preset: str, rng: np.random.Generator
+) -> None:
+    scanner = LaserScanner(PRESETS[preset])
+    for trial in range(40):
+        legs = rng.uniform(-3, 3, (1, 1, 2)) + rng.normal(0, 0.003, (300, 2, 2))
+        walls = rng.uniform(-4, 4, (6, 2, 2))  # long, some crossing the seam behind the sensor
+        # Poles, some at the sensor's side of a beam by less than a radius (grazed).
+        poles = np.column_stack([rng.uniform(-4, 4, (12, 2)), rng.uniform(0.01, 0.2, 12)])
+        clutter = Clutter(circles=poles, segments=walls) if trial % 2 else None
+        pose = (rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-np.pi, np.pi))
+        compiled, compiled_hit = scanner.true_ranges(pose, legs, clutter)
+        numpy_, numpy_hit = scanner.true_ranges(pose, legs, clutter, compiled=False)
+        assert np.array_equal(np.isinf(compiled), np.isinf(numpy_))
+        finite = np.isfinite(numpy_)
+        np.testing.assert_allclose(
+            compiled[finite], numpy_[finite], rtol=0, atol=COMPILED_AGREEMENT_M
+        )
+        np.testing.assert_array_equal(compiled_hit, numpy_hit)
+
+
+def test_a_beam_grazing_a_circle_agrees_with_the_closed_form() -> None:
+    # The beam along +x passes the circle's edge within 1e-9 of tangency: the cross
+    # product keeps the root exact where |c - o|² - (d·(c - o))² would cancel.
+    spec = LaserSpec("one", 0.0, 0.0, 0.01, 10.0, 0.0, 8.0, noise_sigma_m=0.0, quantisation_m=0.0)
+    scanner = LaserScanner(spec)
+    r, gap = 0.05, 1e-9
+    pole = Clutter(circles=np.array([[3.0, r - gap, r]]))
+    expected = 3.0 - math.sqrt(r**2 - (r - gap) ** 2)
+    for compiled in (True, False):
+        ranges, _ = scanner.true_ranges(
+            (0.0, 0.0, 0.0), np.zeros((0, 2, 2)), pole, compiled=compiled
+        )
+        assert ranges[0] == pytest.approx(expected, abs=1e-12)
