@@ -186,6 +186,8 @@ class LegFilter:
         parameters: Noise levels.
         position_sigma_m: σ of the first position (default: the measurement's σ); larger for
             a leg that was not measured but guessed.
+        compiled: Predict, update and gate with :mod:`estimation.kalman_kernel` (in place, in
+            floats); ``False`` with the numpy form written above, its reference.
 
     Attributes:
         x: State estimate [p_x p_y v_x v_y] [m, m/s].
@@ -208,8 +210,14 @@ class LegFilter:
         parameters: FilterParameters | None = None,
         *,
         position_sigma_m: float | None = None,
+        compiled: bool = True,
     ) -> None:
         self.parameters = parameters if parameters is not None else FilterParameters()
+        self.compiled = compiled
+        if compiled:
+            from estimation import kalman_kernel
+
+            self._kernel = kalman_kernel
         p = self.parameters
         sigma = p.measurement_sigma_m if position_sigma_m is None else float(position_sigma_m)
         if not (0.0 < sigma <= 10.0):
@@ -257,6 +265,17 @@ class LegFilter:
                 f"time_s must not go backwards: {time_s!r} s is before the estimate "
                 f"at {self.time_s!r} s"
             )
+        if self.compiled:
+            q = (
+                self.parameters.acceleration_density_m2ps3
+                if density_m2ps3 is None
+                else density_m2ps3
+            )
+            ux, uy = (0.0, 0.0) if u is None else (float(u[0]), float(u[1]))
+            self._kernel.predict(self.x, self.P, self.x_prior, self.P_prior, dt, ux, uy, float(q))
+            self.time_s = float(time_s)
+            self.hidden_steps += 1
+            return
         F, G = transition_matrices(dt)
         u = np.zeros(2) if u is None else np.asarray(u, dtype=float)
         self.x = F @ self.x + G @ u  # eq. 5, without the noise
@@ -274,6 +293,13 @@ class LegFilter:
 
     def mahalanobis2(self, measurement: np.ndarray) -> float:
         """νᵀ S⁻¹ ν for a candidate measurement (χ² with 2 dof under the model) [-]."""
+        if self.compiled:
+            r = self.parameters.measurement_sigma_m**2
+            value = self._kernel.mahalanobis2(
+                self.x, self.P, float(measurement[0]), float(measurement[1]), r
+            )
+            if value == value:  # not NaN: S was clearly invertible
+                return float(value)
         innovation, covariance = self.innovation_for(measurement)
         return _mahalanobis2(innovation, covariance)
 
@@ -353,6 +379,17 @@ class LegFilter:
 
     def update(self, measurement: np.ndarray) -> None:
         """Correct with a measured centre (eqs. 14-16), Joseph form."""
+        if self.compiled:
+            nis = self._kernel.update(
+                self.x, self.P, self.x_post, self.P_post, self.innovation, self.S, self.K,
+                float(measurement[0]), float(measurement[1]),
+                self.parameters.measurement_sigma_m**2,
+            )  # fmt: skip
+            if nis == nis:  # not NaN: S was clearly invertible
+                self.nis = float(nis)
+                self.hidden_steps = 0
+                self.updated_s = self.time_s
+                return
         R = self.parameters.measurement_covariance
         innovation, S = self.innovation_for(measurement)
         K = self.P @ _H.T @ _inverse2(S)  # P Hᵀ S⁻¹

@@ -45,12 +45,13 @@ def _reference(parameters: FilterParameters, start: np.ndarray) -> KalmanFilter:
     return reference
 
 
+@pytest.mark.parametrize("compiled", [True, False])
 @pytest.mark.parametrize("with_input", [False, True])
 def test_filter_matches_filterpy_over_1000_steps_with_hidden_stretches(
-    with_input: bool, rng: np.random.Generator
+    with_input: bool, compiled: bool, rng: np.random.Generator
 ) -> None:
     parameters = FilterParameters()
-    ours = LegFilter(np.array([2.0, 0.1]), 0.0, parameters)
+    ours = LegFilter(np.array([2.0, 0.1]), 0.0, parameters, compiled=compiled)
     reference = _reference(parameters, np.array([2.0, 0.1]))
     for k in range(1, 1001):
         u = rng.normal(size=2) * 5.0 if with_input else np.zeros(2)
@@ -200,3 +201,39 @@ def test_a_started_leg_is_the_filter_of_a_foot_leaving_at_an_unknown_speed() -> 
     np.testing.assert_allclose(leg.x, reference.x, atol=REFERENCE_AGREEMENT)
     np.testing.assert_allclose(leg.P, reference.P, atol=REFERENCE_AGREEMENT)
     assert float(leg.velocity @ direction) > 2.0  # the swing's speed, learnt from one scan
+
+
+def test_the_compiled_filter_follows_the_numpy_form_through_every_kind_of_step(
+    rng: np.random.Generator,
+) -> None:
+    parameters = FilterParameters()
+    legs = [LegFilter(np.array([1.0, -0.5]), 0.0, parameters, compiled=c) for c in (True, False)]
+    t = 0.0
+    for k in range(1000):
+        t += float(rng.uniform(0.005, 0.15))  # any scan rate, and gaps
+        u = rng.normal(size=2) * 5.0
+        density = float(rng.choice([1.0, 20.0]))
+        z = np.array([1.0 + 0.01 * k, -0.5]) + rng.normal(size=2) * 0.02
+        kind = k % 7
+        for leg in legs:
+            leg.predict(t, u, density)
+            if kind == 3:
+                leg.stop(0.05)
+            elif kind == 5:
+                leg.start(np.array([0.8, 0.6]), 1.0, 0.1)
+            if kind != 6:  # hidden at every seventh scan
+                leg.update(z)
+            if kind == 2:
+                leg.update_zero_velocity(0.02)
+        compiled, reference = legs
+        for name in ("x", "P", "x_prior", "P_prior", "x_post", "P_post"):
+            np.testing.assert_allclose(
+                getattr(compiled, name), getattr(reference, name), rtol=0, atol=1e-12, err_msg=name
+            )
+        assert compiled.mahalanobis2(z + 0.03) == pytest.approx(
+            reference.mahalanobis2(z + 0.03), rel=1e-12
+        )
+        if kind != 6:
+            assert compiled.nis == pytest.approx(reference.nis, rel=1e-12)
+            np.testing.assert_allclose(compiled.K, reference.K, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(compiled.S, reference.S, rtol=0, atol=1e-12)
