@@ -26,6 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from biped.model import LEG_LINKS, HumanModel
+from common.kernels import compiled as resolve_compiled
 
 __all__ = ["LegSection", "LegSectioner"]
 
@@ -169,7 +170,7 @@ class LegSectioner:
         self._distance = np.empty(len(self._vertices))
 
     def sections(
-        self, q: np.ndarray, height_m: float = 0.1, *, compiled: bool = True
+        self, q: np.ndarray, height_m: float = 0.1, *, compiled: bool | None = None
     ) -> dict[str, LegSection]:
         """Both legs' cuts at configuration ``q``.
 
@@ -177,7 +178,8 @@ class LegSectioner:
             q: Configuration of the human, shape (nq,).
             height_m: Height of the cutting plane above the floor [m].
             compiled: Cut with the compiled kernel (:mod:`biped.section_kernel`); ``False``
-                runs the numpy form it is checked against (same segments, 10× slower).
+                runs the numpy form it is checked against (same segments, 10× slower);
+                ``None``: :func:`common.kernels.use_compiled`.
 
         Returns:
             ``{"left": LegSection, "right": LegSection}``.
@@ -186,7 +188,7 @@ class LegSectioner:
         # The plane in each link frame: n_L · x = d_L with n_L = Rᵀ e_z, d_L = h - t_z.
         normals = np.ascontiguousarray(rotations[:, 2, :])
         offsets = height_m - translations[:, 2]
-        if compiled:
+        if resolve_compiled(compiled):
             from biped.section_kernel import cut
 
             left, right, areas, centroids = cut(

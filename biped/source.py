@@ -70,11 +70,13 @@ ROOT_LINK = "trunk"
 SOURCE_ROOT_LINK = "middle_pelvis"
 
 
+@functools.cache
 def source_urdf_path() -> Path:
     """Locate the source human URDF inside the installed ``example-robot-data`` distribution.
 
     The PyPI wheel has no Python module; its files live under ``cmeel.prefix/share``. The path is
-    found from the distribution's file list, never assumed.
+    found from the distribution's file list, never assumed, once per process (the list holds
+    thousands of files).
 
     Returns:
         Absolute path of ``human_description/robots/human.urdf``.

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.checks import check_in_range
+from common.kernels import compiled as resolve_compiled
 from estimation.legs import LegCandidate
 from robot.laser import Scan
 
@@ -57,6 +58,7 @@ __all__ = ["BackgroundParameters", "StaticWorldModel"]
 
 _OFFSET = 1 << 30  # cell indices within ±2³⁰; (index + offset) << 32 stays inside int64
 _MEMORY_STEP_S = 0.05  # the free-space memory keeps at most one scan in this time
+_NO_CELLS = np.zeros(0, dtype=np.int64)
 _NEIGHBOURS = np.array([(i, j) for i in (-1, 0, 1) for j in (-1, 0, 1)], dtype=np.int64)
 
 
@@ -156,6 +158,10 @@ class StaticWorldModel:
         ]
         # (stamp, sensor pose, angle_min, angle_increment, ranges, path driven until then)
         self._memory = deque()
+        self._memory_version = 0  # counts the memory's changes, for its arrays' cache
+        self._memory_cache: tuple[int, tuple[np.ndarray, np.ndarray, np.ndarray] | None] | None = (
+            None
+        )
         self._path_m = 0.0  # the path the sensor drove since the first scan [m]
         self._last_xy: tuple[float, float] | None = None
 
@@ -226,19 +232,71 @@ class StaticWorldModel:
             start += n
         return out
 
-    def seen_free(self, points: np.ndarray, *, at_least_s: float | None = None) -> np.ndarray:
+    def seen_free(
+        self, points: np.ndarray, *, at_least_s: float | None = None, compiled: bool | None = None
+    ) -> np.ndarray:
         """Whether remembered beams passed each point by, shape (n,) (module docstring).
 
         A point counts when the scans that saw it free span at least ``at_least_s`` (default:
         :attr:`BackgroundParameters.free_min_s` while the sensor moves, one scan while it
         stands), counted as scans of the memory's step (50 ms, or the scan period when
         longer). With the map disabled every point counts as seen free (no evidence against
-        motion).
+        motion). ``compiled`` counts with :mod:`estimation.background_kernel`; ``False`` with
+        the numpy form it is checked against; ``None``: :func:`common.kernels.use_compiled`.
         """
         p = self.parameters
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if not p.enabled:
             return np.ones(points.shape[0], dtype=bool)
+        memory = self._memory_arrays() if resolve_compiled(compiled) else None
+        if memory is not None:
+            from estimation.background_kernel import free_counts
+
+            poses, geometry, ranges = memory
+            free = free_counts(
+                np.ascontiguousarray(points),
+                poses,
+                geometry,
+                ranges,
+                self._path_m,
+                p.heading_drift_rad_per_sqrt_m,
+                p.free_lateral_m,
+                p.free_drift_m,
+                p.range_tolerance_m,
+                p.no_return_is_free,
+                p.no_return_free_within_m,
+            )
+        else:
+            free = self._free_counts_numpy(points)
+        if at_least_s is not None:
+            wanted = at_least_s
+        else:  # a still sensor's beams cannot slip past an edge: one scan is evidence
+            wanted = p.free_min_s if self._sensor_moved() else 0.0
+        return free >= max(1, round(wanted / self._memory_step()))
+
+    def _memory_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The remembered scans as arrays for the compiled count (``None``: beams differ).
+
+        Built again only when the memory changed since the last call.
+        """
+        if self._memory_cache is not None and self._memory_cache[0] == self._memory_version:
+            return self._memory_cache[1]
+        entries = list(self._memory)
+        arrays = None
+        if entries and len({entry[4].size for entry in entries}) == 1:
+            arrays = (
+                np.array([entry[1] for entry in entries], dtype=float).reshape(-1, 3),
+                np.array([(entry[2], entry[3], entry[5]) for entry in entries], dtype=float),
+                np.stack([entry[4] for entry in entries]),
+            )
+        elif not entries:
+            arrays = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 1)))
+        self._memory_cache = (self._memory_version, arrays)
+        return arrays
+
+    def _free_counts_numpy(self, points: np.ndarray) -> np.ndarray:
+        """Per point, how many remembered scans saw it free, in numpy (the reference)."""
+        p = self.parameters
         free = np.zeros(points.shape[0], dtype=np.int64)
         for _, (x0, y0, yaw), angle_min, increment, ranges, path_m in self._memory:
             dx, dy = points[:, 0] - x0, points[:, 1] - y0
@@ -261,11 +319,7 @@ class StaticWorldModel:
                 else:
                     passed |= np.isposinf(measured) & (distance <= p.no_return_free_within_m)
             free += inside & passed
-        if at_least_s is not None:
-            wanted = at_least_s
-        else:  # a still sensor's beams cannot slip past an edge: one scan is evidence
-            wanted = p.free_min_s if self._sensor_moved() else 0.0
-        return free >= max(1, round(wanted / self._memory_step()))
+        return free
 
     def _sensor_moved(self) -> bool:
         """Whether the sensor moved (1 cm, or 0.1°) over the remembered scans."""
@@ -282,8 +336,12 @@ class StaticWorldModel:
             return _MEMORY_STEP_S
         return max(_MEMORY_STEP_S, float(np.median(np.diff(times))))
 
-    def update(self, scan: Scan) -> None:
-        """Learn from one scan (its returns and the free space its beams crossed)."""
+    def update(self, scan: Scan, *, compiled: bool | None = None) -> None:
+        """Learn from one scan (its returns and the free space its beams crossed).
+
+        ``compiled`` observes the cells with :mod:`estimation.background_kernel`; ``False``
+        with the numpy form it is checked against; ``None``: :func:`common.kernels.use_compiled`.
+        """
         p = self.parameters
         if not p.enabled:
             return
@@ -321,7 +379,46 @@ class StaticWorldModel:
             )
         )
         self._insert(hit_keys)
-        # Every known cell, observed through the beam nearest its centre.
+        if resolve_compiled(compiled):
+            from estimation.background_kernel import observe
+
+            hit_index = np.searchsorted(self._keys, hit_keys) if hit_keys.size else _NO_CELLS
+            observe(
+                self._centres,
+                self._score,
+                self._since,
+                self._last_hit,
+                hit_index,
+                ranges,
+                float(x0),
+                float(y0),
+                float(yaw),
+                float(scan.angle_min),
+                float(scan.angle_increment),
+                float(scan.range_min),
+                p.max_range_m,
+                p.range_tolerance_m,
+                alpha,
+                t,
+            )
+        else:
+            self._observe_numpy(scan, ranges, hit_keys, alpha, t)
+        self._scans += 1
+        if self._scans % 50 == 0:
+            keep = (self._score >= 0.01) | (self._last_hit > t - p.forget_s)
+            self._keys, self._centres = self._keys[keep], self._centres[keep]
+            self._score, self._last_hit = self._score[keep], self._last_hit[keep]
+            self._since = self._since[keep]
+
+    def _observe_numpy(
+        self, scan: Scan, ranges: np.ndarray, hit_keys: np.ndarray, alpha: float, t: float
+    ) -> None:
+        """Every known cell observed through the beam nearest its centre, in numpy.
+
+        The reference of :func:`estimation.background_kernel.observe`.
+        """
+        p = self.parameters
+        x0, y0, yaw = scan.sensor_pose
         dx = self._centres[:, 0] - x0
         dy = self._centres[:, 1] - y0
         distance = np.hypot(dx, dy)
@@ -347,12 +444,6 @@ class StaticWorldModel:
         self._since[hit & (self._score < 0.05)] = t  # its occupancy begins (again)
         self._score[observed] += alpha * (hit[observed] - self._score[observed])
         self._last_hit[hit] = t
-        self._scans += 1
-        if self._scans % 50 == 0:
-            keep = (self._score >= 0.01) | (self._last_hit > t - p.forget_s)
-            self._keys, self._centres = self._keys[keep], self._centres[keep]
-            self._score, self._last_hit = self._score[keep], self._last_hit[keep]
-            self._since = self._since[keep]
 
     def _remember(self, time_s: float, scan: Scan, ranges: np.ndarray) -> None:
         """Keep the scan for :meth:`seen_free` (one per 50 ms, the last ``free_memory_s``)."""
@@ -363,8 +454,10 @@ class StaticWorldModel:
             increment = float(scan.angle_increment)
             angle_min = float(scan.angle_min)
             memory.append((time_s, pose, angle_min, increment, ranges.copy(), self._path_m))
+            self._memory_version += 1
         while memory and memory[0][0] < time_s - self.parameters.free_memory_s - 1e-9:
             memory.popleft()
+            self._memory_version += 1
 
     def _insert(self, keys: np.ndarray) -> None:
         """Add the cells of ``keys`` (sorted, unique) that are not in the map yet."""

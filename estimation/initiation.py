@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from common.checks import check_in_range, check_interval
+from common.kernels import compiled as resolve_compiled
 from estimation.legs import LegCandidate
 
 __all__ = ["Birth", "InitiationParameters", "PersonInitiator"]
@@ -312,6 +313,8 @@ class PersonInitiator:
         candidates: list[LegCandidate],
         seen_free: Callable[..., np.ndarray] | None = None,
         hit_since: Callable[[np.ndarray], np.ndarray] | None = None,
+        *,
+        compiled: bool | None = None,
     ) -> list[Birth]:
         """Feed one scan's free foreground candidates; returns each person it confirms.
 
@@ -324,6 +327,9 @@ class PersonInitiator:
             hit_since: Since when the beams have been hitting at each of an (n, 2) array of
                 points (:meth:`~estimation.background.StaticWorldModel.hit_since`); ``None``:
                 the single-cluster long-hit test is not asked.
+            compiled: Match the hypotheses with :mod:`estimation.initiation_kernel`;
+                ``False`` with the numpy form it is checked against; ``None``:
+                :func:`common.kernels.use_compiled`.
         """
         p = self.parameters
         if self._first_s is None:
@@ -340,7 +346,20 @@ class PersonInitiator:
         kept: list[_Hypothesis] = []
         longest_miss = max((1.0 - p.min_hit_fraction) * p.window_s, 1e-9)
         # The oldest hypotheses choose first.
-        for hypothesis in sorted(self._hypotheses, key=lambda h: h.times[0]):
+        order = sorted(self._hypotheses, key=lambda h: h.times[0])
+        if resolve_compiled(compiled):
+            choices = self._match(time_s, order, mids, first, second, singles)
+            for hypothesis, k in zip(order, choices, strict=True):
+                if k >= 0:
+                    used[k] = True
+                    a, b, _, members = pairs[k]
+                    hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
+                    hypothesis.trim(time_s - p.window_s, time_s - p.replay_s)
+                    kept.append(hypothesis)
+                elif time_s - hypothesis.times[-1] <= longest_miss:
+                    kept.append(hypothesis)
+            order = []
+        for hypothesis in order:
             elapsed = time_s - hypothesis.times[-1]
             gate = p.max_speed_mps * elapsed + p.jump_slack_m
             if len(pairs):
@@ -394,6 +413,38 @@ class PersonInitiator:
         if births:
             self._hypotheses = [h for h in self._hypotheses if not (set(h.members) & taken)]
         return births
+
+    def _match(
+        self,
+        time_s: float,
+        order: list[_Hypothesis],
+        mids: np.ndarray,
+        first: np.ndarray,
+        second: np.ndarray,
+        singles: np.ndarray,
+    ) -> np.ndarray:
+        """The pair each hypothesis takes (-1: none), compiled (:mod:`.initiation_kernel`)."""
+        from estimation.initiation_kernel import match
+
+        p = self.parameters
+        tracks = np.array(
+            [(*h.midpoints[-1], *h.midpoints[0], *h.pairs[-1][0], *h.pairs[-1][1]) for h in order],
+            dtype=float,
+        ).reshape(-1, 8)
+        return match(
+            mids,
+            first,
+            second,
+            singles,
+            tracks,
+            np.array([h.single for h in order], dtype=bool),
+            np.array([time_s - h.times[-1] for h in order], dtype=float),
+            p.max_speed_mps,
+            p.jump_slack_m,
+            p.max_leg_speed_mps,
+            p.min_travel_m,
+            p.max_lateral_jump_m,
+        )
 
     def _walking(
         self,

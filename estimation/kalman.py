@@ -33,6 +33,7 @@ from enum import Enum
 import numpy as np
 
 from common.checks import check_in_range
+from common.kernels import compiled as resolve_compiled
 from estimation.errors import TimestampError
 
 __all__ = [
@@ -187,7 +188,8 @@ class LegFilter:
         position_sigma_m: σ of the first position (default: the measurement's σ); larger for
             a leg that was not measured but guessed.
         compiled: Predict, update and gate with :mod:`estimation.kalman_kernel` (in place, in
-            floats); ``False`` with the numpy form written above, its reference.
+            floats); ``False`` with the numpy form written above, its reference; ``None``:
+            :func:`common.kernels.use_compiled`.
 
     Attributes:
         x: State estimate [p_x p_y v_x v_y] [m, m/s].
@@ -210,11 +212,11 @@ class LegFilter:
         parameters: FilterParameters | None = None,
         *,
         position_sigma_m: float | None = None,
-        compiled: bool = True,
+        compiled: bool | None = None,
     ) -> None:
         self.parameters = parameters if parameters is not None else FilterParameters()
-        self.compiled = compiled
-        if compiled:
+        self.compiled = resolve_compiled(compiled)
+        if self.compiled:
             from estimation import kalman_kernel
 
             self._kernel = kalman_kernel

@@ -35,7 +35,7 @@ def predict(
     uy: float,
     q: float,
 ) -> None:
-    """x ← F x + G u, P ← F P Fᵀ + Q (symmetrised); the prior copied out."""
+    """X ← F x + G u, P ← F P Fᵀ + Q (symmetrised); the prior copied out."""
     half_dt2 = 0.5 * dt * dt
     x[0] = x[0] + dt * x[2] + half_dt2 * ux
     x[1] = x[1] + dt * x[3] + half_dt2 * uy

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from common.checks import check_in_range, check_interval
+from common.kernels import compiled as resolve_compiled
 from robot.laser import Scan
 
 __all__ = ["DetectorParameters", "LegCandidate", "detect_legs"]
@@ -118,15 +119,16 @@ class LegCandidate:
 
 
 def detect_legs(
-    scan: Scan, parameters: DetectorParameters | None = None, *, compiled: bool = True
+    scan: Scan, parameters: DetectorParameters | None = None, *, compiled: bool | None = None
 ) -> list[LegCandidate]:
     """Leg candidates in one scan, in beam order (see the module docstring).
 
     ``compiled`` detects with :mod:`estimation.legs_kernel`; ``False`` with the numpy form
-    it is checked against (:func:`detect_legs_numpy`).
+    it is checked against (:func:`detect_legs_numpy`); ``None``:
+    :func:`common.kernels.use_compiled`.
     """
     p = parameters if parameters is not None else DetectorParameters()
-    if not compiled:
+    if not resolve_compiled(compiled):
         return detect_legs_numpy(scan, p)
     ranges = np.asarray(scan.ranges, dtype=float)
     if ranges.size == 0:

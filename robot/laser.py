@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from common.kernels import compiled as resolve_compiled
 from robot.errors import UnknownPreset
 from robot.raycast import Clutter, Obstacles, cast_rays, incidence_cosine
 
@@ -271,7 +272,7 @@ class LaserScanner:
         segments: np.ndarray,
         clutter: Obstacles | None = None,
         *,
-        compiled: bool = True,
+        compiled: bool | None = None,
     ) -> tuple[np.ndarray, np.ndarray]:
         """Noise-free ranges and hit indices (see :func:`cast_rays`).
 
@@ -279,7 +280,7 @@ class LaserScanner:
         two; so each segment is tested only against the beams between its end points' bearings
         (the same closed form as :func:`cast_rays`), not against every beam. ``compiled``
         casts with :mod:`robot.raycast_kernel`; ``False`` with the numpy form it is checked
-        against.
+        against; ``None``: :func:`common.kernels.use_compiled`.
         """
         x, y, yaw = sensor_pose
         origin = np.array([x, y], dtype=float)
@@ -289,7 +290,7 @@ class LaserScanner:
         circles = np.zeros((0, 3))
         if clutter is not None and len(clutter.circles):
             circles = np.asarray(clutter.circles, dtype=float)
-        if compiled:
+        if resolve_compiled(compiled):
             from robot.raycast_kernel import cast
 
             spec = self.spec

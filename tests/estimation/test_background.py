@@ -221,3 +221,56 @@ def test_a_driving_robots_old_scans_show_nothing_free_where_its_odometry_may_hav
     # Tolerating 5 cm of drift, they count again.
     tolerant = drive(BackgroundParameters(free_memory_s=3.0, free_drift_m=0.05))
     assert tolerant.seen_free(point, at_least_s=0.4)[0]
+
+
+def _office_drive(rng: np.random.Generator, scans: int = 240) -> list:  # type: ignore[type-arg]
+    """Scans of an office from a sensor that drives and turns, with walkers' legs about."""
+    from world import Scene
+
+    office = Scene.preset("office")
+    scanner = LaserScanner(LaserSpec.preset("sick-lms200-1deg", dropout_probability=0.02))
+    out = []
+    for k in range(scans):
+        t = k / 75.0
+        pose = (-2.0 + 0.4 * t, 0.3 * math.sin(t), 0.2 * math.sin(0.7 * t))
+        legs = []
+        for j in range(3):  # three pairs of legs crossing the room
+            x, y = -1.0 + 0.8 * t * (1 if j % 2 else -1) + j, -1.5 + j
+            for dx in (0.0, 0.25 * abs(math.sin(3 * t + j))):
+                angles = np.linspace(0, 2 * np.pi, 24, endpoint=False)
+                ring = np.column_stack([x + dx + 0.05 * np.cos(angles), y + 0.05 * np.sin(angles)])
+                legs.append(np.stack([ring, np.roll(ring, -1, axis=0)], axis=1))
+        out.append(scanner.scan(pose, np.concatenate(legs), rng, stamp_s=t, clutter=office))
+    return out
+
+
+def test_the_compiled_map_learns_and_answers_as_the_numpy_form(
+    rng: np.random.Generator,
+) -> None:
+    from pathlib import Path
+
+    from robot.recording import read_log
+
+    logged = read_log(Path(__file__).parents[1] / "data" / "real-logs" / "positive_4.bag")
+    for scans in (_office_drive(rng), logged.scans[:200]):
+        compiled, reference = StaticWorldModel(), StaticWorldModel()
+        answers = []
+        for k, scan in enumerate(scans):
+            compiled.update(scan)
+            reference.update(scan, compiled=False)
+            np.testing.assert_array_equal(compiled._keys, reference._keys)
+            for name in ("_score", "_since", "_last_hit"):
+                np.testing.assert_allclose(
+                    getattr(compiled, name), getattr(reference, name), rtol=0, atol=1e-12
+                )
+            if k % 10 == 0:
+                asked = np.concatenate([rng.uniform(-5, 5, (40, 2)), scan.points_in_world()])
+                for at_least_s in (None, 0.0, 0.3):
+                    answer = compiled.seen_free(asked, at_least_s=at_least_s)
+                    np.testing.assert_array_equal(
+                        answer, reference.seen_free(asked, at_least_s=at_least_s, compiled=False)
+                    )
+                    answers.append(answer)
+        seen = np.concatenate(answers)
+        assert 0.05 < seen.mean() < 0.95  # both answers are asked about
+        assert compiled.static_cells().shape[0] > 20  # and the map learned furniture or walls

@@ -121,3 +121,23 @@ def test_pedlab_track_retrodict_adds_the_evidence_scans_of_each_new_person(
         first.setdefault(pid, t)
     assert all(b["t_s"][k] < first[b["person_id"][k]] for k in back)
     assert b["t_s"] == sorted(b["t_s"])
+
+
+def test_the_compiled_tracker_follows_the_numpy_reference_on_the_log(tracked) -> None:  # type: ignore[no-untyped-def]
+    from common.kernels import numpy_reference
+
+    scans, compiled = tracked
+    with numpy_reference():
+        tracker = MultiPersonTracker()
+        reference = [[e for e in tracker.step(scan) if e.seen] for scan in scans]
+    assert sum(len(row) for row in reference) > 100  # the walker is tracked for a good part
+    for row, row_reference in zip(compiled, reference, strict=True):
+        assert [e.person_id for e in row] == [e.person_id for e in row_reference]
+        for estimate, expected in zip(row, row_reference, strict=True):
+            for side in ("left", "right"):
+                np.testing.assert_allclose(
+                    estimate.legs[side].position, expected.legs[side].position, atol=1e-9
+                )
+                np.testing.assert_allclose(
+                    estimate.legs[side].covariance, expected.legs[side].covariance, atol=1e-9
+                )

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import math
 import time as _time
 from collections.abc import Callable
@@ -356,9 +357,7 @@ class _Crowd:
 
         walks = encounter_walks(scenario.scene, scenario.walkers, rng, cache=cache)
         routes = ENCOUNTER_ROUTES.get(scenario.scene, ENCOUNTER_ROUTES["empty"])
-        sectioners = [
-            LegSectioner(HumanModel.for_subject(w.walk.height_m, w.walk.mass_kg)) for w in walks
-        ]
+        sectioners = [subject(w.walk.height_m, w.walk.mass_kg)[1] for w in walks]
         return cls(scenario.scene_model(), walks, [r.name for r in routes], sectioners)
 
     def at(self, t: float, height_m: float) -> tuple[list[np.ndarray], list[dict[str, LegSection]]]:
@@ -398,7 +397,7 @@ def _pedestrian(
     scenario: Scenario, bot: PowerBot, cache: SwingCache | None, rng: np.random.Generator
 ) -> tuple[ReactivePedestrian, LegSectioner]:
     """The scenario's pedestrian, and the cutter of its legs at the laser's height."""
-    human = HumanModel.for_subject(scenario.height_m, scenario.mass_kg)
+    human, sectioner = subject(scenario.height_m, scenario.mass_kg)
     walker = Walker(
         human, scenario.gait(), cache=cache, rate_hz=100.0, section_height_m=bot.laser_height_m
     )
@@ -406,7 +405,19 @@ def _pedestrian(
     pedestrian = ReactivePedestrian(
         walker, scenario.pedestrian, rng, origin_xy=tuple(start_xy), heading_rad=heading
     )
-    return pedestrian, LegSectioner(human)
+    return pedestrian, sectioner
+
+
+@functools.lru_cache(maxsize=8)
+def subject(height_m: float, mass_kg: float) -> tuple[HumanModel, LegSectioner]:
+    """A subject's model and the cutter of its legs, built once per process.
+
+    An evaluation runs every controller on each trial's walker: the model (0.1 s) and the
+    cutter's tables (0.1 s) do not change during a run, and what they keep between calls is
+    scratch that every call overwrites first, so a run gives the same bytes with a warm cache.
+    """
+    human = HumanModel.for_subject(height_m, mass_kg)
+    return human, LegSectioner(human)
 
 
 def run_encounter(
