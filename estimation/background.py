@@ -202,11 +202,24 @@ class StaticWorldModel:
     def _since_scored(self, points: np.ndarray, score: float) -> np.ndarray:
         """Per point, the oldest start of the cells at and around it scoring ``score`` or more.
 
-        ``inf`` where there is none.
+        ``inf`` where there is none. Compiled (:mod:`estimation.background_kernel`) unless
+        :func:`common.kernels.numpy_reference` asks for the numpy form.
         """
         points = np.asarray(points, dtype=float).reshape(-1, 2)
         if points.shape[0] == 0 or self._keys.size == 0:
             return np.full(points.shape[0], np.inf)
+        if resolve_compiled(None):
+            from estimation.background_kernel import since_scored
+
+            return since_scored(
+                np.ascontiguousarray(points),
+                self._keys,
+                self._score,
+                self._since,
+                self.parameters.cell_m,
+                _OFFSET,
+                score,
+            )
         index = np.floor(points / self.parameters.cell_m).astype(np.int64) + _OFFSET
         around = index[:, None, :] + _NEIGHBOURS[None, :, :]
         keys = (around[..., 0] << 32) | around[..., 1]
@@ -224,6 +237,13 @@ class StaticWorldModel:
             return [np.inf] * len(candidates)
         counts = [len(c.points) for c in candidates]
         since = self._static_since(np.concatenate([c.points for c in candidates]))
+        if resolve_compiled(None):
+            from estimation.background_kernel import occupied_since
+
+            found = occupied_since(
+                since, np.array(counts, dtype=np.int64), self.parameters.background_fraction
+            )
+            return [float(value) for value in found]
         out, start = [], 0
         for n in counts:
             own = since[start : start + n]

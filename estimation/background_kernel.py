@@ -141,3 +141,72 @@ def free_counts(
             if passed:
                 free[i] += 1
     return free
+
+
+@numba.njit(cache=True, nogil=True)
+def since_scored(
+    points: np.ndarray,
+    keys: np.ndarray,
+    score: np.ndarray,
+    since: np.ndarray,
+    cell_m: float,
+    offset: int,
+    least: float,
+) -> np.ndarray:
+    """Per point, the oldest start of the cells at and around it scoring ``least`` or more.
+
+    Args:
+        points: Shape (n, 2) [m].
+        keys: The map's cell keys, sorted.
+        score: Their scores.
+        since: When each one's occupancy began [s].
+        cell_m: The cells' side [m].
+        offset: Added to a cell's indices before they are packed into its key.
+        least: The score a cell needs.
+
+    Returns:
+        Shape (n,) [s], ``inf`` where there is none.
+    """
+    out = np.full(len(points), np.inf)
+    cells = len(keys)
+    if cells == 0:
+        return out
+    for i in range(len(points)):
+        ix = np.int64(math.floor(points[i, 0] / cell_m)) + offset
+        iy = np.int64(math.floor(points[i, 1] / cell_m)) + offset
+        for di in range(-1, 2):
+            for dj in range(-1, 2):
+                key = ((ix + di) << 32) | (iy + dj)
+                where = min(np.searchsorted(keys, key), cells - 1)
+                if keys[where] == key and score[where] >= least and since[where] < out[i]:
+                    out[i] = since[where]
+    return out
+
+
+@numba.njit(cache=True, nogil=True)
+def occupied_since(
+    since_per_point: np.ndarray, counts: np.ndarray, background_fraction: float
+) -> np.ndarray:
+    """Per candidate, when its background began (``inf``: it is not on background).
+
+    Args:
+        since_per_point: :func:`since_scored` of the candidates' points, one after the other.
+        counts: Each candidate's number of points.
+        background_fraction: The share of its points on static cells that makes it
+            background.
+    """
+    out = np.full(len(counts), np.inf)
+    start = 0
+    for c in range(len(counts)):
+        n = counts[c]
+        if n:
+            finite = 0
+            least = np.inf
+            for i in range(start, start + n):
+                if math.isfinite(since_per_point[i]):
+                    finite += 1
+                least = min(least, since_per_point[i])
+            if finite / n >= background_fraction:
+                out[c] = least
+        start += n
+    return out

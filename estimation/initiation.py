@@ -50,6 +50,7 @@ cluster): its two legs start 10 cm apart across the walking direction, and its
 
 from __future__ import annotations
 
+import bisect
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -283,6 +284,8 @@ class PersonInitiator:
         self._hypotheses: list[_Hypothesis] = []
         self._scan_times: deque[float] = deque()
         self._first_s: float | None = None
+        self._bins: tuple[int, list[float], list[int]] | None = None
+        self._scans = 0  # scans fed, the key of the bins' cache
 
     @property
     def hypotheses(self) -> int:
@@ -335,6 +338,7 @@ class PersonInitiator:
         if self._first_s is None:
             self._first_s = time_s
         self._scan_times.append(time_s)
+        self._scans += 1
         while self._scan_times and self._scan_times[0] < time_s - p.window_s - 1e-9:
             self._scan_times.popleft()
         pairs = self._pairs(candidates)
@@ -427,10 +431,13 @@ class PersonInitiator:
         from estimation.initiation_kernel import match
 
         p = self.parameters
-        tracks = np.array(
-            [(*h.midpoints[-1], *h.midpoints[0], *h.pairs[-1][0], *h.pairs[-1][1]) for h in order],
-            dtype=float,
-        ).reshape(-1, 8)
+        columns = (
+            [h.midpoints[-1] for h in order],
+            [h.midpoints[0] for h in order],
+            [h.pairs[-1][0] for h in order],
+            [h.pairs[-1][1] for h in order],
+        )
+        tracks = np.hstack([np.array(c, dtype=float).reshape(-1, 2) for c in columns])
         return match(
             mids,
             first,
@@ -446,6 +453,24 @@ class PersonInitiator:
             p.max_lateral_jump_m,
         )
 
+    def _scan_bins_from(self, start_s: float) -> int:
+        """How many 0.1 s bins the window's scans from ``start_s`` on fall in.
+
+        The scans' bins, in time order, are counted once per scan for every hypothesis that
+        asks (a furnished room's tens of hypotheses ask at every scan).
+        """
+        if self._bins is None or self._bins[0] != self._scans:
+            times = list(self._scan_times)
+            bins = [int(t // _PATH_STEP_S) for t in times]
+            distinct_after = [0] * (len(bins) + 1)  # distinct bins among scans k.. (sorted)
+            for k in range(len(bins) - 1, -1, -1):
+                new = k == len(bins) - 1 or bins[k] != bins[k + 1]
+                distinct_after[k] = distinct_after[k + 1] + new
+            self._bins = (self._scans, times, distinct_after)
+        _, times, distinct_after = self._bins
+        first = bisect.bisect_left(times, start_s - 1e-9)
+        return distinct_after[first]
+
     def _walking(
         self,
         hypothesis: _Hypothesis,
@@ -454,10 +479,10 @@ class PersonInitiator:
     ) -> bool:
         """Whether a hypothesis shows walking over the window (module docstring)."""
         p = self.parameters
-        times = np.array(hypothesis.times)
-        span = times[-1] - times[0]
+        span = hypothesis.times[-1] - hypothesis.times[0]
         if span < 0.8 * p.window_s:
             return False
+        times = np.array(hypothesis.times)
         # The travel first (the resampled path keeps its ends): most hypotheses in a furnished
         # room stand still, and this is the cheap test that ends them.
         travel = float(np.hypot(*(hypothesis.midpoints[-1] - hypothesis.midpoints[0])))
@@ -466,9 +491,9 @@ class PersonInitiator:
             return False
         # M of N over 0.1 s bins (a bin of scans is matched when one of them is), so that one
         # threshold means the same at 7.5 Hz and at 75 Hz.
-        scan_bins = {int(t // _PATH_STEP_S) for t in self._scan_times if t >= times[0] - 1e-9}
+        scan_bins = self._scan_bins_from(float(times[0]))
         matched_bins = {int(t // _PATH_STEP_S) for t in times}
-        if len(matched_bins) < max(2, p.min_hit_fraction * len(scan_bins)):
+        if len(matched_bins) < max(2, p.min_hit_fraction * scan_bins):
             return False
         mids = _resampled(times, np.array(hypothesis.midpoints), _PATH_STEP_S)
         steps = np.hypot(*np.diff(mids, axis=0).T)

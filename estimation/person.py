@@ -438,8 +438,16 @@ class Person:
         gate = self.association.gate
         cost = np.full((2, len(candidates)), np.inf)
         mode = np.full((2, len(candidates)), MOVING, dtype=np.int8)
+        # The search radius first, for all at once: in a furnished room most candidates are
+        # far from this person (may_take asks it again, the same way, of the few left).
+        if candidates:
+            offsets = np.array([c.position for c in candidates]) - self._body
+            within = np.hypot(offsets[:, 0], offsets[:, 1]) <= self.association.search_radius_m
+            near = [j for j in range(len(candidates)) if within[j]]
+        else:
+            near = []
         for row, side in enumerate(SIDES):
-            allowed = [j for j, c in enumerate(candidates) if self.may_take(side, c, background[j])]
+            allowed = [j for j in near if self.may_take(side, candidates[j], background[j])]
             if not allowed:
                 continue
             leg = self.legs[side]
