@@ -40,7 +40,7 @@ from biped.pedestrian import (
     RobotSighting,
 )
 from biped.population import POPULATIONS, Population
-from biped.section import LegSection, LegSectioner
+from biped.section import LegSection, LegSectioner, sectioner_for
 from biped.source import FREE_JOINTS, VisualMesh, source_urdf_path
 from biped.swing import (
     SegmentParameters,
@@ -111,6 +111,7 @@ __all__ = [
     "other",
     "planar_swing_model",
     "sagittal_angles",
+    "sectioner_for",
     "seed_acceleration_magnitude",
     "seed_idling_acceleration",
     "seed_idling_speed",

@@ -20,6 +20,7 @@ from is kept as its reference (``sections(..., compiled=False)``), and gives the
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,7 @@ import pinocchio as pin
 from biped.model import LEG_LINKS, HumanModel
 from common.kernels import compiled as resolve_compiled
 
-__all__ = ["LegSection", "LegSectioner"]
+__all__ = ["LegSection", "LegSectioner", "sectioner_for"]
 
 
 @dataclass(frozen=True)
@@ -304,3 +305,18 @@ def area_centroid_numpy(segments: np.ndarray) -> tuple[float, np.ndarray]:
         return area, np.mean(segments.reshape(-1, 2), axis=0)
     centroid = ((a + b) * cross[:, None]).sum(axis=0) / (6.0 * area)
     return area, centroid
+
+
+_SECTIONERS: weakref.WeakKeyDictionary[HumanModel, LegSectioner] = weakref.WeakKeyDictionary()
+
+
+def sectioner_for(human: HumanModel) -> LegSectioner:
+    """The cutter of a model's legs, built once per model (its tables take 0.1 s).
+
+    What a :class:`LegSectioner` keeps between calls is scratch that each call overwrites
+    first, so sharing one gives the same sections.
+    """
+    sectioner = _SECTIONERS.get(human)
+    if sectioner is None:
+        sectioner = _SECTIONERS[human] = LegSectioner(human)
+    return sectioner

@@ -22,7 +22,7 @@ import pyarrow.parquet as pq
 
 from biped.gait import SIDES, GaitEvent, GaitParameters, stage_labels
 from biped.model import FREE_JOINTS, HumanModel
-from biped.section import LegSectioner
+from biped.section import sectioner_for
 from common.checks import check_in_range
 from common.files import pedlab_version, write_atomic
 from common.planar import to_world
@@ -211,7 +211,7 @@ def ground_truth(
     model, data = human.model, human.model.createData()
     ankle_ids = {side: human.frame_id(f"{side}_foot_segment") for side in SIDES}
     ankles = {side: np.zeros((len(times), 3)) for side in ankle_ids}
-    sectioner = LegSectioner(human)
+    sectioner = sectioner_for(human)
     centroids = {side: np.full((len(times), 2), np.nan) for side in ankle_ids}
     for k, row in enumerate(q):
         pin.framesForwardKinematics(model, data, row)

@@ -35,6 +35,12 @@ def human() -> HumanModel:
     return HumanModel.for_subject(1.75, 70.0)
 
 
+@pytest.fixture(scope="session")
+def swing_folder() -> str:
+    """The session's folder of solved swings (the commands' too): a walker solved once."""
+    return _CACHE[0]
+
+
 @pytest.fixture
 def rng() -> np.random.Generator:
     """A seeded generator, new for each test."""

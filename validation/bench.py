@@ -8,6 +8,7 @@ run; the walker's IK and ground-truth figures are the means over one walk's fram
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -28,6 +29,7 @@ from biped.swing import (
     solve_swing,
 )
 from biped.walk import Walker
+from common.kernels import numpy_reference
 from robot.laser import Clutter, LaserScanner, LaserSpec, Scan
 from robot.model import PowerBot
 
@@ -36,6 +38,11 @@ if TYPE_CHECKING:
     from validation.run.simulation import EncounterRecord
 
 __all__ = ["BenchResult", "format_results", "run_benchmarks"]
+
+NUMPY_PEER = "its numpy form"
+"""The peer of a compiled hot path: the numpy form it is checked against, timed in the same run
+(:func:`common.kernels.numpy_reference`), so each ratio is the speed-up of compiling it."""
+SAME_RESULT = "the same result"
 
 
 @dataclass(frozen=True)
@@ -91,6 +98,7 @@ def run_benchmarks() -> list[BenchResult]:
         )
     ]
     human = HumanModel.for_subject(1.75, 70.0)
+    _warm_kernels(human)
     model, data = human.model, human.model.createData()
     dynamics = CasadiDynamics(model)
     rng = np.random.default_rng(0)
@@ -135,6 +143,20 @@ def run_benchmarks() -> list[BenchResult]:
     return results
 
 
+def _warm_kernels(human: HumanModel) -> None:
+    """Load every compiled kernel once (numba's import and its on-disk cache: about 1 s)."""
+    from estimation.tracker import MultiPersonTracker
+
+    q = human.neutral_configuration()
+    sections = LegSectioner(human).sections(q, 0.1)
+    scanner = LaserScanner(LaserSpec.preset("sick-lms200-1deg"))
+    segments = np.concatenate([sections["left"].segments, sections["right"].segments])
+    scan = scanner.scan((2.0, 0.0, np.pi), segments, np.random.default_rng(0))
+    tracker = MultiPersonTracker()
+    for k in range(3):
+        tracker.step(dataclasses.replace(scan, stamp_s=k * scanner.spec.scan_time_s))
+
+
 def _closed_loop_benchmarks() -> list[BenchResult]:
     """A guidance controller step, and the seed's encounter in closed loop (warm swing cache)."""
     from control import Situation, VoluntaryGuidance
@@ -167,7 +189,30 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
     room = run_encounter(office, "guidance", seed=0, cache=cache)
     room_per_scan = room.wall_s / len(room.time_s)
     room_parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in room.timings.items())
+    with numpy_reference():
+        numpy_record = run_encounter(scenario(), "guidance", seed=0, cache=cache)
+        numpy_room = run_encounter(office, "guidance", seed=0, cache=cache)
+    same = (
+        "the same run"
+        if np.array_equal(numpy_record.robot, record.robot)
+        and np.array_equal(numpy_room.robot, room.robot)
+        else "robot paths differ"
+    )
     return [
+        BenchResult(
+            "closed loop, one scan",
+            per_scan,
+            NUMPY_PEER,
+            numpy_record.wall_s / len(numpy_record.time_s),
+            same,
+        ),
+        BenchResult(
+            "closed loop in the office, one scan",
+            room_per_scan,
+            NUMPY_PEER,
+            numpy_room.wall_s / len(numpy_room.time_s),
+            same,
+        ),
         BenchResult(
             "guidance controller, one step",
             best_time(step),
@@ -180,14 +225,14 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
             per_scan,
             peer="real time (75 Hz)",
             peer_seconds=scan_s,
-            note=f"{scan_s / per_scan:.1f}x real time (goal >= 20x); per scan: {parts}",
+            note=f"{scan_s / per_scan:.1f}x real time (goal >= 40x); per scan: {parts}",
         ),
         BenchResult(
             f"closed loop in the office with 3 walkers, one scan ({room.duration_s:.1f} s)",
             room_per_scan,
             peer="real time (75 Hz)",
             peer_seconds=scan_s,
-            note=f"{scan_s / room_per_scan:.1f}x real time; per scan: {room_parts}",
+            note=f"{scan_s / room_per_scan:.1f}x real time (goal >= 10x); per scan: {room_parts}",
         ),
     ]
 
@@ -228,15 +273,26 @@ def _estimator_benchmarks(human: HumanModel) -> list[BenchResult]:
         for scan in scans:
             tracker.step(scan)
 
+    from estimation.legs import detect_legs
+
+    detection = best_time(lambda: [detect_legs(scan) for scan in scans], repeat=3) / len(scans)
+    with numpy_reference():
+        numpy_detection = best_time(lambda: [detect_legs(scan) for scan in scans], repeat=3) / len(
+            scans
+        )
     per_scan = best_time(track_all, repeat=3, number=1) / len(scans)
+    with numpy_reference():
+        numpy_per_scan = best_time(track_all, repeat=3, number=1) / len(scans)
     results = [
         BenchResult(
-            "estimator, one scan (detect + track + stage)",
+            "estimator, one scan, one person (181 beams)",
             per_scan,
             peer="LMS200 scan (13.3 ms)",
             peer_seconds=spec.scan_time_s,
-            note="goal <= 0.2 ms",
-        )
+            note="goal <= 0.1 ms a person",
+        ),
+        BenchResult("estimator, one scan", per_scan, NUMPY_PEER, numpy_per_scan, SAME_RESULT),
+        BenchResult("  leg detection", detection, NUMPY_PEER, numpy_detection, SAME_RESULT),
     ]
     try:
         from filterpy.kalman import KalmanFilter
@@ -268,7 +324,15 @@ def _estimator_benchmarks(human: HumanModel) -> list[BenchResult]:
             best_time(ours),
             peer="filterpy KalmanFilter",
             peer_seconds=best_time(theirs),
-            note="same matrices; the tests check they agree to 1e-12",
+            note="same matrices; the tests check they agree to 1e-12; goal <= 1/5",
+        )
+    )
+    with numpy_reference():
+        leg = LegFilter(np.array([2.0, 0.0]), 0.0, parameters)
+        numpy_step = best_time(ours)
+    results.append(
+        BenchResult(
+            "KF predict + update", results[-1].seconds, NUMPY_PEER, numpy_step, "the same to 1e-12"
         )
     )
     return results
@@ -397,14 +461,26 @@ def _laser_benchmarks(human: HumanModel) -> list[BenchResult]:
     worst = float(np.abs(mine[both] - theirs[both]).max()) if both.any() else float("nan")
     agree = f"{int(both.sum())} common hits agree to {worst * 1e3:.3g} mm"
     scan_s = best_time(ours)
+    with numpy_reference():
+        numpy_scan_s = best_time(ours)
+    sections = sectioner.sections(q, robot.laser_height_m)
+    segments = np.concatenate([sections["left"].segments, sections["right"].segments])
+    cut_s = best_time(lambda: sectioner.sections(q, robot.laser_height_m))
+    cast_s = best_time(lambda: scanner.true_ranges(pose, segments))
+    with numpy_reference():
+        numpy_cut_s = best_time(lambda: sectioner.sections(q, robot.laser_height_m))
+        numpy_cast_s = best_time(lambda: scanner.true_ranges(pose, segments))
     return [
         BenchResult(
             "laser scan with sections (181 beams)",
             scan_s,
             peer="trimesh ray casting",
             peer_seconds=best_time(peer, repeat=3),
-            note=f"goal <= 0.5 ms; {agree}",
+            note=f"goal <= 0.1 ms; {agree}",
         ),
+        BenchResult("laser scan with sections", scan_s, NUMPY_PEER, numpy_scan_s, SAME_RESULT),
+        BenchResult("  the leg cut (FK + sections)", cut_s, NUMPY_PEER, numpy_cut_s, SAME_RESULT),
+        BenchResult("  the ray cast", cast_s, NUMPY_PEER, numpy_cast_s, SAME_RESULT),
         BenchResult(
             "laser scan, real time",
             scan_s,

@@ -21,9 +21,8 @@ def _text(rows: list[dict[str, object]]) -> str:
 
 
 @pytest.fixture(scope="module")
-def rows(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, object]]:
-    cache = tmp_path_factory.mktemp("swings")
-    rows, timings = evaluate(2, CONTROLLERS, seed=11, workers=1, cache_dir=str(cache))
+def rows(swing_folder: str) -> list[dict[str, object]]:
+    rows, timings = evaluate(2, CONTROLLERS, seed=11, workers=1, cache_dir=swing_folder)
     assert [(t["trial"], t["controller"]) for t in timings] == [
         (r["trial"], r["controller"]) for r in rows
     ]

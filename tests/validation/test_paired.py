@@ -55,11 +55,12 @@ def test_pairs_are_counted_by_trial_and_controller() -> None:
         paired_rates(a, b, rates=("blocking",))
 
 
-def test_the_oracle_and_a_landing_rule_meet_the_trackers_trials(tmp_path: Path) -> None:
-    cache = str(tmp_path)
-    tracker, _ = evaluate(1, ("guidance",), seed=5, cache_dir=cache)
-    oracle, _ = evaluate(1, ("guidance",), seed=5, cache_dir=cache, estimator="oracle")
-    change, _ = evaluate(1, ("guidance",), seed=5, cache_dir=cache, landing_rule="change")
+def test_the_oracle_and_a_landing_rule_meet_the_trackers_trials(swing_folder: str) -> None:
+    # The first trial of the evaluation tests' seed, with their swings (one walker solved once).
+    cache = swing_folder
+    tracker, _ = evaluate(1, ("guidance",), seed=11, cache_dir=cache)
+    oracle, _ = evaluate(1, ("guidance",), seed=11, cache_dir=cache, estimator="oracle")
+    change, _ = evaluate(1, ("guidance",), seed=11, cache_dir=cache, landing_rule="change")
     assert [r["estimator"] for r in (*tracker, *oracle, *change)] == [
         "tracker",
         "oracle",

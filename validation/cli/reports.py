@@ -187,7 +187,7 @@ def _run_report(args: argparse.Namespace) -> int:
         return _run_gait_report(args, speeds, heights)
     import numpy as np
 
-    from biped.swing import SwingCache
+    from biped.swing import SwingCache, default_cache_folder
     from robot.laser import LaserSpec
     from validation.compare.estimator import (
         run_estimator_rates,
@@ -213,7 +213,7 @@ def _run_report(args: argparse.Namespace) -> int:
         if not path.exists():
             raise ValueError(f"--real-log: no such file or folder: {path}")
     progress = ProgressBar()
-    cache = SwingCache()
+    cache = SwingCache(default_cache_folder())
     own_rate = LaserSpec.preset(args.spec).rate_hz
     others = [rate for rate in dict.fromkeys(rates) if not math.isclose(rate, own_rate)]
     by_rate: dict[float, list[dict[str, EstimatorRun]]] = {rate: [] for rate in others}
@@ -316,7 +316,7 @@ def _numbers(option: str, text: str, low: float, high: float, unit: str) -> list
 def _run_gait_report(args: argparse.Namespace, speeds: list[float], heights: list[float]) -> int:
     from biped.gait import COMFORTABLE_SPEED_MPS, GaitParameters
     from biped.model import HumanModel
-    from biped.swing import SwingCache
+    from biped.swing import SwingCache, default_cache_folder
     from biped.walk import Walker
     from robot.model import PowerBot
     from validation.cli.arguments import DEFAULT_HEIGHT_M, DEFAULT_MASS_KG
@@ -332,7 +332,7 @@ def _run_gait_report(args: argparse.Namespace, speeds: list[float], heights: lis
     walks = list(dict.fromkeys((round(h, 6), round(v, 6)) for h, v in walks))
     normative = load_normative()
     plane = PowerBot.load().laser_height_m
-    cache = SwingCache()
+    cache = SwingCache(default_cache_folder())
     progress = ProgressBar()
     figures, trajectories, humans = [], [], []
     for k, (height, speed) in enumerate(walks):

@@ -292,14 +292,14 @@ def _scan_crowd(
     args: argparse.Namespace, spec: LaserSpec, scene: Scene, start: BaseState, rng: Any
 ) -> list[LoggedScan]:
     """The scene's crowd routes walked by subjects drawn from ``rng``, scanned."""
-    from biped.swing import SwingCache
+    from biped.swing import SwingCache, default_cache_folder
     from robot.survey import OdometryNoise, scan_crowd
     from validation.run.crowd import LEAD_IN_S, ROUTES, crowd_walks
 
     if args.gait is not None:
         raise ValueError("--gait is one walk; with --walkers the scene's routes are walked")
     routes = "empty" if args.scene not in ROUTES else args.scene
-    walks = crowd_walks(routes, args.walkers, rng, cache=SwingCache())
+    walks = crowd_walks(routes, args.walkers, rng, cache=SwingCache(default_cache_folder()))
     odometry = OdometryNoise() if args.odometry_noise else None
     scans = scan_crowd(walks, spec, start, rng, scene=scene, odometry=odometry, depart_s=LEAD_IN_S)
     seen = sum(int(s.beams_on.sum() > 0) for s in scans)

@@ -41,6 +41,7 @@ import numpy as np
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
 from biped.gait import SIDES
 from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
+from biped.section import sectioner_for
 from biped.trajectory import Q_COLUMNS, PlacedWalk
 from common.planar import to_frame, to_world
 from control import Command, ControlEvent, Controller, Situation, make_controller
@@ -417,7 +418,7 @@ def subject(height_m: float, mass_kg: float) -> tuple[HumanModel, LegSectioner]:
     scratch that every call overwrites first, so a run gives the same bytes with a warm cache.
     """
     human = HumanModel.for_subject(height_m, mass_kg)
-    return human, LegSectioner(human)
+    return human, sectioner_for(human)
 
 
 def run_encounter(
