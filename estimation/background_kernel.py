@@ -177,7 +177,7 @@ def since_scored(
         for di in range(-1, 2):
             for dj in range(-1, 2):
                 key = ((ix + di) << 32) | (iy + dj)
-                where = min(np.searchsorted(keys, key), cells - 1)
+                where = min(int(np.searchsorted(keys, key)), cells - 1)
                 if keys[where] == key and score[where] >= least and since[where] < out[i]:
                     out[i] = since[where]
     return out
