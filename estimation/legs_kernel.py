@@ -122,13 +122,7 @@ def detect(
             ranges, valid, index[lo], index[hi - 1], lo, hi, near_ranges, jump_m
         ):
             continue  # seen through a gap: a piece of something behind
-        mx = 0.0
-        my = 0.0
-        for i in range(lo, hi):
-            mx += points[i, 0]
-            my += points[i, 1]
-        mx /= n
-        my /= n
+        mx, my = _mean_point(points, lo, hi)
         bx, by = mx - x0, my - y0
         distance = math.hypot(bx, by)
         radius = min(max(width / 2, radius_low_m), radius_high_m)
@@ -207,13 +201,7 @@ def _straight(points: np.ndarray, lo: int, hi: int, line_m: float) -> bool:
     n = hi - lo
     if n < 3:
         return True
-    mx = 0.0
-    my = 0.0
-    for i in range(lo, hi):
-        mx += points[i, 0]
-        my += points[i, 1]
-    mx /= n
-    my /= n
+    mx, my = _mean_point(points, lo, hi)
     sxx = 0.0
     syy = 0.0
     sxy = 0.0
@@ -225,3 +213,14 @@ def _straight(points: np.ndarray, lo: int, hi: int, line_m: float) -> bool:
     half = 0.5 * (sxx + syy)
     smallest = max(half - math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy), 0.0)
     return 2.0 * math.sqrt(smallest) / math.sqrt(n) <= line_m
+
+
+@numba.njit(cache=True, nogil=True)
+def _mean_point(points: np.ndarray, lo: int, hi: int) -> tuple[float, float]:
+    """The mean of points lo..hi, summed row after row as numpy's mean over axis 0 sums."""
+    mx = 0.0
+    my = 0.0
+    for i in range(lo, hi):
+        mx += points[i, 0]
+        my += points[i, 1]
+    return mx / (hi - lo), my / (hi - lo)

@@ -68,29 +68,14 @@ def cast(
             continue
         first = max(math.ceil((low - start) / increment - 1e-9), 0)
         last = min(math.floor((high - start) / increment + 1e-9), beams - 1)
-        ex, ey = bx - ax, by - ay
-        for b in range(first, last + 1):
-            dx, dy = directions[b, 0], directions[b, 1]
-            denominator = dx * ey - dy * ex
-            t = (ax * ey - ay * ex) / denominator
-            u = (ax * dy - ay * dx) / denominator
-            if t > 0.0 and u >= 0.0 and u <= 1.0 and math.isfinite(t) and t < ranges[b]:
-                ranges[b] = t
-                hit[b] = s
+        _cast_segment(s, ax, ay, bx - ax, by - ay, directions, first, last, ranges, hit)
     for s in range(len(segments)):
         if not wrapped[s]:
             continue
         ax, ay = segments[s, 0, 0] - ox, segments[s, 0, 1] - oy
-        ex = segments[s, 1, 0] - segments[s, 0, 0]
+        ex = segments[s, 1, 0] - segments[s, 0, 0]  # as the numpy form's dense cast takes it
         ey = segments[s, 1, 1] - segments[s, 0, 1]
-        for b in range(beams):
-            dx, dy = directions[b, 0], directions[b, 1]
-            denominator = dx * ey - dy * ex
-            t = (ax * ey - ay * ex) / denominator
-            u = (ax * dy - ay * dx) / denominator
-            if t > 0.0 and u >= 0.0 and u <= 1.0 and math.isfinite(t) and t < ranges[b]:
-                ranges[b] = t
-                hit[b] = s
+        _cast_segment(s, ax, ay, ex, ey, directions, 0, beams - 1, ranges, hit)
     # Circles: t = d·(c - o) ∓ sqrt(r² - (d × (c - o))²), the nearest per beam.
     count = len(segments)
     for b in range(beams):
@@ -113,6 +98,34 @@ def cast(
             ranges[b] = nearest
             hit[b] = count + index
     return ranges, hit, directions
+
+
+@numba.njit(cache=True, nogil=True)
+def _cast_segment(
+    s: int,
+    ax: float,
+    ay: float,
+    ex: float,
+    ey: float,
+    directions: np.ndarray,
+    first: int,
+    last: int,
+    ranges: np.ndarray,
+    hit: np.ndarray,
+) -> None:
+    """Segment s (from a, along e, relative to the sensor) against beams first..last.
+
+    o + t d = a + u e: t = (a × e) / (d × e), u = (a × d) / (d × e); a hit when t > 0 and
+    0 ≤ u ≤ 1, kept when nearer than the beam's nearest so far (the first of equals).
+    """
+    for b in range(first, last + 1):
+        dx, dy = directions[b, 0], directions[b, 1]
+        denominator = dx * ey - dy * ex
+        t = (ax * ey - ay * ex) / denominator
+        u = (ax * dy - ay * dx) / denominator
+        if t > 0.0 and u >= 0.0 and u <= 1.0 and math.isfinite(t) and t < ranges[b]:
+            ranges[b] = t
+            hit[b] = s
 
 
 @numba.njit(cache=True, nogil=True)

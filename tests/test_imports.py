@@ -90,3 +90,23 @@ def test_no_import_runs_upward(package: str) -> None:
         if path.suffix in (".py", ".pyi") and (bad := _imported_packages(path) & above)
     }
     assert upward == set()
+
+
+def test_numba_loads_only_when_a_compiled_path_first_runs() -> None:
+    # The CLI, every package face and the modules with kernels import without numba (its
+    # import costs about a second); the first cut, cast, detection or filter step loads it.
+    probe = textwrap.dedent("""
+        import sys
+        import validation.cli, biped.section, robot.laser, estimation.tracker, common.kernels
+        for package in ("world", "estimation", "control"):
+            module = __import__(package)
+            for name in module.__all__:
+                getattr(module, name)
+        before = "numba" in sys.modules
+        import numpy as np
+        from estimation.kalman import LegFilter
+        LegFilter(np.zeros(2), 0.0).predict(0.1)
+        print(before, "numba" in sys.modules)
+    """)
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert done.stdout.split() == ["False", "True"]
