@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped.errors import GaitInfeasible
 from biped.model import HumanModel
 from biped.swing.model import SegmentParameters
 from biped.swing.problem import (
@@ -52,7 +53,9 @@ class SwingCache:
 
     Args:
         folder: If given, solutions are also stored there (one ``.npz`` per key, written
-            atomically) and found again by later processes.
+            atomically) and found again by later processes; so are the specs IPOPT found no
+            swing for (``.infeasible.json``, its status), which are as deterministic: a walker
+            that falls back to another swing does not pay the failed solve again.
         max_entries: In-memory entries kept, least recently used dropped first.
 
     Attributes:
@@ -66,6 +69,7 @@ class SwingCache:
         self.folder = Path(folder) if folder is not None else None
         self.max_entries = max_entries
         self._entries: OrderedDict[str, SwingSolution] = OrderedDict()
+        self._infeasible: dict[str, str] = {}  # specs IPOPT found no swing for: its status
         self.hits = 0
         self.misses = 0
 
@@ -96,16 +100,41 @@ class SwingCache:
             self.hits += 1
             self._entries.move_to_end(key)
             return self._entries[key]
+        status = self._infeasible.get(key) or self._load_infeasible(key)
+        if status is not None:  # solved before, and IPOPT found no swing: the same again
+            self.hits += 1
+            self._infeasible[key] = status
+            raise GaitInfeasible(status, spec)
         stored = self._load(key, segments, spec)
         if stored is not None:
             self.hits += 1
             self._remember(key, stored)
             return stored
         self.misses += 1
-        solution = solve_swing(build_swing_problem(segments, spec))
+        try:
+            solution = solve_swing(build_swing_problem(segments, spec))
+        except GaitInfeasible as err:
+            self._infeasible[key] = err.status
+            self._store_infeasible(key, err.status)
+            raise
         self._remember(key, solution)
         self._store(key, solution)
         return solution
+
+    def _load_infeasible(self, key: str) -> str | None:
+        """IPOPT's status for a spec it found no swing for, if the folder holds one."""
+        path = self._infeasible_path(key)
+        if path is None or not path.is_file():
+            return None
+        return str(json.loads(path.read_text())["status"])
+
+    def _store_infeasible(self, key: str, status: str) -> None:
+        path = self._infeasible_path(key)
+        if path is not None:
+            write_atomic(path, json.dumps({"status": status}))
+
+    def _infeasible_path(self, key: str) -> Path | None:
+        return None if self.folder is None else self.folder / f"swing-{key}.infeasible.json"
 
     def __len__(self) -> int:
         return len(self._entries)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -142,6 +143,37 @@ def test_cache_answers_a_repeated_spec_without_solving(
     np.testing.assert_array_equal(reread.torque_nm, first.torque_nm)
     assert len(list(tmp_path.glob("swing-*.npz"))) == 1
     assert not list(tmp_path.glob(".*"))  # no temporary files left
+
+
+def test_cache_remembers_a_spec_ipopt_found_no_swing_for(
+    segments: SegmentParameters, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import biped.swing.cache as cache_module
+    from biped.errors import GaitInfeasible
+
+    solves: list[SwingSpec] = []
+
+    def infeasible(problem):  # type: ignore[no-untyped-def]
+        solves.append(problem.spec)
+        raise GaitInfeasible("Infeasible_Problem_Detected", problem.spec)
+
+    monkeypatch.setattr(cache_module, "solve_swing", infeasible)
+    spec = SwingSpec(step_from_m=0.6, step_to_m=0.6, swing_time_s=0.45, hip_travel_m=0.48)
+    cache = SwingCache(folder=tmp_path)
+    for _ in range(3):
+        with pytest.raises(GaitInfeasible, match="Infeasible_Problem_Detected"):
+            cache.solve(segments, spec)
+    assert len(solves) == 1 and (cache.misses, cache.hits) == (1, 2)
+    # A new process reads the failure from the folder and does not solve again either.
+    with pytest.raises(GaitInfeasible) as raised:
+        SwingCache(folder=tmp_path).solve(segments, spec)
+    assert raised.value.status == "Infeasible_Problem_Detected" and raised.value.parameters == spec
+    assert len(solves) == 1
+    assert [p.name.endswith(".infeasible.json") for p in tmp_path.iterdir()] == [True]
+    # Another spec is solved (and fails) on its own.
+    with pytest.raises(GaitInfeasible):
+        cache.solve(segments, dataclasses.replace(spec, step_to_m=0.61))
+    assert len(solves) == 2
 
 
 def test_same_problem_gives_identical_solutions(segments: SegmentParameters) -> None:
