@@ -166,7 +166,7 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
 
     cache = SwingCache()
     run_encounter(scenario(), "guidance", seed=0, cache=cache)  # solves the swings once
-    record = run_encounter(scenario(), "guidance", seed=0, cache=cache)
+    record = _fastest(lambda: run_encounter(scenario(), "guidance", seed=0, cache=cache))
     estimates = [e for e in _estimates(record) if e is not None]
     controller = VoluntaryGuidance()
     goal = record.goal_xy
@@ -186,12 +186,12 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
     parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in record.timings.items())
     office = scenario("head-on", scene="office", walkers=3)
     run_encounter(office, "guidance", seed=0, cache=cache)  # the walkers' walks, once
-    room = run_encounter(office, "guidance", seed=0, cache=cache)
+    room = _fastest(lambda: run_encounter(office, "guidance", seed=0, cache=cache))
     room_per_scan = room.wall_s / len(room.time_s)
     room_parts = ", ".join(f"{k} {v * 1e3:.2f} ms" for k, v in room.timings.items())
     with numpy_reference():
-        numpy_record = run_encounter(scenario(), "guidance", seed=0, cache=cache)
-        numpy_room = run_encounter(office, "guidance", seed=0, cache=cache)
+        numpy_record = _fastest(lambda: run_encounter(scenario(), "guidance", seed=0, cache=cache))
+        numpy_room = _fastest(lambda: run_encounter(office, "guidance", seed=0, cache=cache))
     same = (
         "the same run"
         if np.array_equal(numpy_record.robot, record.robot)
@@ -235,6 +235,11 @@ def _closed_loop_benchmarks() -> list[BenchResult]:
             note=f"{scan_s / room_per_scan:.1f}x real time (goal >= 10x); per scan: {room_parts}",
         ),
     ]
+
+
+def _fastest(run: Callable[[], EncounterRecord], rounds: int = 3) -> EncounterRecord:
+    """The fastest of a few runs of the same encounter (the least disturbed by the machine)."""
+    return min((run() for _ in range(rounds)), key=lambda record: record.wall_s)
 
 
 def _estimates(record: EncounterRecord) -> list[PedestrianEstimate | None]:
