@@ -351,42 +351,16 @@ class PersonInitiator:
         longest_miss = max((1.0 - p.min_hit_fraction) * p.window_s, 1e-9)
         # The oldest hypotheses choose first.
         order = sorted(self._hypotheses, key=lambda h: h.times[0])
-        if resolve_compiled(compiled):
-            choices = self._match(time_s, order, mids, first, second, singles)
-            for hypothesis, k in zip(order, choices, strict=True):
-                if k >= 0:
-                    used[k] = True
-                    a, b, _, members = pairs[k]
-                    hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
-                    hypothesis.trim(time_s - p.window_s, time_s - p.replay_s)
-                    kept.append(hypothesis)
-                elif time_s - hypothesis.times[-1] <= longest_miss:
-                    kept.append(hypothesis)
-            order = []
-        for hypothesis in order:
-            elapsed = time_s - hypothesis.times[-1]
-            gate = p.max_speed_mps * elapsed + p.jump_slack_m
-            if len(pairs):
-                distance = np.hypot(*(mids - hypothesis.midpoints[-1]).T)
-                distance[used | (singles != hypothesis.single)] = np.inf
-                if not hypothesis.single:
-                    reach = p.max_leg_speed_mps * elapsed + p.jump_slack_m
-                    distance[_leg_jump(first, second, hypothesis.pairs[-1]) > reach] = np.inf
-                travel = hypothesis.midpoints[-1] - hypothesis.midpoints[0]
-                length = float(np.hypot(*travel))
-                if length >= p.min_travel_m / 2:
-                    jump = mids - hypothesis.midpoints[-1]
-                    lateral = np.abs(travel[0] * jump[:, 1] - travel[1] * jump[:, 0]) / length
-                    distance[lateral > p.max_lateral_jump_m] = np.inf
-                k = int(np.argmin(distance))
-                if distance[k] <= gate:
-                    used[k] = True
-                    a, b, _, members = pairs[k]
-                    hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
-                    hypothesis.trim(time_s - p.window_s, time_s - p.replay_s)
-                    kept.append(hypothesis)
-                    continue
-            if elapsed <= longest_miss:
+        match = self._match if resolve_compiled(compiled) else self._match_numpy
+        choices = match(time_s, order, mids, first, second, singles)
+        for hypothesis, k in zip(order, choices, strict=True):
+            if k >= 0:
+                used[k] = True
+                a, b, _, members = pairs[k]
+                hypothesis.add(time_s, a, b, members, tuple(candidates[i] for i in members))
+                hypothesis.trim(time_s - p.window_s, time_s - p.replay_s)
+                kept.append(hypothesis)
+            elif time_s - hypothesis.times[-1] <= longest_miss:
                 kept.append(hypothesis)
         for k in np.nonzero(~used)[0]:
             a, b, single, members = pairs[k]
@@ -427,7 +401,10 @@ class PersonInitiator:
         second: np.ndarray,
         singles: np.ndarray,
     ) -> np.ndarray:
-        """The pair each hypothesis takes (-1: none), compiled (:mod:`.initiation_kernel`)."""
+        """The pair each hypothesis takes (-1: none), greedily, oldest first, compiled.
+
+        :mod:`estimation.initiation_kernel`; :meth:`_match_numpy` is its reference.
+        """
         from estimation.initiation_kernel import match
 
         p = self.parameters
@@ -452,6 +429,41 @@ class PersonInitiator:
             p.min_travel_m,
             p.max_lateral_jump_m,
         )
+
+    def _match_numpy(
+        self,
+        time_s: float,
+        order: list[_Hypothesis],
+        mids: np.ndarray,
+        first: np.ndarray,
+        second: np.ndarray,
+        singles: np.ndarray,
+    ) -> np.ndarray:
+        """The pair each hypothesis takes (-1: none), in numpy: the kernel's reference."""
+        p = self.parameters
+        chosen = np.full(len(order), -1, dtype=np.int64)
+        used = np.zeros(len(mids), dtype=bool)
+        for h, hypothesis in enumerate(order):
+            if not len(mids):
+                break
+            elapsed = time_s - hypothesis.times[-1]
+            gate = p.max_speed_mps * elapsed + p.jump_slack_m
+            distance = np.hypot(*(mids - hypothesis.midpoints[-1]).T)
+            distance[used | (singles != hypothesis.single)] = np.inf
+            if not hypothesis.single:
+                reach = p.max_leg_speed_mps * elapsed + p.jump_slack_m
+                distance[_leg_jump(first, second, hypothesis.pairs[-1]) > reach] = np.inf
+            travel = hypothesis.midpoints[-1] - hypothesis.midpoints[0]
+            length = float(np.hypot(*travel))
+            if length >= p.min_travel_m / 2:
+                jump = mids - hypothesis.midpoints[-1]
+                lateral = np.abs(travel[0] * jump[:, 1] - travel[1] * jump[:, 0]) / length
+                distance[lateral > p.max_lateral_jump_m] = np.inf
+            k = int(np.argmin(distance))
+            if distance[k] <= gate:
+                used[k] = True
+                chosen[h] = k
+        return chosen
 
     def _scan_bins_from(self, start_s: float) -> int:
         """How many 0.1 s bins the window's scans from ``start_s`` on fall in.
