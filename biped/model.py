@@ -33,7 +33,6 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import trimesh
 
 from biped.anthropometry import check_subject
 from biped.errors import FrameNotFound
@@ -55,6 +54,10 @@ from biped.source import (
     source_urdf_path,
 )
 from common.files import replace_folder, write_atomic
+from common.interrupts import interrupts_kept
+
+with interrupts_kept():  # trimesh's import would catch a Ctrl-C and lose it
+    import trimesh
 
 __all__ = [
     "FREE_JOINTS",

@@ -17,10 +17,13 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
-import trimesh
 
 from biped.errors import BipedError
 from biped.gait import SIDES
+from common.interrupts import interrupts_kept
+
+with interrupts_kept():  # trimesh's import would catch a Ctrl-C and lose it
+    import trimesh
 
 __all__ = [
     "FREE_JOINTS",

@@ -48,6 +48,13 @@ FORMULATION_VERSION = 2
 another formulation are not reused."""
 
 
+_NOT_THE_PROBLEMS = frozenset(
+    {"User_Requested_Stop", "NonIpopt_Exception_Thrown", "Insufficient_Memory", "Internal_Error",
+     "Unrecoverable_Exception", "unknown"}
+)  # fmt: skip
+"""IPOPT's endings that say nothing of the spec (a stop, a crash): never kept as infeasible."""
+
+
 class SwingCache:
     """Solved swings kept by (segment parameters, spec), in memory and optionally on disk.
 
@@ -114,8 +121,9 @@ class SwingCache:
         try:
             solution = solve_swing(build_swing_problem(segments, spec))
         except GaitInfeasible as err:
-            self._infeasible[key] = err.status
-            self._store_infeasible(key, err.status)
+            if err.status not in _NOT_THE_PROBLEMS:
+                self._infeasible[key] = err.status
+                self._store_infeasible(key, err.status)
             raise
         self._remember(key, solution)
         self._store(key, solution)

@@ -2,12 +2,8 @@
 
 from __future__ import annotations
 
-import contextlib
 import math
-import signal
-import threading
 import time
-from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +20,7 @@ from biped.swing.problem import (
     plantarflexion_rad,
     stance_ankle_motion,
 )
+from common.interrupts import noting_interrupts
 
 __all__ = ["SwingSolution", "SwingVerification", "solve_swing"]
 
@@ -276,32 +273,6 @@ class SwingSolution:
         return np.array(balances)
 
 
-@contextlib.contextmanager
-def _interrupts() -> Iterator[list[bool]]:
-    """Note a Ctrl-C that arrives while IPOPT runs (the list is non-empty then).
-
-    CasADi checks for signals inside the solver and turns the KeyboardInterrupt into
-    ``NonIpopt_Exception_Thrown``; without this note the walk would be blamed. Only where
-    Ctrl-C raises KeyboardInterrupt as usual (the main thread, Python's own handler).
-    """
-    noted: list[bool] = []
-    if threading.current_thread() is not threading.main_thread() or (
-        signal.getsignal(signal.SIGINT) is not signal.default_int_handler
-    ):
-        yield noted
-        return
-
-    def note(signum: int, frame: object) -> None:
-        noted.append(True)
-        raise KeyboardInterrupt
-
-    signal.signal(signal.SIGINT, note)
-    try:
-        yield noted
-    finally:
-        signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
 def solve_swing(problem: SwingProblem, *, accept_acceptable: bool = False) -> SwingSolution:
     """Solve a built problem.
 
@@ -313,7 +284,7 @@ def solve_swing(problem: SwingProblem, *, accept_acceptable: bool = False) -> Sw
         GaitInfeasible: When IPOPT ends otherwise; carries the status and the spec.
     """
     start = time.perf_counter()
-    with _interrupts() as interrupted:
+    with noting_interrupts() as interrupted:
         try:
             solution = problem.opti.solve()
             stats = problem.opti.stats()

@@ -176,6 +176,30 @@ def test_cache_remembers_a_spec_ipopt_found_no_swing_for(
     assert len(solves) == 2
 
 
+@pytest.mark.parametrize("status", ["User_Requested_Stop", "NonIpopt_Exception_Thrown"])
+def test_cache_does_not_remember_a_solve_that_was_stopped_or_crashed(
+    status: str, segments: SegmentParameters, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Such an ending says nothing of the spec: the next walk must solve it again.
+    import biped.swing.cache as cache_module
+    from biped.errors import GaitInfeasible
+
+    solves: list[SwingSpec] = []
+
+    def stopped(problem):  # type: ignore[no-untyped-def]
+        solves.append(problem.spec)
+        raise GaitInfeasible(status, problem.spec)
+
+    monkeypatch.setattr(cache_module, "solve_swing", stopped)
+    spec = SwingSpec(step_from_m=0.6, step_to_m=0.6, swing_time_s=0.45, hip_travel_m=0.48)
+    cache = SwingCache(folder=tmp_path)
+    for _ in range(2):
+        with pytest.raises(GaitInfeasible, match=status):
+            cache.solve(segments, spec)
+    assert len(solves) == 2 and cache.misses == 2
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_same_problem_gives_identical_solutions(segments: SegmentParameters) -> None:
     spec = SwingSpec(step_from_m=0.5, step_to_m=0.5, swing_time_s=0.45, hip_travel_m=0.4)
     a = solve_swing(build_swing_problem(segments, spec))
