@@ -49,11 +49,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from biped.gait import GaitParameters
+from biped.pedestrian.perception import Perception, RobotSighting
 from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
 from common.motion import closest_approach
 
 __all__ = [
+    "DECISION_MODELS",
     "MIN_STEP_WIDTH_M",
     "PedestrianDecision",
     "PedestrianParameters",
@@ -64,6 +66,12 @@ __all__ = [
 
 MIN_STEP_WIDTH_M = 0.05
 """The inside foot of a dodge lands at least this far beside the stance foot's line [m]."""
+
+DECISION_MODELS = ("seed", "mpd")
+"""The walkers' decision models by name: ``seed`` is :class:`ReactivePedestrian` (the seed's
+hypothesis: it decides at its landings, reading the robot's turning), ``mpd`` the minimal
+predicted distance regulation of :mod:`biped.pedestrian.mpd` (Olivier et al. 2012, 2013),
+walked by :class:`~biped.pedestrian.steering.SteeringPedestrian`."""
 
 RIGHT, LEFT = -1, 1
 """Sides in the pedestrian's frame (y to its left): its right is −1, its left +1."""
@@ -95,6 +103,11 @@ class PedestrianParameters:
         redecide: May re-decide at later landings when its side is blocked (the dance).
         walk_distance_m: It stops after walking this far along its initial direction [m],
             in [1, 50].
+        model: Its decision model, one of :data:`DECISION_MODELS`; the fields above are the
+            ``seed`` model's, but for ``p_right``, ``reaction_distance_m``, ``ambiguity_m``
+            and ``walk_distance_m``, which every model reads.
+        latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
+            long ago (0: at once, the seed's reading; people: ~0.15 s and more).
     """
 
     p_comply: float = 0.8
@@ -107,6 +120,8 @@ class PedestrianParameters:
     max_shift_per_step_m: float = 0.25
     redecide: bool = True
     walk_distance_m: float = 9.0
+    model: str = "seed"
+    latency_s: float = 0.0
 
     def __post_init__(self) -> None:
         check_in_range("p_comply", self.p_comply, 0.0, 1.0)
@@ -118,23 +133,11 @@ class PedestrianParameters:
         check_in_range("clearance_m", self.clearance_m, 0.2, 3.0, "m")
         check_in_range("max_shift_per_step_m", self.max_shift_per_step_m, 0.0, 0.5, "m")
         check_in_range("walk_distance_m", self.walk_distance_m, 1.0, 50.0, "m")
-
-
-@dataclass(frozen=True)
-class RobotSighting:
-    """The robot as the pedestrian sees it at one instant (true pose, no sensor).
-
-    Attributes:
-        time_s: When [s].
-        xy: Turning centre in the world [m].
-        velocity: Velocity in the world [m/s].
-        turn_rate_radps: How fast it turns, anticlockwise [rad/s].
-    """
-
-    time_s: float
-    xy: np.ndarray
-    velocity: np.ndarray
-    turn_rate_radps: float = 0.0
+        if self.model not in DECISION_MODELS:
+            raise ValueError(
+                f"model must be one of {', '.join(DECISION_MODELS)}, got {self.model!r}"
+            )
+        check_in_range("latency_s", self.latency_s, 0.0, 1.0, "s")
 
 
 @dataclass(frozen=True)
@@ -153,6 +156,12 @@ class PedestrianDecision:
         offset_m: Predicted lateral offset of the robot at the closest approach, positive to
             the pedestrian's left [m].
         shift_m: The sideways shift given to the next step, positive to the left [m].
+        heading_change_rad: The turn given to the next step, anticlockwise [rad] (the
+            steering models; the seed's walker keeps its heading).
+        speed_factor: The next step's length over the gait's (the steering models; 1: its
+            gait's).
+        mpd_m: The minimal predicted distance when deciding [m] (the steering models; NaN:
+            not computed).
     """
 
     time_s: float
@@ -164,6 +173,9 @@ class PedestrianDecision:
     cue_mps: float
     offset_m: float
     shift_m: float
+    heading_change_rad: float = 0.0
+    speed_factor: float = 1.0
+    mpd_m: float = math.nan
 
 
 @dataclass
@@ -187,9 +199,11 @@ class ReactivePedestrian:
     side: int = 0
     dances: int = 0
     walk: LiveWalk = field(init=False)
-    _sighting: RobotSighting | None = field(init=False, default=None)
+    perception: Perception = field(init=False)
+    _last_seen_s: float = field(init=False, default=-math.inf)
 
     def __post_init__(self) -> None:
+        self.perception = Perception(self.parameters.latency_s)
         gait = self.walker.gait
         self.walk = LiveWalk(
             self.walker,
@@ -205,7 +219,14 @@ class ReactivePedestrian:
 
     def see(self, sighting: RobotSighting) -> None:
         """Record where the robot is now (called at every simulation step)."""
-        self._sighting = sighting
+        self.perception.see(sighting)
+        self._last_seen_s = sighting.time_s
+
+    def _seen(self, time_s: float | None) -> tuple[RobotSighting | None, float]:
+        """The sighting acted on at ``time_s`` (default: the last one's time), and that time."""
+        now = self._last_seen_s if time_s is None else time_s
+        percept = self.perception.at(now)
+        return (None if percept is None else percept.seen), now
 
     def configuration(self, time_s: float) -> np.ndarray:
         """The whole-body configuration at ``time_s``, deciding first if a foot has landed.
@@ -242,20 +263,20 @@ class ReactivePedestrian:
         from its turning. A robot that keeps a straight path across the walker's shows no cue
         — its path is in the collision prediction already.
         """
-        last = self._sighting
+        last, now = self._seen(time_s)
         if last is None:
             return 0.0
-        _, _, left = self._frame(last.time_s if time_s is None else time_s)
+        _, _, left = self._frame(now)
         velocity = np.asarray(last.velocity, dtype=float)
         turning = last.turn_rate_radps * np.array([-velocity[1], velocity[0]])
         return float(self.parameters.anticipation_s * turning @ left)
 
     def predicted_offset(self, time_s: float | None = None) -> tuple[bool, float]:
         """Whether the robot is on a collision course, and its offset at the closest approach."""
-        robot = self._sighting
+        robot, now = self._seen(time_s)
         if robot is None:
             return False, math.inf
-        here, forward, left = self._frame(robot.time_s if time_s is None else time_s)
+        here, forward, left = self._frame(now)
         relative = robot.xy - here
         distance = float(np.hypot(*relative))
         velocity = forward * self.gait.speed_mps

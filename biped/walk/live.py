@@ -94,6 +94,14 @@ class LiveWalk:
             out.append((swing.side, self.to_world(swing.target_pose.xy), land))
         return out
 
+    def feet_xy(self, time_s: float) -> dict[str, np.ndarray]:
+        """Where each foot last stood at ``time_s``: its latest landing, or its start [m]."""
+        feet = {side: self.to_world(pose.xy) for side, pose in self._placer.initial.items()}
+        for side, xy, land in self.foot_placements():
+            if land <= time_s + 1e-9:
+                feet[side] = xy
+        return feet
+
     def to_world(self, xy: np.ndarray) -> np.ndarray:
         """A point of the walker's frame in the world [m]."""
         pose = (float(self.origin_xy[0]), float(self.origin_xy[1]), self.heading_rad)

@@ -72,6 +72,10 @@ class Walker:
             [0.01, 1]: the laser's, which :class:`robot.PowerBot` reads from its URDF (0.1 m,
             the seed's); ``biped`` cannot import ``robot``, so callers pass it.
         stance_knee: The stance knee's flexion (see the attribute); ``None``: straight.
+        swing_quantum_m: The step lengths a swing OCP is solved for are rounded to this [m],
+            in [1e-6, 0.01] (1 µm: equal steps reached by different sums share a cache entry;
+            a walker that turns at will, whose swings start at any distance, takes 5 mm: the
+            swing then starts up to half of it from its foot, and its OCPs repeat).
         push_off: The stance heel rise and the toe-off knee (see the attribute); ``None``:
             the plain ballistic swing, the stance foot flat until toe-off.
 
@@ -107,8 +111,11 @@ class Walker:
         section_height_m: float = 0.1,
         stance_knee: StanceKnee | None = _STANCE_KNEE,
         push_off: PushOff | None = _PUSH_OFF,
+        swing_quantum_m: float = 1e-6,
     ) -> None:
         check_in_range("rate_hz", rate_hz, 50.0, 1000.0, "Hz")
+        check_in_range("swing_quantum_m", swing_quantum_m, 1e-6, 0.01, "m")
+        self.swing_quantum_m = float(swing_quantum_m)
         check_in_range("ik_iterations", ik_iterations, 1, 20)
         self.human = human
         self.gait = gait
@@ -210,7 +217,12 @@ class Walker:
 
     def _swing_spec(self, step_from_m: float, step_to_m: float) -> SwingSpec:
         fraction = 1.0 - self.gait.double_support_fraction
-        # Rounded to 1 µm, so that equal steps reached by different sums share a cache entry.
+        # Rounded to 1 µm, so that equal steps reached by different sums share a cache entry
+        # (or to the coarser quantum asked).
+        quantum = self.swing_quantum_m
+        if quantum > 1e-6:
+            step_from_m = round(step_from_m / quantum) * quantum
+            step_to_m = round(step_to_m / quantum) * quantum
         step_from_m, step_to_m = round(step_from_m, 6), round(step_to_m, 6)
         extra: dict[str, Any] = (
             {}

@@ -70,6 +70,27 @@ def _add_crowd(parser: Any) -> None:
     )
 
 
+def _add_walker_model(parser: Any) -> None:
+    """``--walker-model`` and ``--latency``, shared by ``encounter`` and ``evaluate``."""
+    from biped.pedestrian.reactive import DECISION_MODELS
+
+    parser.add_argument(
+        "--walker-model",
+        choices=DECISION_MODELS,
+        default="seed",
+        help="the pedestrian's decision model: seed (decides at its landings from the robot's "
+        "turning, the seed's hypothesis) or mpd (minimal predicted distance regulation, "
+        "Olivier et al.: steers its heading and speed a step ahead) (default %(default)s)",
+    )
+    parser.add_argument(
+        "--latency",
+        type=float,
+        default=0.0,
+        help="the pedestrian's perceptual latency, in [0, 1] s: it acts on the robot as it "
+        "was this long ago (people: ~0.15 s; default %(default)s)",
+    )
+
+
 def _add_encounter(commands: Any) -> None:
     encounter = commands.add_parser(
         "encounter",
@@ -113,6 +134,7 @@ def _add_encounter(commands: Any) -> None:
         help="range noise sigma, in [0, 0.2] m (default: the preset's)",
     )
     _add_crowd(encounter)
+    _add_walker_model(encounter)
     encounter.add_argument(
         "--estimator",
         choices=["tracker", "oracle"],
@@ -171,6 +193,7 @@ def _add_evaluate(commands: Any) -> None:
         help=f"the scenario the trials vary: {', '.join(SCENARIO_NAMES)} (default %(default)s)",
     )
     _add_crowd(evaluate)
+    _add_walker_model(evaluate)
     evaluate.add_argument(
         "--estimator",
         choices=["tracker", "oracle"],
@@ -262,15 +285,15 @@ def _run_encounter(args: argparse.Namespace) -> int:
     from validation.run.simulation import run_encounter
 
     chosen = scenario(args.scenario, scene=args.scene, walkers=args.walkers)
-    changes: dict[str, Any] = {}
+    check_in_range("--latency", args.latency, 0.0, 1.0, "s")
+    changes: dict[str, Any] = {"model": args.walker_model, "latency_s": args.latency}
     if args.p_comply is not None:
         changes["p_comply"] = args.p_comply
     if args.p_right is not None:
         changes["p_right"] = args.p_right
-    if changes:
-        chosen = dataclasses.replace(
-            chosen, pedestrian=dataclasses.replace(chosen.pedestrian, **changes)
-        )
+    chosen = dataclasses.replace(
+        chosen, pedestrian=dataclasses.replace(chosen.pedestrian, **changes)
+    )
     if args.noise is not None:
         # A negative noise means "the preset's" inside a scenario; typed, it is a mistake.
         check_in_range("--noise", args.noise, 0.0, 0.2, "m")
@@ -336,6 +359,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         estimator=args.estimator,
         oracle_delay_s=args.oracle_delay,
         landing_rule=args.landing_rule,
+        walker_model=args.walker_model,
+        latency_s=args.latency,
     )
     settings: dict[str, object] = {
         "trials": args.trials,
@@ -347,6 +372,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
         "estimator": args.estimator,
         "oracle_delay_s": args.oracle_delay,
         "landing_rule": args.landing_rule,
+        "walker_model": args.walker_model,
+        "latency_s": args.latency,
     }
     done = _earlier_runs(args.output, settings, resume=args.resume, force=args.force)
     if done:
@@ -366,6 +393,8 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             estimator=args.estimator,
             oracle_delay_s=args.oracle_delay,
             landing_rule=args.landing_rule,
+            walker_model=args.walker_model,
+            latency_s=args.latency,
             done=done,
             journal=journal.add,
             progress=ProgressBar(),
@@ -387,7 +416,10 @@ JOURNAL = "journal.jsonl"
 """An evaluation's runs as they finish, one JSON line each after a line of its settings;
 removed once the results are written (``--resume`` reads it after an interruption)."""
 
-_SAME = ("seed", "base", "scene", "walkers", "estimator", "oracle_delay_s", "landing_rule")
+_SAME = (
+    "seed", "base", "scene", "walkers", "estimator", "oracle_delay_s", "landing_rule",
+    "walker_model", "latency_s",
+)  # fmt: skip
 """The settings a resumed or extended evaluation must share with the runs it keeps."""
 
 
@@ -445,6 +477,8 @@ _DEFAULTS: dict[str, object] = {
     "estimator": "tracker",
     "oracle_delay_s": 0.0,
     "landing_rule": None,
+    "walker_model": "seed",
+    "latency_s": 0.0,
 }
 """Settings results written before they were recorded had."""
 

@@ -58,7 +58,14 @@ FIGURES = (
 
 
 def sample_encounters(
-    trials: int, seed: int = 0, base: str = "head-on", *, scene: str = "empty", walkers: int = 1
+    trials: int,
+    seed: int = 0,
+    base: str = "head-on",
+    *,
+    scene: str = "empty",
+    walkers: int = 1,
+    walker_model: str = "seed",
+    latency_s: float = 0.0,
 ) -> list[tuple[Scenario, int]]:
     """The trials' scenarios and run seeds, the same for every controller.
 
@@ -68,9 +75,17 @@ def sample_encounters(
         base: The scenario the trials vary.
         scene: Its scene (a preset or a scene file); the draws are the same in any.
         walkers: The people in it, the head-on pedestrian among them.
+        walker_model: The pedestrian's decision model; the draws are the same for any.
+        latency_s: Its perceptual latency [s]; the draws are the same for any.
     """
     check_integer("trials", trials, 1, 100_000)
     base_scenario = scenario(base, scene=scene, walkers=walkers)
+    base_scenario = dataclasses.replace(
+        base_scenario,
+        pedestrian=dataclasses.replace(
+            base_scenario.pedestrian, model=walker_model, latency_s=latency_s
+        ),
+    )
     children = np.random.SeedSequence(seed).spawn(trials)
     out = []
     for child in children:
@@ -89,6 +104,8 @@ def check_evaluation(
     estimator: str = "tracker",
     oracle_delay_s: float = 0.0,
     landing_rule: str | None = None,
+    walker_model: str = "seed",
+    latency_s: float = 0.0,
 ) -> None:
     """Refuse what :func:`evaluate` would refuse, before anything is run or written.
 
@@ -101,6 +118,13 @@ def check_evaluation(
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     check_in_range("oracle delay", oracle_delay_s, 0.0, 1.0, "s")
+    from biped.pedestrian.reactive import DECISION_MODELS
+
+    if walker_model not in DECISION_MODELS:
+        raise ValueError(
+            f"walker model must be one of {', '.join(DECISION_MODELS)}, got {walker_model!r}"
+        )
+    check_in_range("latency", latency_s, 0.0, 1.0, "s")
     rules = [rule.value for rule in LandingRule]
     if landing_rule is not None and landing_rule not in rules:
         raise ValueError(f"landing rule must be one of {', '.join(rules)}, got {landing_rule!r}")
@@ -180,6 +204,8 @@ def evaluate(
     estimator: str = "tracker",
     oracle_delay_s: float = 0.0,
     landing_rule: str | None = None,
+    walker_model: str = "seed",
+    latency_s: float = 0.0,
     done: Mapping[tuple[int, str], tuple[dict[str, object], dict[str, object]]] | None = None,
     journal: Callable[[dict[str, object], dict[str, object]], None] | None = None,
     progress: Callable[[str, int, int], None] | None = None,
@@ -204,6 +230,9 @@ def evaluate(
         oracle_delay_s: How late the oracle learns of each gait event [s], in [0, 1].
         landing_rule: The tracker's landing rule (a :class:`~estimation.stage.LandingRule`
             value; None: the default tracker's).
+        walker_model: The pedestrians' decision model
+            (:data:`~biped.pedestrian.DECISION_MODELS`); the trials are the same for any.
+        latency_s: Their perceptual latency [s], in [0, 1].
         done: Runs already made with these settings, (row, timing) by (trial, controller):
             they are not run again (a resumed or extended evaluation).
         journal: Called with each new run's (row, timing) as soon as it is made.
@@ -225,12 +254,22 @@ def evaluate(
         estimator=estimator,
         oracle_delay_s=oracle_delay_s,
         landing_rule=landing_rule,
+        walker_model=walker_model,
+        latency_s=latency_s,
     )
     estimation: Estimation = (estimator, float(oracle_delay_s), landing_rule)
     jobs = [
         (trial, name, sampled.to_dict(), run_seed, cache_dir, estimation)
         for trial, (sampled, run_seed) in enumerate(
-            sample_encounters(trials, seed, base, scene=scene, walkers=walkers)
+            sample_encounters(
+                trials,
+                seed,
+                base,
+                scene=scene,
+                walkers=walkers,
+                walker_model=walker_model,
+                latency_s=latency_s,
+            )
         )
         for name in controllers
     ]

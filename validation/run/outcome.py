@@ -112,6 +112,9 @@ class EncounterOutcome:
         p_comply: The pedestrian's compliance.
         noise_sigma_m: The sensor's range noise [m].
         duration_s: Simulated time [s].
+        walker_model: The pedestrian's decision model
+            (:data:`~biped.pedestrian.DECISION_MODELS`).
+        latency_s: Its perceptual latency [s].
 
     Nothing in it depends on the machine: the wall time is the record's
     (:attr:`EncounterRecord.real_time_factor`).
@@ -146,6 +149,8 @@ class EncounterOutcome:
     p_comply: float
     noise_sigma_m: float
     duration_s: float
+    walker_model: str = "seed"
+    latency_s: float = 0.0
 
     def to_dict(self) -> dict[str, object]:
         """Plain values (a row of the results table)."""
@@ -306,4 +311,6 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         p_comply=record.scenario.pedestrian.p_comply,
         noise_sigma_m=record.scenario.laser_spec().noise_sigma_m,
         duration_s=record.duration_s,
+        walker_model=record.scenario.pedestrian.model,
+        latency_s=record.scenario.pedestrian.latency_s,
     )

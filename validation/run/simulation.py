@@ -2,8 +2,9 @@
 
 Each step of :func:`run_encounter`, at the scan times t_k = k / rate:
 
-1. the pedestrian sees the robot (its true pose) and, if a foot has just landed, decides its
-   next step (:class:`~biped.pedestrian.ReactivePedestrian`); its whole body is solved
+1. the pedestrian sees the robot (its true pose; it acts on it after its perceptual latency)
+   and, if a foot has just landed, decides its next step (the model of the scenario's
+   ``pedestrian.model``: :func:`~biped.pedestrian.make_pedestrian`); its whole body is solved
    by placo at t_k; the scenario's other walkers (``walkers - 1``) walk their routes
    (:func:`~validation.run.crowd.encounter_walks`), not reacting;
 2. every walker's legs are cut at the laser's height and the scan is cast from the laser's
@@ -40,7 +41,7 @@ import numpy as np
 
 from biped import GaitEvent, HumanModel, LegSection, LegSectioner, SwingCache, Walker
 from biped.gait import SIDES
-from biped.pedestrian import PedestrianDecision, ReactivePedestrian, RobotSighting
+from biped.pedestrian import Pedestrian, PedestrianDecision, RobotSighting, make_pedestrian
 from biped.section import sectioner_for
 from biped.trajectory import Q_COLUMNS, PlacedWalk
 from common.planar import to_frame, to_world
@@ -288,7 +289,7 @@ class _Recorder:
         scenario: Scenario,
         control: Controller,
         seed: int,
-        pedestrian: ReactivePedestrian,
+        pedestrian: Pedestrian,
         bot: PowerBot,
         end: str,
         wall_s: float,
@@ -396,14 +397,14 @@ class _Crowd:
 
 def _pedestrian(
     scenario: Scenario, bot: PowerBot, cache: SwingCache | None, rng: np.random.Generator
-) -> tuple[ReactivePedestrian, LegSectioner]:
+) -> tuple[Pedestrian, LegSectioner]:
     """The scenario's pedestrian, and the cutter of its legs at the laser's height."""
     human, sectioner = subject(scenario.height_m, scenario.mass_kg)
     walker = Walker(
         human, scenario.gait(), cache=cache, rate_hz=100.0, section_height_m=bot.laser_height_m
     )
     start_xy, heading = scenario.pedestrian_start
-    pedestrian = ReactivePedestrian(
+    pedestrian = make_pedestrian(
         walker, scenario.pedestrian, rng, origin_xy=tuple(start_xy), heading_rad=heading
     )
     return pedestrian, sectioner

@@ -1,0 +1,292 @@
+"""The walker's perception with latency, the MPD decision model, and the steps that carry it."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from biped.gait import GaitParameters
+from biped.model import HumanModel
+from biped.pedestrian import (
+    Intent,
+    MpdModel,
+    MpdParameters,
+    PedestrianParameters,
+    Percept,
+    Perception,
+    RobotSighting,
+    SteeringPedestrian,
+    StepAdapter,
+    WalkerView,
+    closest_approach,
+    make_pedestrian,
+    minimal_predicted_distance,
+)
+from biped.pedestrian.reactive import ReactivePedestrian
+from biped.swing import SwingCache
+from biped.walk import Walker
+
+DT = 1 / 75
+SPEED = 1.3
+
+
+def _sighting(
+    t: float, xy: tuple[float, float], v: tuple[float, float] = (0.0, 0.0)
+) -> RobotSighting:
+    return RobotSighting(t, np.array(xy, dtype=float), np.array(v, dtype=float))
+
+
+# --- Perception ------------------------------------------------------------------------------
+
+
+def test_perception_reads_the_robot_as_it_was_latency_ago() -> None:
+    perception = Perception(0.15)
+    for k in range(100):
+        t = k * 0.01
+        perception.see(_sighting(t, (t, 0.0)))  # the robot at x = t
+    assert perception.at(0.1) is None  # nothing seen 0.15 s before 0.1 s
+    seen = perception.at(0.9)
+    assert seen is not None
+    assert seen.seen.time_s == pytest.approx(0.75)
+    assert seen.xy[0] == pytest.approx(0.75) and seen.age_s == pytest.approx(0.15)
+    # Without latency, the latest sighting.
+    now = Perception(0.0)
+    now.see(_sighting(0.0, (0.0, 0.0)))
+    now.see(_sighting(0.5, (1.0, 0.0)))
+    percept = now.at(0.5)
+    assert percept is not None and percept.xy[0] == 1.0
+
+
+def test_perception_sees_slowing_and_heading() -> None:
+    perception = Perception(0.1)
+    for k in range(60):
+        t = k * 0.01
+        perception.see(_sighting(t, (0.0, 0.0), (0.0, 1.0 - t)))  # slowing at 1 m/s²
+    percept = perception.at(0.59)
+    assert percept is not None
+    assert percept.slowing_mps2 == pytest.approx(1.0, rel=1e-9)
+    assert percept.heading_rad == pytest.approx(math.pi / 2)
+    standing = Percept(0.0, _sighting(0.0, (0.0, 0.0)))
+    assert math.isnan(standing.heading_rad)
+
+
+def test_perception_refuses_a_latency_out_of_range_and_sightings_out_of_order() -> None:
+    with pytest.raises(ValueError, match=r"latency_s.*1\.5"):
+        Perception(1.5)
+    perception = Perception(0.1)
+    perception.see(_sighting(1.0, (0.0, 0.0)))
+    with pytest.raises(ValueError, match="time order"):
+        perception.see(_sighting(0.5, (0.0, 0.0)))
+    with pytest.raises(ValueError, match="latency_s"):
+        PedestrianParameters(latency_s=-0.1)
+    with pytest.raises(ValueError, match="model must be one of seed, mpd"):
+        PedestrianParameters(model="orca")
+
+
+def test_perception_keeps_only_what_a_late_read_needs() -> None:
+    perception = Perception(0.2)
+    for k in range(10_000):
+        perception.see(_sighting(k * DT, (0.0, 0.0)))
+    assert len(perception._seen) <= round((0.2 + 0.3) / DT) + 3
+
+
+# --- The minimal predicted distance ----------------------------------------------------------
+
+
+def test_mpd_is_the_closest_approach_of_the_straight_motions() -> None:
+    rng = np.random.default_rng(4)
+    relative = np.array([4.0, 0.5])
+    velocities = rng.normal(size=(50, 2))
+    mpd, t_star = minimal_predicted_distance(relative, velocities)
+    for v, d, t in zip(velocities, mpd, t_star, strict=True):
+        t_ref, at = closest_approach(relative, v, math.inf)
+        assert t == pytest.approx(t_ref, abs=1e-12)
+        assert d == pytest.approx(float(np.hypot(*at)), abs=1e-12)
+    # Head-on with a 0.5 m offset: they pass 0.5 m apart, after 4 / 2.5 s.
+    d, t = minimal_predicted_distance(relative, np.array([-2.5, 0.0]))
+    assert float(d) == pytest.approx(0.5) and float(t) == pytest.approx(1.6)
+
+
+# --- The MPD model ----------------------------------------------------------------------------
+
+
+def _me(xy: tuple[float, float] = (0.0, 0.0)) -> WalkerView:
+    return WalkerView(0.0, np.array(xy), 0.0, SPEED, SPEED, np.array([10.0, 0.0]))
+
+
+def _robot(xy: tuple[float, float], v: tuple[float, float]) -> Percept:
+    return Percept(0.0, _sighting(0.0, xy, v))
+
+
+def test_mpd_model_walks_to_its_goal_when_nothing_comes_close() -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0))
+    # A robot 2 m to the side coming the other way: MPD 2 m, above the threshold.
+    intent = model.decide(_me(), _robot((3.0, 2.0), (-0.5, 0.0)))
+    assert (intent.heading_rad, intent.speed_mps, intent.reason) == (0.0, SPEED, "goal")
+    assert not intent.adapting and intent.mpd_m == pytest.approx(2.0)
+    assert model.decide(_me(), None).reason == "goal"  # nothing seen yet
+
+
+def test_mpd_model_dodges_away_from_the_robots_side_by_the_smallest_turn() -> None:
+    parameters = MpdParameters()
+    model = MpdModel(parameters, np.random.default_rng(0), ambiguity_m=0.2)
+    # Head-on, the robot predicted to pass 0.3 m to the walker's left: it goes right, by path.
+    robot = _robot((3.0, 0.3), (-0.5, 0.0))
+    intent = model.decide(_me(), robot)
+    assert intent.adapting and intent.side == -1 and intent.changed
+    assert intent.heading_rad < 0.0 and intent.speed_mps == SPEED  # head-on: path, not speed
+    velocity = SPEED * np.array([math.cos(intent.heading_rad), math.sin(intent.heading_rad)])
+    mpd, _ = minimal_predicted_distance(robot.xy, robot.velocity - velocity)
+    assert float(mpd) >= parameters.threshold_m
+    # One degree less would not do: it is the smallest turn on that side.
+    less = intent.heading_rad + math.radians(1.0)
+    velocity = SPEED * np.array([math.cos(less), math.sin(less)])
+    mpd, _ = minimal_predicted_distance(robot.xy, robot.velocity - velocity)
+    assert float(mpd) < parameters.threshold_m
+
+
+@pytest.mark.parametrize(("p_right", "side"), [(1.0, -1), (0.0, 1)])
+def test_an_undetermined_side_is_the_walkers_preference(p_right: float, side: int) -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=p_right)
+    intent = model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))  # dead ahead
+    assert intent.side == side
+
+
+def test_the_side_taken_is_kept_while_the_robot_drifts_toward_it() -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=1.0)
+    first = model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
+    assert first.side == -1
+    # The robot drifts a little to the walker's right: the side is kept (settled early).
+    later = model.decide(_me((0.5, -0.2)), _robot((2.5, -0.25), (-0.5, -0.05)))
+    assert later.side == -1 and not later.changed and not later.reversed
+
+
+def test_at_a_crossing_it_gives_way_to_the_robot_passing_behind_and_slowing() -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0))
+    # The robot comes from the walker's left, crossing its path 3 m ahead at the same time.
+    robot = _robot((3.0, 3.0 * 0.8 / SPEED), (0.0, -0.8))
+    intent = model.decide(_me(), robot)
+    assert intent.reason == "give-way"
+    assert intent.side == 1  # behind a robot moving right is to the left (where it came from)
+    assert intent.speed_mps < SPEED
+    # Passing behind: at the closest approach the robot is ahead along its own motion.
+    velocity = intent.speed_mps * np.array(
+        [math.cos(intent.heading_rad), math.sin(intent.heading_rad)]
+    )
+    t_star, at = closest_approach(robot.xy, robot.velocity - velocity, math.inf)
+    assert t_star > 0.0 and float(at @ robot.velocity) > 0.0
+
+
+def test_once_the_crossing_is_behind_it_heads_for_its_goal() -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=1.0)
+    model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
+    intent = model.decide(_me((3.0, -1.0)), _robot((2.5, 0.0), (-0.5, 0.0)))  # behind it now
+    assert intent.reason == "passed" and not intent.adapting and model.side == 0
+    assert intent.heading_rad == pytest.approx(math.atan2(1.0, 7.0))
+
+
+# --- The step adapter -------------------------------------------------------------------------
+
+
+def test_the_adapter_turns_a_step_ahead_within_its_limit_and_slows_by_shorter_steps() -> None:
+    adapter = StepAdapter()
+    gait = GaitParameters.normal(1.75, SPEED)
+    step = adapter.step(Intent(1.0, SPEED, "avoid"), 0.0, gait)
+    assert step.heading_change_rad == adapter.max_turn_per_step_rad
+    assert step.length_m == pytest.approx(round(gait.step_length_m, 2))
+    slow = adapter.step(Intent(-0.1, 0.7 * SPEED, "give-way"), 0.0, gait)
+    assert slow.heading_change_rad == pytest.approx(-0.1)
+    assert slow.length_m == pytest.approx(round(0.7 * gait.step_length_m, 2), abs=1e-9)
+    assert round(slow.length_m / adapter.length_quantum_m, 9).is_integer()
+    floor = adapter.step(Intent(0.0, 0.0, "give-way"), 0.0, gait)
+    assert floor.length_m == pytest.approx(round(0.5 * gait.step_length_m, 2), abs=1e-9)
+    # Trims: the wanted sideways change, capped at 5 cm, none below 5 mm.
+    assert adapter.trim(Intent(0.5, SPEED, "avoid"), 0.0, 0.7) == adapter.max_trim_m
+    assert adapter.trim(Intent(-0.05, SPEED, "avoid"), 0.0, 0.7) == pytest.approx(
+        0.8 * 0.7 * math.sin(-0.05)
+    )
+    assert adapter.trim(Intent(0.005, SPEED, "avoid"), 0.0, 0.7) == 0.0
+
+
+# --- The steering walker in a (scripted) encounter --------------------------------------------
+
+Robot = Callable[[float], tuple[np.ndarray, np.ndarray]]
+
+
+def _encounter(
+    human: HumanModel,
+    cache: SwingCache,
+    robot: Robot,
+    *,
+    latency_s: float = 0.15,
+    duration_s: float = 6.0,
+) -> tuple[SteeringPedestrian, np.ndarray, np.ndarray]:
+    """A steering walker 5 m ahead of the origin walking at it (-x): its q and pelvis per scan."""
+    walker = Walker(human, GaitParameters.normal(1.75, SPEED), cache=cache)
+    parameters = PedestrianParameters(model="mpd", latency_s=latency_s, p_right=1.0)
+    pedestrian = make_pedestrian(
+        walker, parameters, np.random.default_rng(1), origin_xy=(5.0, 0.0), heading_rad=math.pi
+    )
+    assert isinstance(pedestrian, SteeringPedestrian)
+    rows, times = [], []
+    for k in range(round(duration_s / DT)):
+        t = k * DT
+        xy, velocity = robot(t)
+        pedestrian.see(RobotSighting(t, xy, velocity))
+        rows.append(pedestrian.configuration(t))
+        times.append(t)
+    return pedestrian, np.array(rows), np.array(times)
+
+
+def test_a_still_robot_is_passed_by_path_with_the_heading_along_the_path(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
+    pedestrian, q, _ = _encounter(human, swing_cache, lambda t: (np.zeros(2), np.zeros(2)))
+    pelvis = q[:, :2]
+    yaw = 2 * np.arctan2(q[:, 5], q[:, 6])  # the free flyer's quaternion (x, y, z, w), about z
+    # It dodged to its right, its preference (walking −x, its right is +y in the world).
+    passing = int(np.argmin(np.abs(pelvis[:, 0])))
+    assert pelvis[passing, 1] > 0.0
+    lateral = float(np.min(np.hypot(*pelvis.T)))
+    assert 0.9 <= lateral <= 1.4  # the MPD threshold (1.1 m centre to centre) kept, about
+    # No crab-walk: where it moves sideways fastest (over a stride, the sway averaged out),
+    # its body is turned that way.
+    stride = round(pedestrian.gait.period_s / DT)
+    kernel = np.ones(stride) / stride
+    path_xy = np.stack([np.convolve(pelvis[:, i], kernel, mode="valid") for i in range(2)], 1)
+    facing = np.convolve(np.unwrap(yaw), kernel, mode="valid")
+    velocity = np.gradient(path_xy, DT, axis=0)
+    k = int(np.argmax(np.abs(velocity[:, 1])))
+    path = math.atan2(velocity[k, 1], velocity[k, 0])
+    assert abs(math.remainder(facing[k] - path, 2 * math.pi)) < math.radians(8.0)
+    assert abs(math.remainder(path - math.pi, 2 * math.pi)) > math.radians(10.0)
+    assert any(d.reason == "passed" for d in pedestrian.decisions)
+
+
+def test_the_first_reaction_comes_at_least_the_latency_after_the_cue(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
+    appears = 1.3
+
+    def robot(t: float) -> tuple[np.ndarray, np.ndarray]:
+        # Far to the side until it appears dead ahead, ~3.5 m in front of the walker, coming on.
+        if t < appears:
+            return np.array([0.0, 30.0]), np.zeros(2)
+        return np.array([0.5 + 0.3 * (t - appears), 0.0]), np.array([0.3, 0.0])
+
+    for latency in (0.0, 0.3):
+        pedestrian, _, _ = _encounter(human, swing_cache, robot, latency_s=latency, duration_s=3.0)
+        first = next(d for d in pedestrian.decisions if d.on_course)
+        assert first.time_s >= appears + latency - 1e-9
+        turns = [d for d in pedestrian.decisions if abs(d.heading_change_rad) > 1e-3 or d.shift_m]
+        assert turns and turns[0].time_s >= appears + latency - 1e-9
+        assert all(abs(d.shift_m) <= 0.05 + 1e-12 for d in pedestrian.decisions)
+
+
+def test_the_seed_model_is_todays_reactive_pedestrian(human: HumanModel) -> None:
+    walker = Walker(human, GaitParameters.normal(1.75))
+    made = make_pedestrian(walker, PedestrianParameters(), np.random.default_rng(0))
+    assert isinstance(made, ReactivePedestrian)
