@@ -45,23 +45,37 @@ def chromium_or_skip() -> str:
 def take_screenshot(
     page: Path, png: Path, *, size: tuple[int, int] = (800, 600), virtual_time_ms: int = 8000
 ) -> np.ndarray:
-    """Load ``page`` from disk in headless Chromium and return its screenshot as RGB pixels."""
+    """Load ``page`` from disk in headless Chromium and return its screenshot as RGB pixels.
+
+    Headless Chromium now and then writes the screenshot and does not exit (or, on a loaded
+    machine, takes minutes to start): a screenshot written is taken, and a hung browser is
+    tried once more with a fresh profile before the test fails.
+    """
     browser = chromium_or_skip()
-    profile = png.parent / f".{png.stem}-profile"
-    subprocess.run(
-        [
-            browser,
-            *CHROMIUM_FLAGS,
-            f"--user-data-dir={profile}",
-            f"--window-size={size[0]},{size[1]}",
-            f"--virtual-time-budget={virtual_time_ms}",
-            f"--screenshot={png}",
-            page.resolve().as_uri(),
-        ],
-        check=True,
-        capture_output=True,
-        timeout=120,
-    )
+    for attempt in range(2):
+        profile = png.parent / f".{png.stem}-profile-{attempt}"
+        png.unlink(missing_ok=True)
+        try:
+            subprocess.run(
+                [
+                    browser,
+                    *CHROMIUM_FLAGS,
+                    f"--user-data-dir={profile}",
+                    f"--window-size={size[0]},{size[1]}",
+                    f"--virtual-time-budget={virtual_time_ms}",
+                    f"--screenshot={png}",
+                    page.resolve().as_uri(),
+                ],
+                check=True,
+                capture_output=True,
+                timeout=150,
+            )
+            break
+        except subprocess.TimeoutExpired:
+            if png.is_file() and png.stat().st_size > 0:
+                break
+            if attempt == 1:
+                raise
     with Image.open(png) as image:
         return np.asarray(image.convert("RGB"), dtype=int)
 
