@@ -14,10 +14,17 @@ from biped.pedestrian.reactive import (
     ReactivePedestrian,
     closest_approach,
 )
+from biped.pedestrian.social_force import (
+    SocialForceModel,
+    SocialForceParameters,
+    interaction_force,
+)
 from biped.pedestrian.steering import (
+    DecisionModel,
     Pedestrian,
     SteeringPedestrian,
     StepAdapter,
+    decision_model,
     make_pedestrian,
 )
 
@@ -25,6 +32,7 @@ __all__ = [
     "DECISION_MODELS",
     "MAX_LATENCY_S",
     "MIN_STEP_WIDTH_M",
+    "DecisionModel",
     "Intent",
     "MpdModel",
     "MpdParameters",
@@ -35,10 +43,14 @@ __all__ = [
     "Perception",
     "ReactivePedestrian",
     "RobotSighting",
+    "SocialForceModel",
+    "SocialForceParameters",
     "SteeringPedestrian",
     "StepAdapter",
     "WalkerView",
     "closest_approach",
+    "decision_model",
+    "interaction_force",
     "make_pedestrian",
     "minimal_predicted_distance",
 ]

@@ -23,6 +23,7 @@ import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
@@ -30,10 +31,28 @@ from biped.gait import GaitParameters
 from biped.pedestrian.mpd import Intent, MpdModel, MpdParameters, WalkerView
 from biped.pedestrian.perception import Percept, Perception, RobotSighting
 from biped.pedestrian.reactive import PedestrianDecision, PedestrianParameters, ReactivePedestrian
+from biped.pedestrian.social_force import SocialForceModel, SocialForceParameters
 from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
 
-__all__ = ["SteeringPedestrian", "StepAdapter", "make_pedestrian"]
+__all__ = [
+    "DecisionModel",
+    "Pedestrian",
+    "SteeringPedestrian",
+    "StepAdapter",
+    "decision_model",
+    "make_pedestrian",
+]
+
+
+class DecisionModel(Protocol):
+    """What a steering walker asks of its decision model."""
+
+    name: str
+
+    def decide(self, me: WalkerView, robot: Percept | None) -> Intent:
+        """The heading and speed to walk, from the walker's view of itself and of the robot."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -107,7 +126,7 @@ class SteeringPedestrian:
         origin_xy: Where it starts in the world [m] (between its feet).
         heading_rad: Its initial walking direction in the world [rad]; its goal lies
             ``parameters.walk_distance_m`` ahead.
-        model: Its decision model (default: :class:`~biped.pedestrian.mpd.MpdModel`).
+        model: Its decision model (default: the one ``parameters.model`` names).
         adapter: How its intents become steps.
     """
 
@@ -116,7 +135,7 @@ class SteeringPedestrian:
     rng: np.random.Generator
     origin_xy: Sequence[float] = (0.0, 0.0)
     heading_rad: float = 0.0
-    model: MpdModel | None = None
+    model: DecisionModel | None = None
     adapter: StepAdapter = field(default_factory=StepAdapter)
     decisions: list[PedestrianDecision] = field(default_factory=list)
     side: int = 0
@@ -132,13 +151,7 @@ class SteeringPedestrian:
             self.walker.swing_quantum_m = self.adapter.swing_quantum_m
         self.perception = Perception(p.latency_s)
         if self.model is None:
-            self.model = MpdModel(
-                MpdParameters(),
-                self.rng,
-                p_right=p.p_right,
-                reaction_distance_m=p.reaction_distance_m,
-                ambiguity_m=p.ambiguity_m,
-            )
+            self.model = decision_model(p, self.rng)
         self.walk = LiveWalk(
             self.walker,
             Step(gait.step_length_m / 2, gait.step_width_m),
@@ -250,6 +263,26 @@ class SteeringPedestrian:
                 mpd_m=intent.mpd_m,
             )
         )
+
+
+def decision_model(parameters: PedestrianParameters, rng: np.random.Generator) -> DecisionModel:
+    """The steering model ``parameters.model`` names, with the pedestrian's shared parameters.
+
+    Raises:
+        ValueError: For ``"seed"`` (not a steering model: :class:`ReactivePedestrian`).
+    """
+    p = parameters
+    if p.model == "mpd":
+        return MpdModel(
+            MpdParameters(),
+            rng,
+            p_right=p.p_right,
+            reaction_distance_m=p.reaction_distance_m,
+            ambiguity_m=p.ambiguity_m,
+        )
+    if p.model == "social-force":
+        return SocialForceModel(SocialForceParameters(), reaction_distance_m=p.reaction_distance_m)
+    raise ValueError(f"{p.model!r} is not a steering model (mpd, social-force)")
 
 
 def make_pedestrian(

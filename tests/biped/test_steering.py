@@ -82,7 +82,7 @@ def test_perception_refuses_a_latency_out_of_range_and_sightings_out_of_order() 
         perception.see(_sighting(0.5, (0.0, 0.0)))
     with pytest.raises(ValueError, match="latency_s"):
         PedestrianParameters(latency_s=-0.1)
-    with pytest.raises(ValueError, match="model must be one of seed, mpd"):
+    with pytest.raises(ValueError, match="model must be one of seed, mpd, social-force"):
         PedestrianParameters(model="orca")
 
 
@@ -290,3 +290,67 @@ def test_the_seed_model_is_todays_reactive_pedestrian(human: HumanModel) -> None
     walker = Walker(human, GaitParameters.normal(1.75))
     made = make_pedestrian(walker, PedestrianParameters(), np.random.default_rng(0))
     assert isinstance(made, ReactivePedestrian)
+
+
+# --- The social force model -------------------------------------------------------------------
+
+
+def _reference_force(p: np.ndarray, v: np.ndarray, q: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Moussaïd et al. (2009) eq. 2.3, written out again: A 4.5, γ 0.35, n 2, n' 3, λ 2."""
+    e = (q - p) / np.linalg.norm(q - p)
+    big_d = 2.0 * (v - w) + e
+    t = big_d / np.linalg.norm(big_d)
+    theta = np.angle(complex(*e) / complex(*t))  # from t to e, in (−π, π]
+    b = 0.35 * np.linalg.norm(big_d)
+    n_left = np.array([-t[1], t[0]])
+    d = np.linalg.norm(q - p)
+    return (
+        -4.5
+        * np.exp(-d / b)
+        * (
+            np.exp(-((3.0 * b * theta) ** 2)) * t
+            + np.sign(theta) * np.exp(-((2.0 * b * theta) ** 2)) * n_left
+        )
+    )
+
+
+def test_the_interaction_force_is_the_papers() -> None:
+    from biped.pedestrian import SocialForceParameters, interaction_force
+
+    rng = np.random.default_rng(2)
+    parameters = SocialForceParameters()
+    for _ in range(200):
+        p, q = rng.uniform(-3, 3, 2), rng.uniform(-3, 3, 2)
+        v, w = rng.normal(size=2), rng.normal(size=2)
+        np.testing.assert_allclose(
+            interaction_force(p, v, q, w, parameters), _reference_force(p, v, q, w), atol=1e-12
+        )
+
+
+def test_the_interaction_force_turns_with_the_scene() -> None:
+    # The same encounter in any orientation gives the same force, turned (pysocialforce's
+    # unwrapped θ breaks this where the directions straddle the −x axis).
+    from biped.pedestrian import SocialForceParameters, interaction_force
+
+    parameters = SocialForceParameters()
+    p, v = np.zeros(2), np.array([1.3, 0.0])
+    q, w = np.array([3.0, 0.3]), np.array([-0.5, 0.0])
+    base = interaction_force(p, v, q, w, parameters)
+    assert base[0] < 0.0 and base[1] < 0.0  # the other ahead, a little left: slow, turn right
+    for angle in np.linspace(-math.pi, math.pi, 37):
+        r = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+        turned = interaction_force(r @ p, r @ v, r @ q, r @ w, parameters)
+        np.testing.assert_allclose(turned, r @ base, atol=1e-12)
+    mirrored = interaction_force(p, v, q * [1, -1], w, parameters)
+    np.testing.assert_allclose(mirrored, base * [1, -1], atol=1e-12)
+
+
+def test_the_social_force_walker_turns_away_and_slows_for_a_robot_ahead() -> None:
+    from biped.pedestrian import SocialForceModel, SocialForceParameters
+
+    model = SocialForceModel(SocialForceParameters())
+    intent = model.decide(_me(), _robot((2.5, 0.2), (-0.5, 0.0)))
+    assert intent.reason == "avoid" and intent.side == -1 and intent.changed
+    assert intent.heading_rad < 0.0 and intent.speed_mps < SPEED
+    far = model.decide(_me(), _robot((30.0, 0.0), (0.0, 0.0)))
+    assert far.reason == "passed" and far.heading_rad == 0.0 and far.speed_mps == SPEED
