@@ -5,9 +5,9 @@ from biped.pedestrian.mpd import (
     WalkerView,
     minimal_predicted_distance,
 )
+from biped.pedestrian.names import DECISION_MODELS
 from biped.pedestrian.perception import MAX_LATENCY_S, Percept, Perception, RobotSighting
 from biped.pedestrian.reactive import (
-    DECISION_MODELS,
     MIN_STEP_WIDTH_M,
     PedestrianDecision,
     PedestrianParameters,

@@ -49,6 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from biped.gait import GaitParameters
+from biped.pedestrian.names import DECISION_MODELS
 from biped.pedestrian.perception import Perception, RobotSighting
 from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
@@ -66,14 +67,6 @@ __all__ = [
 
 MIN_STEP_WIDTH_M = 0.05
 """The inside foot of a dodge lands at least this far beside the stance foot's line [m]."""
-
-DECISION_MODELS = ("seed", "mpd", "social-force")
-"""The walkers' decision models by name: ``seed`` is :class:`ReactivePedestrian` (the seed's
-hypothesis: it decides at its landings, reading the robot's turning), ``mpd`` the minimal
-predicted distance regulation of :mod:`biped.pedestrian.mpd` (Olivier et al. 2012, 2013),
-``social-force`` the social force model of :mod:`biped.pedestrian.social_force` (Helbing &
-Molnár 1995, as fitted by Moussaïd et al. 2009); the last two are walked by
-:class:`~biped.pedestrian.steering.SteeringPedestrian`."""
 
 RIGHT, LEFT = -1, 1
 """Sides in the pedestrian's frame (y to its left): its right is −1, its left +1."""

@@ -56,7 +56,9 @@ def test_a_runs_figures_agree_with_its_record(encounter: EncounterRecord) -> Non
         assert outcome.time_to_goal_s == pytest.approx(encounter.time_s[-1])
         assert outcome.path_length_ratio >= 1.0 - 1e-3
     assert outcome.blocking == (outcome.outcome in ("b-3", "b-4"))
-    assert outcome.success == (encounter.end == "goal" and not outcome.blocking)
+    assert outcome.passed == (encounter.end == "goal" and not outcome.blocking)
+    assert outcome.success == (outcome.passed and outcome.min_separation_m >= INTIMATE_M)
+    assert outcome.near_miss == (not outcome.collision and outcome.min_separation_m < 0.2)
     assert outcome.dances == sum(d.changed for d in encounter.decisions) - 1
 
 
@@ -72,7 +74,8 @@ def test_blocking_is_b3_when_the_walker_first_took_its_right(encounter: Encounte
     assert encounter_outcome(_with_decisions(encounter, (-1, False), (1, True))).outcome == "b-3"
     assert encounter_outcome(_with_decisions(encounter, (1, False), (-1, True))).outcome == "b-4"
     passed = encounter_outcome(_with_decisions(encounter, (-1, False)))
-    assert passed.outcome in ("b-1", "b-2") and passed.success
+    assert passed.outcome in ("b-1", "b-2") and passed.passed
+    assert passed.success == (passed.min_separation_m >= INTIMATE_M)
 
 
 def test_the_passing_side_is_where_the_robot_was_as_the_walker_went_by(

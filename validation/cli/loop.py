@@ -72,7 +72,7 @@ def _add_crowd(parser: Any) -> None:
 
 def _add_walker_model(parser: Any) -> None:
     """``--walker-model`` and ``--latency``, shared by ``encounter`` and ``evaluate``."""
-    from biped.pedestrian.reactive import DECISION_MODELS
+    from biped.pedestrian.names import DECISION_MODELS
 
     parser.add_argument(
         "--walker-model",

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, cast
@@ -40,9 +41,13 @@ def _add_report(commands: Any) -> None:
         "cycle, its events and toe clearance with normative data (Schwartz et al. 2008), with "
         "what the laser's plane cuts of a leg through the cycle.",
     )
-    report.add_argument("what", choices=["estimator", "gait"], help="which report")
+    report.add_argument("what", choices=["estimator", "gait", "pedestrian"], help="which report")
     report.add_argument(
-        "--trials", type=int, default=50, help="walkers, in [1, 10000] (default %(default)s)"
+        "--trials",
+        type=int,
+        default=None,
+        help="walkers, in [1, 10000]; pedestrian: per scenario and model (default 50; "
+        "pedestrian 20)",
     )
     add_spec_argument(report)
     report.add_argument(
@@ -116,6 +121,27 @@ def _add_report(commands: Any) -> None:
         default=10,
         help="gait: steps per walk, in [4, 200] (default %(default)s)",
     )
+    from biped.pedestrian.names import DECISION_MODELS
+
+    report.add_argument(
+        "--models",
+        default=",".join(DECISION_MODELS),
+        help="pedestrian: the decision models, comma separated, of "
+        f"{', '.join(DECISION_MODELS)} (default %(default)s)",
+    )
+    report.add_argument(
+        "--latency",
+        type=float,
+        default=0.15,
+        help="pedestrian: the walkers' perceptual latency, in [0, 1] s (default %(default)s)",
+    )
+    report.add_argument(
+        "--workers",
+        type=int,
+        default=max(1, min(4, os.cpu_count() or 1)),
+        help="pedestrian: local processes, in [1, 64] (default %(default)s: this machine's "
+        "cores, at most 4)",
+    )
     add_force_argument(report)
 
 
@@ -175,7 +201,11 @@ def _run_report(args: argparse.Namespace) -> int:
     from common.checks import check_in_range, check_integer
 
     # Every option is checked whichever report uses it: a value out of range is a mistake.
+    if args.trials is None:
+        args.trials = 20 if args.what == "pedestrian" else 50
     check_integer("--trials", args.trials, 1, 10000)
+    check_in_range("--latency", args.latency, 0.0, 1.0, "s")
+    check_integer("--workers", args.workers, 1, 64)
     check_in_range("--noise", args.noise, 0.0, 1.0, "m")
     check_integer("--walkers", args.walkers, 1, 5)
     check_integer("--crowd-runs", args.crowd_runs, 1, 1000)
@@ -185,6 +215,8 @@ def _run_report(args: argparse.Namespace) -> int:
     rates = [] if args.rates is None else _numbers("--rates", args.rates, 5.0, 100.0, "Hz")
     if args.what == "gait":
         return _run_gait_report(args, speeds, heights)
+    if args.what == "pedestrian":
+        return _run_pedestrian_report(args)
     import numpy as np
 
     from biped.swing import SwingCache, default_cache_folder
@@ -394,4 +426,41 @@ def _run_dataset(args: argparse.Namespace) -> int:
     append_run_record(Path(args.output), args, workers=args.workers, scheduler=args.scheduler)
     files = manifest["files"]
     print(f"wrote {args.output}: {args.n} samples, {len(files)} files and manifest.json")  # type: ignore[arg-type]
+    return 0
+
+
+def _run_pedestrian_report(args: argparse.Namespace) -> int:
+    from biped.pedestrian.names import DECISION_MODELS
+    from biped.swing import default_cache_folder
+    from validation.compare.pedestrian import run_pedestrian_validation
+    from validation.progress import ProgressBar
+    from validation.reports.pedestrian import format_targets, write_pedestrian_report
+
+    models = [m.strip() for m in args.models.split(",") if m.strip()]
+    unknown = [m for m in models if m not in DECISION_MODELS]
+    if unknown or not models:
+        raise ValueError(
+            f"--models must be some of {', '.join(DECISION_MODELS)}, got {args.models!r}"
+        )
+    settings: dict[str, object] = {
+        "models": models,
+        "runs_per_scenario": args.trials,
+        "latency_s": args.latency,
+        "seed": args.seed,
+    }
+    with Outputs(folders=[args.output], force=args.force):
+        rows = run_pedestrian_validation(
+            models,
+            runs=args.trials,
+            seed=args.seed,
+            latency_s=args.latency,
+            workers=args.workers,
+            cache_dir=str(default_cache_folder()),
+            progress=ProgressBar(),
+        )
+        targets = write_pedestrian_report(args.output, rows, settings=settings)
+        append_run_record(args.output, args, workers=args.workers)
+    print(format_targets(targets), end="")
+    written = sorted(p.name for p in args.output.iterdir() if p.is_file())
+    print(f"wrote {args.output}: {', '.join(written)}")
     return 0

@@ -40,7 +40,16 @@ __all__ = [
     "summarise_outcomes",
 ]
 
-RATES = ("success", "collision", "furniture_collision", "blocking", "timeout", "same_way")
+RATES = (
+    "success",
+    "passed",
+    "collision",
+    "near_miss",
+    "furniture_collision",
+    "blocking",
+    "timeout",
+    "same_way",
+)
 """The outcomes counted as rates, in the table's order."""
 
 FIGURES = (
@@ -118,7 +127,7 @@ def check_evaluation(
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {', '.join(ESTIMATORS)}, got {estimator!r}")
     check_in_range("oracle delay", oracle_delay_s, 0.0, 1.0, "s")
-    from biped.pedestrian.reactive import DECISION_MODELS
+    from biped.pedestrian.names import DECISION_MODELS
 
     if walker_model not in DECISION_MODELS:
         raise ValueError(

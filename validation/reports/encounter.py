@@ -216,7 +216,9 @@ def _separation(plt: Any, record: EncounterRecord) -> bytes:
 def _summary_rows(outcome: EncounterOutcome, real_time_factor: float) -> str:
     rows = [
         ("outcome", outcome.outcome),
-        ("success", str(outcome.success)),
+        ("success (passed, never within 0.45 m)", str(outcome.success)),
+        ("passed (goal, no collision, no blocking)", str(outcome.passed)),
+        ("near miss (< 0.2 m, no collision)", str(outcome.near_miss)),
         ("minimum separation [m]", f"{outcome.min_separation_m:.2f}"),
         ("time in intimate zone [s]", f"{outcome.intimate_s:.2f}"),
         ("time in personal zone [s]", f"{outcome.personal_s:.2f}"),

@@ -118,8 +118,9 @@ def write_evaluation_report(
     if timings is not None:
         write_atomic(folder / "timings.json", strict_json(timings))
     header = (
-        "<tr><th>controller</th><th>runs</th><th>success</th><th>collision</th>"
-        "<th>furniture</th><th>blocking</th><th>timeout</th><th>same-way dodge (from motion)</th>"
+        "<tr><th>controller</th><th>runs</th><th>success (passed, ≥ 0.45 m)</th><th>passed</th>"
+        "<th>collision</th><th>near miss (&lt; 0.2 m)</th><th>furniture</th><th>blocking</th>"
+        "<th>timeout</th><th>same-way dodge (from motion)</th>"
         "<th>min separation [m]</th><th>time to goal [s]</th>"
         "<th>dances (mean)</th></tr>"
     )
@@ -164,9 +165,9 @@ def _estimation(settings: dict[str, object]) -> str:
 def format_table(summary: dict[str, dict[str, object]]) -> str:
     """The side-by-side table as Markdown (what ``pedlab evaluate`` prints)."""
     lines = [
-        "| controller | runs | success | collision | furniture | blocking | timeout | "
-        "same-way (motion) | min sep [m] | time to goal [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| controller | runs | success (≥ 0.45 m) | passed | collision | near miss (< 0.2 m) | "
+        "furniture | blocking | timeout | same-way (motion) | min sep [m] | time to goal [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, entry in summary.items():
         cells = [name, str(entry["runs"])]

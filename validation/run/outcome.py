@@ -34,6 +34,7 @@ from validation.run.simulation import EncounterRecord
 
 __all__ = [
     "INTIMATE_M",
+    "NEAR_MISS_M",
     "OUTCOMES",
     "PERSONAL_M",
     "EncounterOutcome",
@@ -47,6 +48,8 @@ INTIMATE_M = 0.45
 """Upper edge of the intimate zone [m]."""
 PERSONAL_M = 1.2
 """Upper edge of the personal zone [m]."""
+NEAR_MISS_M = 0.2
+"""A run that never collided but came closer than this is a near miss [m]."""
 OUTCOMES = ("b-1", "b-2", "b-3", "b-4", "collision", "furniture", "timeout", "unpassed")
 """Outcome labels."""
 
@@ -78,7 +81,13 @@ class EncounterOutcome:
         controller: The controller's name.
         seed: The run's seed.
         outcome: One of :data:`OUTCOMES`.
-        success: Reached the goal with neither collision nor blocking.
+        success: Passed (see ``passed``) and never inside the intimate zone: the minimum
+            separation ≥ :data:`INTIMATE_M` (0.45 m; Hall's intimate zone, the passing
+            distances of Pacchierotti et al. 2006, Neggers et al. 2022).
+        passed: Reached the goal with neither collision nor blocking (the success of earlier
+            versions).
+        near_miss: No collision, but a walker's leg closer than :data:`NEAR_MISS_M` to the
+            footprint.
         collision: A leg touched the footprint (the pedestrian's or another walker's).
         furniture_collision: A wall or furniture touched it.
         collided_with: ``"pedestrian"``, ``"walker"`` (another), ``"furniture"`` or ``""``.
@@ -149,6 +158,8 @@ class EncounterOutcome:
     p_comply: float
     noise_sigma_m: float
     duration_s: float
+    passed: bool = False
+    near_miss: bool = False
     walker_model: str = "seed"
     latency_s: float = 0.0
 
@@ -275,11 +286,12 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     )
     after_dated = turn_start - dated[-1] if turns and dated else math.nan
     finite = separation[np.isfinite(separation)]
+    min_separation = float(finite.min()) if len(finite) else math.inf
     return EncounterOutcome(
         controller=record.controller,
         seed=record.seed,
         outcome=outcome,
-        success=outcome in ("b-1", "b-2"),
+        success=outcome in ("b-1", "b-2") and min_separation >= INTIMATE_M,
         collision=collision,
         furniture_collision=furniture,
         collided_with={"collision": "pedestrian", "walker": "walker", "furniture": "furniture"}.get(
@@ -287,7 +299,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         ),
         blocking=blocked and not (collision or furniture),
         timeout=outcome == "timeout",
-        min_separation_m=float(finite.min()) if len(finite) else math.inf,
+        min_separation_m=min_separation,
         min_scene_separation_m=float(record.scene_separation_m.min())
         if len(record.scene_separation_m)
         else math.inf,
@@ -311,6 +323,8 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         p_comply=record.scenario.pedestrian.p_comply,
         noise_sigma_m=record.scenario.laser_spec().noise_sigma_m,
         duration_s=record.duration_s,
+        passed=outcome in ("b-1", "b-2"),
+        near_miss=not (collision or furniture) and min_separation < NEAR_MISS_M,
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
     )

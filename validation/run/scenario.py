@@ -37,7 +37,7 @@ class Scenario:
         goal_distance_m: The robot's goal, straight ahead of its start [m], in [1, 30].
         pedestrian_distance_m: The pedestrian's start, ahead of the robot [m], in [1, 30].
         lateral_offset_m: The pedestrian's start to the robot's left of its path [m], in
-            [-3, 3].
+            [-8, 8].
         crossing_angle_rad: The pedestrian's walking direction turned anticlockwise from
             the robot's reverse heading (0: head-on, walking towards -x) [rad], in
             [-π/2, π/2]; a start to the left (+y) crosses the path with a positive angle.
@@ -78,7 +78,7 @@ class Scenario:
     def __post_init__(self) -> None:
         check_in_range("goal_distance_m", self.goal_distance_m, 1.0, 30.0, "m")
         check_in_range("pedestrian_distance_m", self.pedestrian_distance_m, 1.0, 30.0, "m")
-        check_in_range("lateral_offset_m", self.lateral_offset_m, -3.0, 3.0, "m")
+        check_in_range("lateral_offset_m", self.lateral_offset_m, -8.0, 8.0, "m")
         check_in_range("crossing_angle_rad", self.crossing_angle_rad, -math.pi / 2, math.pi / 2)
         check_in_range("height_m", self.height_m, 1.2, 2.2, "m")
         check_in_range("mass_kg", self.mass_kg, 30.0, 150.0, "kg")
@@ -229,7 +229,7 @@ def sample_scenario(
         speed_mps=speed,
         stride_m=base.stride_m or stride,
         # The geometry varies around the base's (head-on: offset 0, angle 0, 5 m).
-        lateral_offset_m=float(np.clip(base.lateral_offset_m + offset, -3.0, 3.0)),
+        lateral_offset_m=float(np.clip(base.lateral_offset_m + offset, -8.0, 8.0)),
         crossing_angle_rad=float(
             np.clip(base.crossing_angle_rad + angle, -math.pi / 2, math.pi / 2)
         ),
