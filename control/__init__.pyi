@@ -7,6 +7,7 @@ from control.baselines import (
     SpeedOnly,
     make_controller,
 )
+from control.cone import ConeGuidance, ConeParameters
 from control.controller import (
     EVENT_KINDS,
     Command,
@@ -41,6 +42,8 @@ __all__ = [
     "EVENT_KINDS",
     "CollisionCheck",
     "Command",
+    "ConeGuidance",
+    "ConeParameters",
     "ControlError",
     "ControlEvent",
     "Controller",

@@ -26,6 +26,7 @@ from types import MappingProxyType
 import numpy as np
 
 from common.checks import check_in_range
+from control.cone import ConeGuidance
 from control.controller import Command, Controller, CruiseParameters, Situation
 from control.errors import UnknownController
 from control.geometry import wrap_angle
@@ -175,11 +176,19 @@ class SpeedOnly(SpeedControl):
 CONTROLLERS: Mapping[str, Callable[..., Controller]] = MappingProxyType(
     {
         cls.name: cls
-        for cls in (VoluntaryGuidance, ImmediateTurn, SpeedOnly, PotentialField, NoAvoidance)
+        for cls in (
+            VoluntaryGuidance,
+            ConeGuidance,
+            ImmediateTurn,
+            SpeedOnly,
+            PotentialField,
+            NoAvoidance,
+        )
     }
 )
-"""Registry name → controller class (read-only): "guidance", "immediate-turn", "speed-only",
-"potential-field", "none". Each builds with no arguments."""
+"""Registry name → controller class (read-only): "guidance" (the seed's), "cone-guidance"
+(the sound variant, :mod:`control.cone`), "immediate-turn", "speed-only", "potential-field",
+"none". Each builds with no arguments."""
 
 
 def make_controller(name: str, **kwargs: object) -> Controller:

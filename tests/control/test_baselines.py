@@ -24,11 +24,11 @@ from estimation.tracker import PedestrianEstimate
 from robot.base import BaseState, DriveLimits
 from robot.model import PowerBot
 
-NAMES = ["guidance", "immediate-turn", "speed-only", "potential-field", "none"]
+NAMES = ["guidance", "cone-guidance", "immediate-turn", "speed-only", "potential-field", "none"]
 LIMIT_TOL = 1e-9
 
 
-def test_the_registry_holds_the_five_controllers_under_their_own_names() -> None:
+def test_the_registry_holds_the_six_controllers_under_their_own_names() -> None:
     assert sorted(CONTROLLERS) == sorted(NAMES)
     for name, factory in CONTROLLERS.items():
         controller = factory()

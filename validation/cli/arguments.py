@@ -48,7 +48,14 @@ SPEC_NAMES = (
     "hokuyo-urg-04lx",
     "hokuyo-270deg-7.5hz",
 )
-CONTROLLER_NAMES = ("guidance", "immediate-turn", "speed-only", "potential-field", "none")
+CONTROLLER_NAMES = (
+    "guidance",
+    "cone-guidance",
+    "immediate-turn",
+    "speed-only",
+    "potential-field",
+    "none",
+)
 SCENARIO_NAMES = ("head-on", "offset", "crossing", "slow", "fast", "noisy")
 
 Runner = Callable[[argparse.Namespace], int]
