@@ -53,6 +53,9 @@ class WalkerView:
         speed_mps: Its speed now [m/s].
         preferred_speed_mps: Its gait's speed [m/s].
         goal_xy: Where it walks to [m].
+        lead_s: How long before a new heading takes effect [s]: a step decided at a landing
+            starts at the toe-off and carries the body for a step (about half a gait cycle),
+            meanwhile it walks on as it walks now; a trim acts at once (0).
     """
 
     time_s: float
@@ -61,6 +64,7 @@ class WalkerView:
     speed_mps: float
     preferred_speed_mps: float
     goal_xy: np.ndarray
+    lead_s: float = 0.0
 
     @property
     def goal_heading_rad(self) -> float:
@@ -225,14 +229,16 @@ class MpdModel:
         goal = me.goal_heading_rad
         if robot is None:
             return Intent(goal, me.preferred_speed_mps, "goal")
-        relative = robot.xy - me.xy
+        current = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
+        mpd_now, _ = minimal_predicted_distance(robot.xy - me.xy, robot.velocity - current)
+        # Where both will be when the new heading takes effect: the choice starts from there.
+        relative = robot.xy - me.xy + (robot.velocity - current) * me.lead_s
         straight = me.preferred_speed_mps * np.array([math.cos(goal), math.sin(goal)])
         mpd, t_star = minimal_predicted_distance(relative, robot.velocity - straight)
-        current = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
-        mpd_now, _ = minimal_predicted_distance(relative, robot.velocity - current)
         mpd0, t0 = float(mpd), float(t_star)
+        _, t_now = minimal_predicted_distance(robot.xy - me.xy, robot.velocity - straight)
         in_range = float(np.hypot(*relative)) <= self.reaction_distance_m
-        if t0 <= 0.0 or not in_range:
+        if float(t_now) <= 0.0 or (t0 <= 0.0 and not self.adapting) or not in_range:
             # Nothing ahead (or the crossing is behind): to the goal.
             reason = "passed" if self.adapting else "goal"
             self.adapting, self.side, self.role = False, 0, ""

@@ -180,8 +180,11 @@ class SteeringPedestrian:
                 self.walk.steer(trim, time_s=time_s)
         return self.walk.configuration(time_s)
 
-    def view(self, time_s: float) -> WalkerView:
-        """The walker as it knows itself at ``time_s``: between its landed feet, its heading."""
+    def view(self, time_s: float, lead_s: float = 0.0) -> WalkerView:
+        """The walker as it knows itself at ``time_s``: between its landed feet, its heading.
+
+        ``lead_s``: how long before what it decides now takes effect (:class:`WalkerView`).
+        """
         feet = self.walk.feet_xy(time_s)
         gait = self.gait
         speed = self.walk.steps[-1].length_m / gait.step_length_m * gait.speed_mps
@@ -192,12 +195,13 @@ class SteeringPedestrian:
             speed,
             gait.speed_mps,
             self.goal_xy,
+            lead_s,
         )
 
     def _next_step(self, time_s: float) -> Step | None:
         """At a landing: the step toward the model's intent, or ``None`` at the goal."""
-        me = self.view(time_s)
         gait = self.gait
+        me = self.view(time_s, lead_s=gait.period_s / 2)  # the step carries it from toe-off
         if float(np.hypot(*(self.goal_xy - me.xy))) < gait.step_length_m:
             self._record(time_s, Intent(me.heading_rad, 0.0, "stop"), None, 0.0, None)
             return None
@@ -239,7 +243,10 @@ class SteeringPedestrian:
             speed2 = float(w @ w)
             t = 0.0 if speed2 < 1e-12 else max(0.0, -float(relative @ w) / speed2)
             offset = float((relative + w * t) @ left)
-        if intent.changed and self.side != 0 and intent.side not in (0, self.side):
+        # A change of side is a change from the last side taken (a model that takes the same
+        # side again after an interaction ended has not changed it).
+        changed = intent.side != 0 and intent.side != self.side
+        if changed and self.side != 0:
             self.dances += 1
         if intent.side:
             self.side = intent.side
@@ -248,7 +255,7 @@ class SteeringPedestrian:
                 time_s=float(time_s),
                 on_course=intent.adapting,
                 side=intent.side,
-                changed=intent.changed,
+                changed=changed,
                 blocked=intent.reversed,
                 reason=intent.reason,
                 cue_mps=cue,

@@ -26,6 +26,7 @@ second walker played.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -242,8 +243,8 @@ def measure_run(record: object) -> dict[str, object]:
     reaction = reacted[0].time_s if reacted else math.nan
     robot_left = float(relative[crossing] @ left)
     first_side = next((d.side for d in decisions if d.side != 0), 0)
-    changes = sum(1 for d in decisions if d.changed)
-    reversals = max(0, changes - (1 if first_side else 0))
+    sides = [d.side for d in decisions if d.side != 0]
+    reversals = sum(1 for a, b in itertools.pairwise(sides) if a != b)
     moving_robot = float(np.hypot(*robot_velocity[crossing])) > 0.05
     robot_speed = max(float(np.hypot(*robot_velocity[crossing])), 1e-9)
     heading_robot = robot_velocity[crossing] / robot_speed
