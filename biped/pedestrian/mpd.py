@@ -81,7 +81,8 @@ class Intent:
         heading_rad: The direction to walk [rad].
         speed_mps: The speed to walk at [m/s].
         reason: Why: ``"goal"`` (no interaction), ``"clear"`` (an interaction, the MPD
-            already above the threshold), ``"avoid"`` (head-on or a still robot: by path),
+            already above the threshold), ``"hesitate"`` (the side undetermined: a step
+            slower before taking one), ``"avoid"`` (head-on or a still robot: by path),
             ``"give-way"``, ``"pass-first"`` (a crossing's roles), ``"passed"`` (the crossing
             is behind: back to the goal).
         side: The side it passes the robot on, as the dodge's direction (−1 right, +1 left,
@@ -153,6 +154,12 @@ class MpdParameters:
         robot_priority_s: It gives way unless it would reach the crossing this much earlier
             than the robot [s], in [0, 5] (walkers let a robot pass first: Vassallo et al.
             2017).
+        hesitation_speed_factor: Where the robot's passing side is ambiguous, the walker's
+            first step of the interaction keeps its heading at this fraction of its speed
+            before it takes a side [-], in [0.5, 1] (1: no hesitation). Hesitation rises when
+            the avoidance side is undetermined (Honma, Koyama, Kawamura 2015); how much a
+            walker slows is not measured there: 0.9 keeps head-on avoidance by path (Huber
+            et al. 2014).
     """
 
     threshold_m: float = 1.1
@@ -163,6 +170,7 @@ class MpdParameters:
     give_way_speed_weight: float = 1.0
     crossing_angle_rad: float = math.radians(30.0)
     robot_priority_s: float = 1.0
+    hesitation_speed_factor: float = 0.9
 
     def __post_init__(self) -> None:
         check_in_range("threshold_m", self.threshold_m, 0.3, 3.0, "m")
@@ -173,6 +181,7 @@ class MpdParameters:
         check_in_range("give_way_speed_weight", self.give_way_speed_weight, 0.0, 100.0)
         check_in_range("crossing_angle_rad", self.crossing_angle_rad, 0.1, 1.5, "rad")
         check_in_range("robot_priority_s", self.robot_priority_s, 0.0, 5.0, "s")
+        check_in_range("hesitation_speed_factor", self.hesitation_speed_factor, 0.5, 1.0)
 
 
 SPEED_FACTORS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
@@ -218,6 +227,7 @@ class MpdModel:
         self.side = 0
         self.role = ""
         self.adapting = False
+        self.hesitated = False
         p = parameters
         count = round(p.max_deviation_rad / DEVIATION_STEP_RAD)
         self._deviations = np.arange(-count, count + 1) * DEVIATION_STEP_RAD
@@ -241,7 +251,7 @@ class MpdModel:
         if float(t_now) <= 0.0 or (t0 <= 0.0 and not self.adapting) or not in_range:
             # Nothing ahead (or the crossing is behind): to the goal.
             reason = "passed" if self.adapting else "goal"
-            self.adapting, self.side, self.role = False, 0, ""
+            self.adapting, self.side, self.role, self.hesitated = False, 0, "", False
             return Intent(goal, me.preferred_speed_mps, reason, mpd_m=float(mpd_now))
         if not self.adapting and (mpd0 >= p.threshold_m or t0 > p.horizon_s):
             return Intent(goal, me.preferred_speed_mps, "goal", mpd_m=float(mpd_now))
@@ -261,7 +271,16 @@ class MpdModel:
         feasible = distance >= p.threshold_m
         changed = reversed_ = False
         if self.side == 0:
-            self.side = self._choose_side(me, robot, relative, straight, t0, role)
+            side = self._choose_side(me, robot, relative, straight, t0, role)
+            if side == 0:  # undetermined: a step slower on its way, looking (Honma et al.)
+                return Intent(
+                    goal,
+                    p.hesitation_speed_factor * me.preferred_speed_mps,
+                    "hesitate",
+                    mpd_m=float(mpd_now),
+                    adapting=True,
+                )
+            self.side = side
             changed = True
         dodge = np.sign(self._deviations)[:, None]
         on_side = (dodge == self.side) | (dodge == 0)
@@ -317,7 +336,11 @@ class MpdModel:
         t0: float,
         role: str,
     ) -> int:
-        """The dodge's side: the role's, else away from the robot's passing, else preferred."""
+        """The dodge's side: the role's, else away from the robot's passing, else preferred.
+
+        0 (undetermined) once per interaction where the robot's passing side is ambiguous and
+        the model hesitates (:attr:`MpdParameters.hesitation_speed_factor` below 1).
+        """
         goal = me.goal_heading_rad
         left = np.array([-math.sin(goal), math.cos(goal)])
         if role:
@@ -329,4 +352,7 @@ class MpdModel:
         miss = float((relative + (robot.velocity - straight) * t0) @ left)
         if abs(miss) >= self.ambiguity_m:
             return RIGHT if miss > 0.0 else LEFT
+        if not self.hesitated and self.parameters.hesitation_speed_factor < 1.0:
+            self.hesitated = True
+            return 0
         return RIGHT if self.rng.random() < self.p_right else LEFT

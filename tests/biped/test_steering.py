@@ -149,14 +149,25 @@ def test_mpd_model_dodges_away_from_the_robots_side_by_the_smallest_turn() -> No
 
 
 @pytest.mark.parametrize(("p_right", "side"), [(1.0, -1), (0.0, 1)])
-def test_an_undetermined_side_is_the_walkers_preference(p_right: float, side: int) -> None:
+def test_an_undetermined_side_is_a_hesitation_then_the_walkers_preference(
+    p_right: float, side: int
+) -> None:
     model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=p_right)
-    intent = model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))  # dead ahead
-    assert intent.side == side
+    robot = _robot((3.0, 0.0), (-0.5, 0.0))  # dead ahead
+    first = model.decide(_me(), robot)
+    assert (first.reason, first.side, first.heading_rad) == ("hesitate", 0, 0.0)
+    assert first.speed_mps == pytest.approx(0.9 * SPEED) and first.adapting
+    assert model.decide(_me(), robot).side == side
+    # Without hesitation, the preference at once; with the side clear, no hesitation either.
+    eager = MpdModel(MpdParameters(hesitation_speed_factor=1.0), np.random.default_rng(0))
+    assert eager.decide(_me(), robot).side != 0
+    clear = MpdModel(MpdParameters(), np.random.default_rng(0))
+    assert clear.decide(_me(), _robot((3.0, 0.4), (-0.5, 0.0))).reason == "avoid"
 
 
 def test_the_side_taken_is_kept_while_the_robot_drifts_toward_it() -> None:
     model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=1.0)
+    model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))  # hesitates
     first = model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
     assert first.side == -1
     # The robot drifts a little to the walker's right: the side is kept (settled early).
@@ -182,7 +193,9 @@ def test_at_a_crossing_it_gives_way_to_the_robot_passing_behind_and_slowing() ->
 
 def test_once_the_crossing_is_behind_it_heads_for_its_goal() -> None:
     model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=1.0)
-    model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
+    for _ in range(2):  # a hesitation, then a side
+        model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
+    assert model.side == -1
     intent = model.decide(_me((3.0, -1.0)), _robot((2.5, 0.0), (-0.5, 0.0)))  # behind it now
     assert intent.reason == "passed" and not intent.adapting and model.side == 0
     assert intent.heading_rad == pytest.approx(math.atan2(1.0, 7.0))

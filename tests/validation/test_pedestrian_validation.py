@@ -42,6 +42,7 @@ def _row(scenario: str, **values: object) -> dict[str, object]:
         "speed_drop": 0.05,
         "passed_right": True,
         "reversals": 0,
+        "hesitations": 0,
         "gave_way": scenario == "crossing",
     }
     row.update(values)
@@ -65,7 +66,7 @@ def test_a_model_that_behaves_as_people_meets_the_counted_targets_but_v8() -> No
         "V1": True, "V2": True, "V3": None, "V4": True, "V5": True, "V6": True, "V7": True,
         "V8": False,  # no hesitation at all: not more when undetermined
     }  # fmt: skip
-    hesitant = _rows(**{"head-on": {"reversals": 1}})
+    hesitant = _rows(**{"head-on": {"hesitations": 1}})
     assert {t.name: t.met for t in pedestrian_targets(hesitant, 0.15)["m"]}["V8"] is True
 
 

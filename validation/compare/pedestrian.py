@@ -16,7 +16,8 @@ turns the runs into the targets of DESIGN.md "Pedestrian realism":
 - V5 the first reaction ≥ τ after the cue, trims in the swing ≤ 5 cm (Zhang et al. 2020);
 - V6 a non-reactive visible robot: the walker gives way, no collision (Vassallo et al. 2017);
 - V7 clearance passing a still obstacle 0.3-0.7 m (Hackney et al. 2013);
-- V8 more hesitation with the side undetermined than with a clear one (Honma et al. 2015).
+- V8 more hesitation with the side undetermined than with a clear one (Honma et al. 2015): a
+  run hesitates when the walker reverses its side or slows a step before taking one.
 
 What is not measured here: walker–walker encounters (the lab's walkers perceive the robot,
 not each other), so V1-V3 and V8 are measured against the robot, the role the studies'
@@ -245,6 +246,7 @@ def measure_run(record: object) -> dict[str, object]:
     first_side = next((d.side for d in decisions if d.side != 0), 0)
     sides = [d.side for d in decisions if d.side != 0]
     reversals = sum(1 for a, b in itertools.pairwise(sides) if a != b)
+    hesitations = reversals + sum(1 for d in decisions if d.reason == "hesitate")
     moving_robot = float(np.hypot(*robot_velocity[crossing])) > 0.05
     robot_speed = max(float(np.hypot(*robot_velocity[crossing])), 1e-9)
     heading_robot = robot_velocity[crossing] / robot_speed
@@ -284,6 +286,7 @@ def measure_run(record: object) -> dict[str, object]:
         "passed_right": robot_left > 0.0,  # the robot on its left: it went right
         "first_side": int(first_side),
         "reversals": int(reversals),
+        "hesitations": int(hesitations),
         "gave_way": bool(behind),
         "mpd_curve": [None if not math.isfinite(v) else float(v) for v in curve],
         "walker_path": [[float(x), float(y)] for x, y in body[::every]],
@@ -484,15 +487,17 @@ def pedestrian_targets(rows: list[dict[str, object]], latency_s: float) -> dict[
                 0.3 <= clearance <= 0.7 and standing_hits == 0,
             )
         )
-        # V8: hesitation with the side undetermined against clear.
-        unsure = sum(1 for r in head_on if _num(r, "reversals") > 0)
-        sure = sum(1 for r in offset if _num(r, "reversals") > 0)
+        # V8: hesitation (a side reversal, or a step slowed before taking a side) with the
+        # side undetermined against clear.
+        unsure = sum(1 for r in head_on if _num(r, "hesitations") > 0)
+        sure = sum(1 for r in offset if _num(r, "hesitations") > 0)
         rate_unsure = unsure / max(len(head_on), 1)
         rate_sure = sure / max(len(offset), 1)
         targets.append(
             Target(
                 "V8",
-                "hesitations (side reversals): undetermined side against clear",
+                "runs with a hesitation (a side reversal, or a step slowed before a side is "
+                "taken): undetermined side against clear",
                 f"{unsure}/{len(head_on)} ({rate_unsure:.0%}) against {sure}/{len(offset)} "
                 f"({rate_sure:.0%})",
                 "more when undetermined (Honma et al. 2015)",
