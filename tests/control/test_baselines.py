@@ -122,6 +122,10 @@ def test_potential_field_parameters_out_of_range_name_the_field(field: str, valu
 def _build(name: str, cruise: CruiseParameters) -> Controller:
     if name in ("guidance", "immediate-turn"):
         return make_controller(name, parameters=GuidanceParameters(cruise=cruise))
+    if name == "cone-guidance":
+        from control import ConeParameters
+
+        return make_controller(name, parameters=ConeParameters(cruise=cruise))
     return make_controller(name, cruise=cruise)
 
 
