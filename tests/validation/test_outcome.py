@@ -60,6 +60,14 @@ def test_a_runs_figures_agree_with_its_record(encounter: EncounterRecord) -> Non
     assert outcome.success == (outcome.passed and outcome.min_separation_m >= INTIMATE_M)
     assert outcome.near_miss == (not outcome.collision and outcome.min_separation_m < 0.2)
     assert outcome.dances == sum(d.changed for d in encounter.decisions) - 1
+    # The walker's side: an MPD is never more than the distance now (t* = 0 is a candidate).
+    from validation.run.outcome import walker_motion
+
+    motion = walker_motion(encounter)
+    distance = np.hypot(*(encounter.robot[:, :2] - motion.body).T)
+    assert np.all(motion.mpd_m <= distance + 1e-9)
+    assert outcome.mpd_cross_m == pytest.approx(float(motion.mpd_m[motion.crossing]))
+    assert 0.0 <= outcome.walker_deviation_m <= 1.5 and outcome.walker_delay_s >= 0.0
 
 
 def _with_decisions(record: EncounterRecord, *sides: tuple[int, bool]) -> EncounterRecord:

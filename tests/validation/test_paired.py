@@ -122,3 +122,24 @@ def test_compare_prints_and_writes_the_paired_table(
     assert "summary.json and results.parquet" in capsys.readouterr().err
     assert main(["compare", str(a)]) == 2
     assert "two or more" in capsys.readouterr().err
+
+
+def test_each_controller_is_paired_against_speed_only_on_the_same_trials() -> None:
+    from validation.compare.evaluation import against_baseline
+    from validation.reports.evaluation import format_paired
+
+    rows: list[dict[str, object]] = []
+    for trial in range(10):
+        rows.append({"trial": trial, "controller": "speed-only", "success": trial < 5,
+                     "passed": True, "collision": False, "blocking": False})  # fmt: skip
+        rows.append({"trial": trial, "controller": "cone-guidance", "success": trial < 9,
+                     "passed": True, "collision": False, "blocking": False})  # fmt: skip
+    paired = against_baseline(rows)
+    assert list(paired) == ["cone-guidance"]
+    success = paired["cone-guidance"]["success"]
+    assert (success["count"], success["baseline_count"]) == (9, 5)
+    assert (success["only_controller"], success["only_baseline"]) == (4, 0)
+    assert success["p_value"] == pytest.approx(2 / 16)  # 4 of 4 discordant pairs one way
+    assert paired["cone-guidance"]["collision"]["p_value"] == 1.0
+    assert "| cone-guidance | 9 vs 5 (4/0, p = 0.125)" in format_paired(paired)
+    assert against_baseline([r for r in rows if r["controller"] != "speed-only"]) == {}

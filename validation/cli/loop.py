@@ -404,7 +404,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     append_run_record(
         args.output, args, workers=args.workers, scheduler=args.scheduler, resumed=len(done)
     )
-    print(format_table(summary), end="")
+    print((args.output / "table.md").read_text(encoding="utf-8"), end="")  # with the pairing
     factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())

@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 __all__ = [
     "FIGURES",
     "RATES",
+    "against_baseline",
     "check_evaluation",
     "evaluate",
     "sample_encounters",
@@ -334,3 +335,50 @@ def summarise_outcomes(rows: list[dict[str, object]]) -> dict[str, dict[str, obj
         )
         summary[name] = entry
     return summary
+
+
+BASELINE = "speed-only"
+"""The controller every other is paired against in an evaluation's own table."""
+
+PAIRED_AGAINST = ("success", "passed", "collision", "blocking")
+"""The outcomes paired against the baseline, in the table's order."""
+
+
+def against_baseline(
+    rows: list[dict[str, object]], baseline: str = BASELINE
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Each controller against ``baseline`` on the same trials: McNemar's exact test.
+
+    Returns:
+        Per controller (not the baseline) and outcome: its count, the baseline's, the
+        discordant pairs (``only_controller``, ``only_baseline``) and the p-value; empty when
+        the baseline was not run.
+    """
+    from validation.compare.paired import mcnemar_exact
+
+    by: dict[str, dict[int, dict[str, object]]] = {}
+    for row in rows:
+        by.setdefault(str(row["controller"]), {})[int(cast(int, row["trial"]))] = row
+    if baseline not in by:
+        return {}
+    base = by[baseline]
+    out: dict[str, dict[str, dict[str, float]]] = {}
+    for name, mine in by.items():
+        if name == baseline:
+            continue
+        shared = sorted(set(mine) & set(base))
+        entry: dict[str, dict[str, float]] = {}
+        for rate in PAIRED_AGAINST:
+            a = [bool(mine[t].get(rate, False)) for t in shared]
+            b = [bool(base[t].get(rate, False)) for t in shared]
+            only_a = sum(1 for x, y in zip(a, b, strict=True) if x and not y)
+            only_b = sum(1 for x, y in zip(a, b, strict=True) if y and not x)
+            entry[rate] = {
+                "count": sum(a),
+                "baseline_count": sum(b),
+                "only_controller": only_a,
+                "only_baseline": only_b,
+                "p_value": mcnemar_exact(only_a, only_b),
+            }
+        out[name] = entry
+    return out

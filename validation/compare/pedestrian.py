@@ -36,11 +36,11 @@ from typing import cast
 import numpy as np
 
 from biped import SwingCache
-from biped.pedestrian import DECISION_MODELS, minimal_predicted_distance
+from biped.pedestrian import DECISION_MODELS
 from common.checks import check_in_range, check_integer
 from control.controller import Command, Controller, Situation
 from validation.parallel import map_jobs
-from validation.run.outcome import clopper_pearson
+from validation.run.outcome import clopper_pearson, walker_motion
 from validation.run.scenario import Scenario, sample_scenario, scenario
 
 __all__ = [
@@ -199,33 +199,18 @@ def measure_run(record: object) -> dict[str, object]:
     assert isinstance(record, EncounterRecord)
     time = record.time_s
     dt = float(np.median(np.diff(time)))
-    gait = record.scenario.gait()
-    walker_speed = gait.speed_mps
-    pelvis = record.q[:, :2].astype(float)
-    # Over a stride the pelvis's sway averages out: what the studies' filtered data show.
-    window = max(1, round(gait.period_s / dt))
-    kernel = np.ones(window) / window
-    padded = np.pad(pelvis, ((window // 2, window - 1 - window // 2), (0, 0)), mode="edge")
-    body = np.stack([np.convolve(padded[:, i], kernel, mode="valid") for i in range(2)], 1)
-    velocity = np.gradient(body, dt, axis=0)
+    walker_speed = record.scenario.gait().speed_mps
+    motion = walker_motion(record)
+    body, velocity, mpd, crossing = motion.body, motion.velocity, motion.mpd_m, motion.crossing
     yaw = record.robot[:, 2]
     robot_xy = record.robot[:, :2]
     robot_velocity = record.robot[:, 3:4] * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
     relative = robot_xy - body
-    mpd = np.array(
-        [
-            float(minimal_predicted_distance(r, w - v)[0])
-            for r, w, v in zip(relative, robot_velocity, velocity, strict=True)
-        ]
-    )
     distance = np.hypot(*relative.T)
-    crossing = int(np.argmin(distance))
     t_cross = float(time[crossing])
-    start_xy, heading = record.scenario.pedestrian_start
+    _, heading = record.scenario.pedestrian_start
     forward = np.array([math.cos(heading), math.sin(heading)])
     left = np.array([-forward[1], forward[0]])
-    lateral = (body - start_xy) @ left
-    before = slice(0, crossing + 1)
     decisions = record.decisions
     onset = next((d.time_s for d in decisions if d.on_course), math.nan)
     reacted = [
@@ -276,12 +261,13 @@ def measure_run(record: object) -> dict[str, object]:
         if plateau_at >= time[0]
         else math.nan,
         "onset_s": float(onset),
-        "mpd_onset_m": float(np.interp(onset, time, mpd)) if math.isfinite(onset) else math.nan,
+        "mpd_onset_m": motion.mpd_onset_m,
         "adapted": bool(reacted),
         "cue_s": cue,
         "reaction_s": float(reaction),
         "max_trim_m": float(max((abs(d.shift_m) for d in decisions), default=0.0)),
-        "path_deviation_m": float(np.max(np.abs(lateral[before]))),
+        "path_deviation_m": motion.deviation_m,
+        "delay_s": motion.delay_s,
         "speed_drop": float(1.0 - np.min(speeds[on]) / walker_speed) if crossing > 0 else 0.0,
         "passed_right": robot_left > 0.0,  # the robot on its left: it went right
         "first_side": int(first_side),

@@ -16,11 +16,17 @@ from typing import Any, cast
 import numpy as np
 
 from common.files import pedlab_version, strict_json, write_atomic
-from validation.compare.evaluation import RATES, summarise_outcomes
+from validation.compare.evaluation import (
+    BASELINE,
+    PAIRED_AGAINST,
+    RATES,
+    against_baseline,
+    summarise_outcomes,
+)
 from validation.reports.html import figure_png, image_tag, page
 from validation.run.outcome import clopper_pearson
 
-__all__ = ["evaluation_plots", "format_table", "write_evaluation_report"]
+__all__ = ["evaluation_plots", "format_paired", "format_table", "write_evaluation_report"]
 
 
 def evaluation_plots(rows: list[dict[str, object]]) -> dict[str, bytes]:
@@ -107,14 +113,15 @@ def write_evaluation_report(
     pq.write_table(table, buffer)
     write_atomic(folder / "results.parquet", buffer.getvalue())
     summary = summarise_outcomes(rows)
+    paired = against_baseline(rows)
     write_atomic(
         folder / "summary.json",
-        strict_json({"settings": settings, "controllers": summary}),
+        strict_json({"settings": settings, "controllers": summary, "against_" + BASELINE: paired}),
     )
     plots = evaluation_plots(rows)
     for name, data in plots.items():
         write_atomic(folder / name, data)
-    write_atomic(folder / "table.md", format_table(summary))
+    write_atomic(folder / "table.md", format_table(summary) + format_paired(paired))
     if timings is not None:
         write_atomic(folder / "timings.json", strict_json(timings))
     header = (
@@ -179,4 +186,26 @@ def format_table(summary: dict[str, dict[str, object]]) -> str:
             value = cast(dict[str, Any], entry[key])
             cells.append(f"{value['median']:.2f}")
         lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def format_paired(paired: dict[str, dict[str, dict[str, float]]]) -> str:
+    """Each controller against the baseline on the same trials (Markdown; empty without it)."""
+    if not paired:
+        return ""
+    lines = [
+        "",
+        f"Against {BASELINE} on the same trials (count vs {BASELINE}'s; discordant pairs "
+        "only this / only the baseline; McNemar's exact p):",
+        "",
+        "| controller | " + " | ".join(PAIRED_AGAINST) + " |",
+        "|---|" + "---|" * len(PAIRED_AGAINST),
+    ]
+    for name, entry in paired.items():
+        cells = [
+            f"{e['count']:.0f} vs {e['baseline_count']:.0f} ({e['only_controller']:.0f}/"
+            f"{e['only_baseline']:.0f}, p = {e['p_value']:.3g})"
+            for e in (entry[rate] for rate in PAIRED_AGAINST)
+        ]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -13,9 +13,13 @@ One run's :class:`EncounterOutcome`, by priority:
   robot on its left (it kept to its right), b-2 with the robot on its right;
 - ``"unpassed"``: the robot reached its goal but the pedestrian never went by it.
 
-*Success* is b-1 or b-2: reaching the goal having passed, without a collision or a blocking
-(the success, collision, furniture, blocking and timeout rates need not add up to one:
-``unpassed`` is none of them). Separations are from the robot's footprint to the nearest leg
+*Passed* is b-1 or b-2: reaching the goal having passed, without a collision or a blocking;
+*success* is a pass that never came within the intimate zone (the minimum separation
+≥ 0.45 m), and a *near miss* a run without collision that came within 0.2 m (the rates need
+not add up to one: ``unpassed`` is none of them). The walker's side of it
+(:func:`walker_motion`): its largest deviation from its line before it crossed the robot, the
+time it lost on its way, and the minimal predicted distance (MPD, Olivier et al. 2012) at its
+first adaptation and at the crossing. Separations are from the robot's footprint to the nearest leg
 section of any walker (the legs are what the robot can hit); zones
 as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m, personal
 0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events in N
@@ -42,6 +46,7 @@ __all__ = [
     "encounter_outcome",
     "passing_side",
     "same_way_dodge",
+    "walker_motion",
 ]
 
 INTIMATE_M = 0.45
@@ -121,6 +126,11 @@ class EncounterOutcome:
         p_comply: The pedestrian's compliance.
         noise_sigma_m: The sensor's range noise [m].
         duration_s: Simulated time [s].
+        walker_deviation_m: The walker's largest deviation from its line before it crossed
+            the robot [m] (:func:`walker_motion`).
+        walker_delay_s: The time it lost on its way [s].
+        mpd_onset_m: The MPD when it first adapted [m] (NaN: it never did).
+        mpd_cross_m: The MPD at the closest approach [m].
         walker_model: The pedestrian's decision model
             (:data:`~biped.pedestrian.DECISION_MODELS`).
         latency_s: Its perceptual latency [s].
@@ -160,6 +170,10 @@ class EncounterOutcome:
     duration_s: float
     passed: bool = False
     near_miss: bool = False
+    walker_deviation_m: float = math.nan
+    walker_delay_s: float = math.nan
+    mpd_onset_m: float = math.nan
+    mpd_cross_m: float = math.nan
     walker_model: str = "seed"
     latency_s: float = 0.0
 
@@ -242,6 +256,75 @@ def same_way_dodge(record: EncounterRecord) -> bool:
     return bool(longest * dt >= SAME_WAY_S)
 
 
+@dataclass(frozen=True)
+class WalkerMotion:
+    """The pedestrian's motion through a run, as the studies measure it.
+
+    Attributes:
+        body: Its pelvis over a stride's moving average (the sway averaged out), (n, 2) [m].
+        velocity: Its velocity, (n, 2) [m/s].
+        mpd_m: The minimal predicted distance to the robot's centre at each scan (n,) [m].
+        crossing: The scan of the closest approach of the two.
+        deviation_m: Its largest distance from its starting line before the crossing [m].
+        delay_s: The time it lost: how far it is behind its start line's walk at its gait's
+            speed at the run's end, in seconds of that walk (the start from standing
+            included, as in every run) [s].
+        mpd_onset_m: The MPD when it first adapted (NaN: it never did) [m].
+    """
+
+    body: np.ndarray
+    velocity: np.ndarray
+    mpd_m: np.ndarray
+    crossing: int
+    deviation_m: float
+    delay_s: float
+    mpd_onset_m: float
+
+
+def walker_motion(record: EncounterRecord) -> WalkerMotion:
+    """The pedestrian's motion, its deviation and delay, and the MPD over the run."""
+    time = record.time_s
+    dt = float(np.median(np.diff(time))) if len(time) > 1 else 1.0
+    gait = record.scenario.gait()
+    pelvis = record.q[:, :2].astype(float)
+    window = max(1, round(gait.period_s / dt))
+    kernel = np.ones(window) / window
+    padded = np.pad(pelvis, ((window // 2, window - 1 - window // 2), (0, 0)), mode="edge")
+    body = np.stack([np.convolve(padded[:, i], kernel, mode="valid") for i in range(2)], 1)
+    velocity = np.gradient(body, dt, axis=0) if len(body) > 1 else np.zeros_like(body)
+    yaw = record.robot[:, 2]
+    robot_velocity = record.robot[:, 3:4] * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
+    relative = record.robot[:, :2] - body
+    w = robot_velocity - velocity
+    speed2 = np.einsum("ij,ij->i", w, w)
+    moving = speed2 >= 1e-12
+    t_star = np.clip(
+        np.where(moving, -np.einsum("ij,ij->i", relative, w) / np.where(moving, speed2, 1.0), 0),
+        0.0,
+        None,
+    )
+    mpd = np.hypot(*(relative + w * t_star[:, None]).T)
+    crossing = int(np.argmin(np.hypot(*relative.T)))
+    start_xy, heading = record.scenario.pedestrian_start
+    forward = np.array([math.cos(heading), math.sin(heading)])
+    left = np.array([-forward[1], forward[0]])
+    lateral = (body - start_xy) @ left
+    progress = float((pelvis[-1] - start_xy) @ forward)
+    nominal = min(
+        gait.speed_mps * float(time[-1] - time[0]), record.scenario.pedestrian.walk_distance_m
+    )
+    onset = next((d.time_s for d in record.decisions if d.on_course), math.nan)
+    return WalkerMotion(
+        body=body,
+        velocity=velocity,
+        mpd_m=mpd,
+        crossing=crossing,
+        deviation_m=float(np.max(np.abs(lateral[: crossing + 1]))),
+        delay_s=max(0.0, nominal - progress) / gait.speed_mps,
+        mpd_onset_m=float(np.interp(onset, time, mpd)) if math.isfinite(onset) else math.nan,
+    )
+
+
 def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     """The outcome and figures of one run (see the module's docstring)."""
     time = record.time_s
@@ -287,6 +370,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     after_dated = turn_start - dated[-1] if turns and dated else math.nan
     finite = separation[np.isfinite(separation)]
     min_separation = float(finite.min()) if len(finite) else math.inf
+    motion = walker_motion(record) if len(time) > 1 else None
     return EncounterOutcome(
         controller=record.controller,
         seed=record.seed,
@@ -325,6 +409,10 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         duration_s=record.duration_s,
         passed=outcome in ("b-1", "b-2"),
         near_miss=not (collision or furniture) and min_separation < NEAR_MISS_M,
+        walker_deviation_m=motion.deviation_m if motion else math.nan,
+        walker_delay_s=motion.delay_s if motion else math.nan,
+        mpd_onset_m=motion.mpd_onset_m if motion else math.nan,
+        mpd_cross_m=float(motion.mpd_m[motion.crossing]) if motion else math.nan,
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
     )
