@@ -346,7 +346,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
     from control import CONTROLLERS
     from validation.compare.evaluation import check_evaluation, evaluate
     from validation.progress import ProgressBar
-    from validation.reports.evaluation import format_table, write_evaluation_report
+    from validation.reports.evaluation import write_evaluation_report
     from validation.run.scenario import scenario
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
@@ -399,7 +399,7 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             journal=journal.add,
             progress=ProgressBar(),
         )
-        summary = write_evaluation_report(args.output, rows, settings=settings, timings=timings)
+        write_evaluation_report(args.output, rows, settings=settings, timings=timings)
         journal.close(remove=True)
     append_run_record(
         args.output, args, workers=args.workers, scheduler=args.scheduler, resumed=len(done)
