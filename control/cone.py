@@ -19,15 +19,16 @@ against the equations:
   every scan (so it follows what the walker does); at least the heading change whose lateral
   speed a person can see (:attr:`ConeParameters.visible_lateral_mps`; the seed's premise is
   that the walker reads the turn); ties (the walker straight ahead) go to the robot's right
-  (keep right); the side taken is kept until it no longer clears;
+  (keep right); the side taken is kept — where no heading on it clears, the robot slows
+  (to 3/4, 1/2, 1/4 of its cruise speed) rather than change sides;
 - **eq. 24 (the recovery)**: back toward the goal only when the goal's heading itself clears
   *and* the walker has committed — its MPD to the robot as it would have driven on, straight
   from where it started avoiding (which only the walker's own motion changes), has stayed
   10 cm above its value then through the last :attr:`ConeParameters.commitment_s` — or the
   walker is behind.
 
-Like the seed's, it reads only the tracker's persons (body position and velocity); it
-drives at cruise speed and ignores static obstacles.
+Like the seed's, it reads only the tracker's persons (body position and velocity); it drives
+at cruise speed but where its side does not clear, and ignores static obstacles.
 """
 
 from __future__ import annotations
@@ -89,6 +90,9 @@ class ConeParameters:
 COMMITTED_RISE_M = 0.1
 """The walker has committed when its MPD to the reference stays this much above where it was
 when the avoidance started [m]."""
+
+SLOWER = (0.75, 0.5, 0.25)
+"""Where no heading on its side clears at cruise speed: these fractions of it are tried."""
 
 DEVIATION_STEP_RAD = math.radians(1.0)
 """The headings considered are this far apart [rad]."""
@@ -186,15 +190,22 @@ class ConeGuidance(Controller):
             self._log(situation.time_s, "turn_start", self.side, "least clearing turn")
         on_side = np.sign(self._deviations) == self.side
         choice = feasible & on_side
-        if not choice.any() and (feasible & ~on_side).any():
-            self.side = -self.side
-            self._log(situation.time_s, "turn_start", self.side, "the other side clears")
-            choice = feasible & (np.sign(self._deviations) == self.side)
         if choice.any():
             index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
-        else:  # nothing clears: the most clearance on its side
-            index = int(np.argmax(np.where(on_side, distance, -np.inf)))
-        return self._steer(situation, float(headings[index]), speed)
+            return self._steer(situation, float(headings[index]), speed)
+        # Nothing on its side clears at cruise speed. The side is kept (a robot that changes
+        # sides is what makes a walker dance): slower, the least turn that clears; failing
+        # that, the most clearance on its side, at the slowest.
+        for factor in SLOWER:
+            slow = speed * factor
+            velocities = slow * np.stack([np.cos(headings), np.sin(headings)], axis=1)
+            distance = _mpd(relative, person_velocity - velocities, p.horizon_s)
+            choice = (distance >= wanted) & on_side
+            if choice.any():
+                index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
+                return self._steer(situation, float(headings[index]), slow)
+        index = int(np.argmax(np.where(on_side, distance, -np.inf)))
+        return self._steer(situation, float(headings[index]), speed * SLOWER[-1])
 
     def _conflict(
         self, situation: Situation, here: np.ndarray, goal: float, speed: float

@@ -247,7 +247,7 @@ class MpdModel:
         mpd, t_star = minimal_predicted_distance(relative, robot.velocity - straight)
         mpd0, t0 = float(mpd), float(t_star)
         _, t_now = minimal_predicted_distance(robot.xy - me.xy, robot.velocity - straight)
-        in_range = float(np.hypot(*relative)) <= self.reaction_distance_m
+        in_range = float(np.hypot(*(robot.xy - me.xy))) <= self.reaction_distance_m
         if float(t_now) <= 0.0 or (t0 <= 0.0 and not self.adapting) or not in_range:
             # Nothing ahead (or the crossing is behind): to the goal.
             reason = "passed" if self.adapting else "goal"
@@ -309,14 +309,16 @@ class MpdModel:
     def _role(self, me: WalkerView, robot: Percept, goal: float) -> str:
         """``"give-way"`` or ``"pass-first"`` where the paths cross; else ``""`` (head-on)."""
         p = self.parameters
+        if self.role:
+            return "" if self.role == "head-on" else self.role  # settled early and kept
         heading = robot.heading_rad
         if math.isnan(heading) or robot.speed_mps < 0.1:
+            self.role = "head-on"  # a still robot: an obstacle, passed by path
             return ""
         angle = abs(float(_wrap(heading - goal)))
         if not p.crossing_angle_rad < angle < math.pi - p.crossing_angle_rad:
+            self.role = "head-on"  # not a crossing: a robot turning later does not make one
             return ""
-        if self.role:
-            return self.role  # roles are settled early and kept
         # Where the two straight paths meet, and when each gets there.
         mine = np.array([math.cos(goal), math.sin(goal)])
         theirs = robot.velocity / robot.speed_mps
