@@ -20,7 +20,9 @@ against the equations:
   speed a person can see (:attr:`ConeParameters.visible_lateral_mps`; the seed's premise is
   that the walker reads the turn); ties (the walker straight ahead) go to the robot's right
   (keep right); the side taken is kept — where no heading on it clears, the robot slows
-  (to 3/4, 1/2, 1/4 of its cruise speed) rather than change sides;
+  (to 3/4, 1/2, 1/4 of its cruise speed); only when the other side alone has cleared for
+  :attr:`ConeParameters.switch_after_s` (the walker has taken the robot's side) does it
+  change sides, once an avoidance;
 - **eq. 24 (the recovery)**: back toward the goal only when the goal's heading itself clears
   *and* the walker has committed — its MPD to the robot as it would have driven on, straight
   from where it started avoiding (which only the walker's own motion changes), has stayed
@@ -64,6 +66,8 @@ class ConeParameters:
             [1, 20].
         commitment_s: The recovery waits for the MPD to have risen over this long [s], in
             [0, 3].
+        switch_after_s: Where only the other side clears for this long, the robot takes it —
+            once an avoidance (the walker has taken the robot's side) [s], in [0, 3].
         heading_gain: ω = gain × the heading error [1/s], in (0, 20].
         cruise: Cruise speed, goal gain and limits.
     """
@@ -74,6 +78,7 @@ class ConeParameters:
     max_turn_rad: float = math.radians(70.0)
     horizon_s: float = 8.0
     commitment_s: float = 0.5
+    switch_after_s: float = 0.3
     heading_gain: float = 2.0
     cruise: CruiseParameters = field(default_factory=CruiseParameters)
 
@@ -84,6 +89,7 @@ class ConeParameters:
         check_in_range("max_turn_rad", self.max_turn_rad, 0.1, 1.5, "rad")
         check_in_range("horizon_s", self.horizon_s, 1.0, 20.0, "s")
         check_in_range("commitment_s", self.commitment_s, 0.0, 3.0, "s")
+        check_in_range("switch_after_s", self.switch_after_s, 0.0, 3.0, "s")
         check_in_range("heading_gain", self.heading_gain, 0.0, 20.0, "1/s", open_low=True)
 
 
@@ -130,6 +136,8 @@ class ConeGuidance(Controller):
         self._mpd_history: collections.deque[tuple[float, float]] = collections.deque()
         self._reference: tuple[float, np.ndarray, np.ndarray] = (0.0, np.zeros(2), np.zeros(2))
         self._baseline, self._baseline_t = 0.0, 0.0
+        self._blocked_since = math.nan
+        self._switched = False
 
     def _reset(self) -> None:
         self._clear()
@@ -186,16 +194,28 @@ class ConeGuidance(Controller):
         feasible = (distance >= wanted) & (np.abs(self._deviations) >= visible - 1e-12)
         self.mode = "avoid"
         if self.side == 0:
+            self._switched, self._blocked_since = False, math.nan
             self.side = self._choose_side(feasible, distance)
             self._log(situation.time_s, "turn_start", self.side, "least clearing turn")
         on_side = np.sign(self._deviations) == self.side
         choice = feasible & on_side
+        other = feasible & ~on_side & (self._deviations != 0.0)
+        if choice.any() or not other.any():
+            self._blocked_since = math.nan
+        elif math.isnan(self._blocked_since):
+            self._blocked_since = situation.time_s
+        if not self._switched and situation.time_s - self._blocked_since >= p.switch_after_s - 1e-9:
+            # The walker has taken the robot's side for a while: the robot gives it up (once).
+            self.side, self._switched = -self.side, True
+            self._blocked_since = math.nan
+            self._log(situation.time_s, "turn_start", self.side, "the walker took its side")
+            on_side = np.sign(self._deviations) == self.side
+            choice = feasible & on_side
         if choice.any():
             index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
             return self._steer(situation, float(headings[index]), speed)
-        # Nothing on its side clears at cruise speed. The side is kept (a robot that changes
-        # sides is what makes a walker dance): slower, the least turn that clears; failing
-        # that, the most clearance on its side, at the slowest.
+        # Nothing on its side clears at cruise speed: slower, the least turn that clears;
+        # failing that, the most clearance on its side, at the slowest.
         for factor in SLOWER:
             slow = speed * factor
             velocities = slow * np.stack([np.cos(headings), np.sin(headings)], axis=1)

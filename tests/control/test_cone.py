@@ -132,3 +132,20 @@ def test_parameters_out_of_range_are_refused_by_name() -> None:
         ConeParameters(clearance_m=0.1)
     with pytest.raises(ValueError, match="heading_gain"):
         ConeParameters(heading_gain=0.0)
+
+
+def test_it_gives_up_its_side_once_when_the_walker_has_taken_it(
+    make_estimate: EstimateFactory,
+) -> None:
+    controller = ConeGuidance()
+    first = _walker(make_estimate, 0.0, 8.0, 0.0, -1.2)
+    controller.command(Situation(0.0, _robot(), GOAL, pedestrian=first))
+    assert controller.side == -1
+    # The walker comes down the robot's right (−y) and keeps coming: only the left clears.
+    times = [0.1 * k for k in range(1, 10)]
+    for t in times:
+        person = _walker(make_estimate, t, 4.0, -0.6, -1.2, -0.1)
+        controller.command(Situation(t, _robot(yaw=-0.3), GOAL, pedestrian=person))
+    switches = [e for e in controller.events if e.detail == "the walker took its side"]
+    assert len(switches) == 1 and controller.side == 1
+    assert switches[0].time_s >= times[0] + controller.parameters.switch_after_s - 1e-9
