@@ -160,6 +160,8 @@ class MpdParameters:
             the avoidance side is undetermined (Honma, Koyama, Kawamura 2015); how much a
             walker slows is not measured there: 0.9 keeps head-on avoidance by path (Huber
             et al. 2014).
+        hesitation_time_s: It hesitates only with at least this long to the closest approach
+            [s], in [0, 10] (later, it has no step to spare).
     """
 
     threshold_m: float = 1.1
@@ -171,6 +173,7 @@ class MpdParameters:
     crossing_angle_rad: float = math.radians(30.0)
     robot_priority_s: float = 1.0
     hesitation_speed_factor: float = 0.9
+    hesitation_time_s: float = 2.0
 
     def __post_init__(self) -> None:
         check_in_range("threshold_m", self.threshold_m, 0.3, 3.0, "m")
@@ -182,6 +185,7 @@ class MpdParameters:
         check_in_range("crossing_angle_rad", self.crossing_angle_rad, 0.1, 1.5, "rad")
         check_in_range("robot_priority_s", self.robot_priority_s, 0.0, 5.0, "s")
         check_in_range("hesitation_speed_factor", self.hesitation_speed_factor, 0.5, 1.0)
+        check_in_range("hesitation_time_s", self.hesitation_time_s, 0.0, 10.0, "s")
 
 
 SPEED_FACTORS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
@@ -354,7 +358,8 @@ class MpdModel:
         miss = float((relative + (robot.velocity - straight) * t0) @ left)
         if abs(miss) >= self.ambiguity_m:
             return RIGHT if miss > 0.0 else LEFT
-        if not self.hesitated and self.parameters.hesitation_speed_factor < 1.0:
+        p = self.parameters
+        if not self.hesitated and p.hesitation_speed_factor < 1.0 and t0 >= p.hesitation_time_s:
             self.hesitated = True
             return 0
         return RIGHT if self.rng.random() < self.p_right else LEFT

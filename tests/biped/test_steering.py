@@ -153,7 +153,7 @@ def test_an_undetermined_side_is_a_hesitation_then_the_walkers_preference(
     p_right: float, side: int
 ) -> None:
     model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=p_right)
-    robot = _robot((3.0, 0.0), (-0.5, 0.0))  # dead ahead
+    robot = _robot((5.0, 0.0), (-0.5, 0.0))  # dead ahead, 2.8 s to the closest approach
     first = model.decide(_me(), robot)
     assert (first.reason, first.side, first.heading_rad) == ("hesitate", 0, 0.0)
     assert first.speed_mps == pytest.approx(0.9 * SPEED) and first.adapting
@@ -162,7 +162,10 @@ def test_an_undetermined_side_is_a_hesitation_then_the_walkers_preference(
     eager = MpdModel(MpdParameters(hesitation_speed_factor=1.0), np.random.default_rng(0))
     assert eager.decide(_me(), robot).side != 0
     clear = MpdModel(MpdParameters(), np.random.default_rng(0))
-    assert clear.decide(_me(), _robot((3.0, 0.4), (-0.5, 0.0))).reason == "avoid"
+    assert clear.decide(_me(), _robot((5.0, 0.4), (-0.5, 0.0))).reason == "avoid"
+    # With no time to spare (1.7 s to the closest approach) it takes its side at once.
+    late = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=p_right)
+    assert late.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0))).side == side
 
 
 def test_the_side_taken_is_kept_while_the_robot_drifts_toward_it() -> None:
