@@ -16,9 +16,11 @@ against the equations:
   (:attr:`ConeParameters.clearance_m`);
 - **eqs. 20-23 (the turn)**: instead of ω = c2 (φ - ψ) held for T, the *smallest heading
   change* whose straight motion keeps the MPD at or above D_R plus a margin, re-evaluated
-  every scan (so it follows what the walker does); at least the heading change whose lateral
-  speed a person can see (:attr:`ConeParameters.visible_lateral_mps`; the seed's premise is
-  that the walker reads the turn); ties (the walker straight ahead) go to the robot's right
+  every scan (so it follows what the walker does), but never smaller than before until the
+  walker has committed (turning back toward the walker is what a walker reads as a cue); at
+  least the heading change whose lateral speed a person can see
+  (:attr:`ConeParameters.visible_lateral_mps`; the seed's premise is that the walker reads
+  the turn); ties (the walker straight ahead) go to the robot's right
   (keep right); the side taken is kept — where no heading on it clears, the robot slows
   (to 3/4, 1/2, 1/4 of its cruise speed); only when the other side alone has cleared for
   :attr:`ConeParameters.switch_after_s` (the walker has taken the robot's side) does it
@@ -27,7 +29,8 @@ against the equations:
   *and* the walker has committed — its MPD to the robot as it would have driven on, straight
   from where it started avoiding (which only the walker's own motion changes), has stayed
   10 cm above its value then through the last :attr:`ConeParameters.commitment_s` — or the
-  walker is behind.
+  walker is behind the robot, clear of its rear (:data:`PASSED_FRACTION`); a walker whose
+  track is lost unpassed is still avoided for :attr:`ConeParameters.lost_hold_s`.
 
 Like the seed's, it reads only the tracker's persons (body position and velocity); it drives
 at cruise speed but where its side does not clear, and ignores static obstacles.
@@ -68,6 +71,8 @@ class ConeParameters:
             [0, 3].
         switch_after_s: Where only the other side clears for this long, the robot takes it —
             once an avoidance (the walker has taken the robot's side) [s], in [0, 3].
+        lost_hold_s: The walker it avoids unseen (hidden, its track lost), it keeps its
+            avoidance this long before it recovers [s], in [0, 5].
         heading_gain: ω = gain × the heading error [1/s], in (0, 20].
         cruise: Cruise speed, goal gain and limits.
     """
@@ -79,6 +84,7 @@ class ConeParameters:
     horizon_s: float = 8.0
     commitment_s: float = 0.5
     switch_after_s: float = 0.3
+    lost_hold_s: float = 1.0
     heading_gain: float = 2.0
     cruise: CruiseParameters = field(default_factory=CruiseParameters)
 
@@ -90,12 +96,19 @@ class ConeParameters:
         check_in_range("horizon_s", self.horizon_s, 1.0, 20.0, "s")
         check_in_range("commitment_s", self.commitment_s, 0.0, 3.0, "s")
         check_in_range("switch_after_s", self.switch_after_s, 0.0, 3.0, "s")
+        check_in_range("lost_hold_s", self.lost_hold_s, 0.0, 5.0, "s")
         check_in_range("heading_gain", self.heading_gain, 0.0, 20.0, "1/s", open_low=True)
 
 
 COMMITTED_RISE_M = 0.1
 """The walker has committed when its MPD to the reference stays this much above where it was
 when the avoidance started [m]."""
+
+PASSED_FRACTION = 0.5
+"""A walker being avoided is passed once it is this fraction of D_R behind the robot's centre
+along its way to the goal (clear of its rear, the legs included): a recovery while the walker
+is still beside the robot turns the robot toward it, and a walker that reads the robot's
+turning (the seed's) takes that for a cue."""
 
 SLOWER = (0.75, 0.5, 0.25)
 """Where no heading on its side clears at cruise speed: these fractions of it are tried."""
@@ -138,6 +151,9 @@ class ConeGuidance(Controller):
         self._baseline, self._baseline_t = 0.0, 0.0
         self._blocked_since = math.nan
         self._switched = False
+        self._seen_s = -math.inf
+        self._last = (0.0, 0.0)
+        self._held, self._held_side = 0.0, 0
 
     def _reset(self) -> None:
         self._clear()
@@ -151,12 +167,21 @@ class ConeGuidance(Controller):
         speed = p.cruise.speed_mps
         conflict = self._conflict(situation, here, goal, speed)
         self.mode = "cruise" if conflict is None else ("avoid" if self.side else "cruise")
+        lost = self.side != 0 and not any(
+            person.person_id == self.target_id for person in situation.persons
+        )
+        if conflict is None and lost and situation.time_s - self._seen_s < p.lost_hold_s:
+            # The walker it avoids is not tracked this scan (hidden, or its track lost near the
+            # robot): it keeps its avoidance for a while rather than turn back toward it.
+            self.mode = "avoid"
+            return self._steer(situation, *self._last)
         if conflict is None:
             if self.side:
                 self._log(situation.time_s, "recover", 0, "clear")
             self.side, self.target_id = 0, None
             return self._steer(situation, goal, speed)
         relative, person_velocity, person_id = conflict
+        self._seen_s = situation.time_s
         fresh = person_id != self.target_id or self.side == 0
         if fresh:
             self._mpd_history.clear()
@@ -213,7 +238,7 @@ class ConeGuidance(Controller):
             choice = feasible & on_side
         if choice.any():
             index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
-            return self._steer(situation, float(headings[index]), speed)
+            return self._avoid(situation, float(headings[index]), speed)
         # Nothing on its side clears at cruise speed: slower, the least turn that clears;
         # failing that, the most clearance on its side, at the slowest.
         for factor in SLOWER:
@@ -223,9 +248,9 @@ class ConeGuidance(Controller):
             choice = (distance >= wanted) & on_side
             if choice.any():
                 index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
-                return self._steer(situation, float(headings[index]), slow)
+                return self._avoid(situation, float(headings[index]), slow)
         index = int(np.argmax(np.where(on_side, distance, -np.inf)))
-        return self._steer(situation, float(headings[index]), speed * SLOWER[-1])
+        return self._avoid(situation, float(headings[index]), speed * SLOWER[-1])
 
     def _conflict(
         self, situation: Situation, here: np.ndarray, goal: float, speed: float
@@ -247,8 +272,9 @@ class ConeGuidance(Controller):
             t_star = 0.0 if speed2 < 1e-12 else -float(relative @ w) / speed2
             involved = self.side != 0 and person.person_id == self.target_id
             if involved:
-                if float(relative @ straight) <= 0.0:
-                    continue  # passed: behind the robot along its way to the goal
+                behind = -PASSED_FRACTION * p.clearance_m * float(np.hypot(*straight))
+                if float(relative @ straight) <= behind:
+                    continue  # passed: behind the robot, clear of its rear, on its way
                 t_star = max(t_star, 0.0)  # a walker's velocity is noisy: not a reason to stop
             elif not 0.0 < t_star <= p.horizon_s or mpd_goal >= p.clearance_m + p.margin_m:
                 continue  # moving apart, too far ahead to matter yet, or clear
@@ -282,6 +308,25 @@ class ConeGuidance(Controller):
             return False  # not avoiding for a whole window yet
         recent = [m for t, m in history if t >= now - window_s - 1e-9]
         return all(m >= self._baseline + COMMITTED_RISE_M for m in recent)
+
+    def _avoid(self, situation: Situation, heading: float, speed: float) -> Command:
+        """Steer the avoidance: never back toward the walker's side before it has committed.
+
+        The least clearing turn shrinks as the walker moves aside; following it would turn the
+        robot back toward the walker, which a walker reading the robot's turning (the seed's)
+        takes for a cue to change sides. So the deviation only grows until the walker has
+        committed (or the side changes).
+        """
+        to_goal = situation.goal_xy - np.array([situation.robot.x_m, situation.robot.y_m])
+        goal = math.atan2(to_goal[1], to_goal[0])
+        deviation = wrap_angle(heading - goal)
+        held = self._held if self._held_side == self.side else 0.0
+        if not self._committed(self.parameters.commitment_s):
+            deviation = self.side * max(abs(deviation), abs(held))
+        self._held, self._held_side = deviation, self.side
+        heading = goal + deviation
+        self._last = (heading, speed)
+        return self._steer(situation, heading, speed)
 
     def _steer(self, situation: Situation, heading: float, speed: float) -> Command:
         error = wrap_angle(heading - situation.robot.yaw_rad)
