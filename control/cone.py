@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from common.checks import check_in_range
+from common.motion import minimal_predicted_distance
 from control.controller import Command, Controller, CruiseParameters, Situation
 from control.geometry import wrap_angle
 
@@ -117,14 +118,9 @@ DEVIATION_STEP_RAD = math.radians(1.0)
 """The headings considered are this far apart [rad]."""
 
 
-def _mpd(relative: np.ndarray, velocity: np.ndarray, horizon_s: float) -> np.ndarray:
-    """MPD and nothing else, for many relative velocities (..., 2); t* in [0, horizon]."""
-    speed2 = np.einsum("...i,...i->...", velocity, velocity)
-    moving = speed2 >= 1e-12
-    t = np.where(moving, -(velocity @ relative) / np.where(moving, speed2, 1.0), 0.0)
-    t = np.clip(t, 0.0, horizon_s)
-    at = relative + velocity * t[..., None]
-    return np.hypot(at[..., 0], at[..., 1])
+def _mpd_of(relative: np.ndarray, velocity: np.ndarray, horizon_s: float) -> np.ndarray:
+    """The MPD alone (:func:`common.motion.minimal_predicted_distance`)."""
+    return minimal_predicted_distance(relative, velocity, horizon_s)[0]
 
 
 class ConeGuidance(Controller):
@@ -196,7 +192,7 @@ class ConeGuidance(Controller):
         t0, start, direction = self._reference
         virtual = start + speed * (situation.time_s - t0) * direction
         reference = float(
-            _mpd(here + relative - virtual, person_velocity - speed * direction, p.horizon_s)
+            _mpd_of(here + relative - virtual, person_velocity - speed * direction, p.horizon_s)
         )
         self._mpd_history.append((situation.time_s, reference))
         if fresh:
@@ -206,7 +202,7 @@ class ConeGuidance(Controller):
             self._mpd_history.popleft()
         headings = goal + self._deviations
         velocities = speed * np.stack([np.cos(headings), np.sin(headings)], axis=1)
-        distance = _mpd(relative, person_velocity - velocities, p.horizon_s)
+        distance = _mpd_of(relative, person_velocity - velocities, p.horizon_s)
         wanted = p.clearance_m + p.margin_m
         goal_clears = distance[len(self._deviations) // 2] >= wanted
         if goal_clears and (self.side == 0 or self._committed(p.commitment_s)):
@@ -244,7 +240,7 @@ class ConeGuidance(Controller):
         for factor in SLOWER:
             slow = speed * factor
             velocities = slow * np.stack([np.cos(headings), np.sin(headings)], axis=1)
-            distance = _mpd(relative, person_velocity - velocities, p.horizon_s)
+            distance = _mpd_of(relative, person_velocity - velocities, p.horizon_s)
             choice = (distance >= wanted) & on_side
             if choice.any():
                 index = int(np.argmin(np.where(choice, np.abs(self._deviations), np.inf)))
@@ -266,7 +262,7 @@ class ConeGuidance(Controller):
         for person in situation.persons:
             relative = np.asarray(person.body_position, dtype=float) - here
             velocity = np.asarray(person.body_velocity, dtype=float)
-            mpd_goal = float(_mpd(relative, velocity - straight, p.horizon_s))
+            mpd_goal = float(_mpd_of(relative, velocity - straight, p.horizon_s))
             w = velocity - straight
             speed2 = float(w @ w)
             t_star = 0.0 if speed2 < 1e-12 else -float(relative @ w) / speed2

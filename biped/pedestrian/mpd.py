@@ -30,6 +30,7 @@ import numpy as np
 
 from biped.pedestrian.perception import Percept
 from common.checks import check_in_range
+from common.motion import minimal_predicted_distance
 
 __all__ = [
     "Intent",
@@ -101,32 +102,6 @@ class Intent:
     reversed: bool = False
     mpd_m: float = math.inf
     adapting: bool = False
-
-
-def minimal_predicted_distance(
-    relative_xy: np.ndarray, relative_velocity: np.ndarray, horizon_s: float = math.inf
-) -> tuple[np.ndarray, np.ndarray]:
-    """The MPD and its time for one or many relative motions (Olivier et al. 2012).
-
-    MPD = |r + ṙ t*| with t* = −(r·ṙ)/|ṙ|² clamped to [0, horizon]: the distance at the
-    closest approach if both keep their velocities.
-
-    Args:
-        relative_xy: The other's position relative to oneself, shape (2,) [m].
-        relative_velocity: Its velocity relative to oneself, shape (..., 2) [m/s].
-        horizon_s: The longest look-ahead [s].
-
-    Returns:
-        The MPD [m] and t* [s], each of shape ``relative_velocity.shape[:-1]``.
-    """
-    r = np.asarray(relative_xy, dtype=float)
-    w = np.asarray(relative_velocity, dtype=float)
-    speed2 = np.einsum("...i,...i->...", w, w)
-    moving = speed2 >= 1e-12
-    t = np.where(moving, -(w @ r) / np.where(moving, speed2, 1.0), 0.0)
-    t = np.clip(t, 0.0, horizon_s)
-    at = r + w * t[..., None]
-    return np.hypot(at[..., 0], at[..., 1]), t
 
 
 @dataclass(frozen=True)

@@ -34,6 +34,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.stats import beta
 
+from common.motion import minimal_predicted_distance
 from validation.run.simulation import EncounterRecord
 
 __all__ = [
@@ -295,15 +296,7 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
     yaw = record.robot[:, 2]
     robot_velocity = record.robot[:, 3:4] * np.stack([np.cos(yaw), np.sin(yaw)], axis=1)
     relative = record.robot[:, :2] - body
-    w = robot_velocity - velocity
-    speed2 = np.einsum("ij,ij->i", w, w)
-    moving = speed2 >= 1e-12
-    t_star = np.clip(
-        np.where(moving, -np.einsum("ij,ij->i", relative, w) / np.where(moving, speed2, 1.0), 0),
-        0.0,
-        None,
-    )
-    mpd = np.hypot(*(relative + w * t_star[:, None]).T)
+    mpd, _ = minimal_predicted_distance(relative, robot_velocity - velocity)
     crossing = int(np.argmin(np.hypot(*relative.T)))
     start_xy, heading = record.scenario.pedestrian_start
     forward = np.array([math.cos(heading), math.sin(heading)])
