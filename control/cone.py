@@ -214,8 +214,9 @@ class ConeGuidance(Controller):
         visible = math.asin(min(1.0, p.visible_lateral_mps / max(speed, 1e-9)))
         feasible = (distance >= wanted) & (np.abs(self._deviations) >= visible - 1e-12)
         self.mode = "avoid"
-        if self.side == 0:
+        if self.side == 0:  # a new avoidance: nothing held from an earlier one
             self._switched, self._blocked_since = False, math.nan
+            self._held, self._held_side = 0.0, 0
             self.side = self._choose_side(feasible, distance)
             self._log(situation.time_s, "turn_start", self.side, "least clearing turn")
         on_side = np.sign(self._deviations) == self.side
