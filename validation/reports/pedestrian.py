@@ -10,6 +10,7 @@ import html
 import io
 import math
 import os
+import warnings
 from pathlib import Path
 from typing import cast
 
@@ -73,13 +74,10 @@ def _mpd_plot(rows: list[dict[str, object]], scenarios: tuple[str, ...]) -> byte
             )
             if not len(curves):
                 continue
-            with np.errstate(all="ignore"):
-                import warnings
-
-                with warnings.catch_warnings():
-                    warnings.simplefilter("ignore", RuntimeWarning)
-                    median = np.nanmedian(curves, axis=0)
-                    low, high = np.nanpercentile(curves, [25, 75], axis=0)
+            with warnings.catch_warnings():  # grid times no run reached are all NaN
+                warnings.simplefilter("ignore", RuntimeWarning)
+                median = np.nanmedian(curves, axis=0)
+                low, high = np.nanpercentile(curves, [25, 75], axis=0)
             axis.plot(grid, median, color=colour, label=f"{model} (n={len(curves)})")
             axis.fill_between(grid, low, high, color=colour, alpha=0.2)
         axis.axhline(1.0, color="grey", lw=0.8, ls="--")
