@@ -51,7 +51,8 @@ was last measured, or as having begun its swing from there."""
 
 T = TypeVar("T")
 
-_SWAP_SCANS = 20  # scans the left leg must stay right of the walking line before a rename
+_SWAP_S = 0.26  # how long the left leg must stay right of the walking line before a rename [s]
+# (twenty scans at 75 Hz, as it was counted before; three at 10 Hz, two at 7.5 Hz)
 _DIRECTION_TAU_S = 0.3  # time constant of the body velocity the walking direction follows
 _OWN_BACKGROUND_M = 0.2  # a background this near where the person's leg was measured ...
 _OWN_BACKGROUND_S = 0.5  # ... this close in time to when it began is the person's own
@@ -275,7 +276,7 @@ class Person:
             float(time_s) + _BORN_WALKING_S if speed_mps > _WALKING_MPS else -np.inf
         )
         self._smoothed_s = float(time_s)
-        self._wrong_side = 0
+        self._wrong_since_s = float(time_s)  # the last scan its left leg was not right of it
         self._previous: StageState | None = None
         self._stoppable: set[str] = set()
         self._startable: set[str] = set()
@@ -505,7 +506,7 @@ class Person:
             nis[side] = legs[side].nis
         self._rejoin(hidden, time_s)
         idling = previous.idling
-        if self._check_sides(hidden, observed):  # rename everything that is kept by side
+        if self._check_sides(hidden, observed, time_s):  # rename everything that is kept by side
             idling = other(idling) if idling is not None else None
             hidden, nis, observed = _swapped(hidden), _swapped(nis), _swapped(observed)
             self._stage.swap_sides()
@@ -549,12 +550,18 @@ class Person:
         self.estimate.body_velocity.setflags(write=False)
         return self.estimate
 
-    def _check_sides(self, hidden: dict[str, bool], observed: dict[str, np.ndarray | None]) -> bool:
+    def _check_sides(
+        self, hidden: dict[str, bool], observed: dict[str, np.ndarray | None], time_s: float
+    ) -> bool:
         """Swap the legs' names when the left one is right of the walking line.
 
         A person born from one cluster (far away, or one leg behind the other) has names that
         are a guess: the first scan that measures both legs apart names them. After that the
-        left one must stay right of the line for :data:`_SWAP_SCANS` scans.
+        left one must stay right of the line for :data:`_SWAP_S` (since the last scan it was
+        not): a time, not a number of scans, so that a scanner at 10 Hz renames a swapped
+        pair within three scans as one at 75 Hz does within twenty — counted in scans, a pair
+        swapped by the association at 10 Hz stayed swapped for seconds, any scan with the legs
+        side by side starting the count again.
         """
         legs = self.legs
         offset = legs["left"].position - legs["right"].position
@@ -566,9 +573,12 @@ class Person:
                 self._swap_names()
                 return True
             return False
-        self._wrong_side = self._wrong_side + 1 if lateral < -_SIDE_MARGIN_M else 0
-        if self._wrong_side >= _SWAP_SCANS:
+        if lateral >= -_SIDE_MARGIN_M:
+            self._wrong_since_s = time_s  # the last scan not on the wrong side
+            return False
+        if time_s - self._wrong_since_s >= _SWAP_S - 1e-9:
             self._swap_names()
+            self._wrong_since_s = time_s
             return True
         return False
 
@@ -578,7 +588,6 @@ class Person:
         self._anchors = _swapped(self._anchors)
         self._measured = _swapped(self._measured)
         self.on_background = _swapped(self.on_background)
-        self._wrong_side = 0
 
     def _rejoin(self, hidden: dict[str, bool], time_s: float) -> None:
         """Restart a hidden leg at the seen one when the two are impossibly far apart."""

@@ -271,3 +271,22 @@ def test_a_person_that_does_not_walk_keeps_the_written_input(
     person = _left_leg_held_decelerating(monkeypatch, corrected=True)
     person.predict(0.1)
     assert person.legs["left"].velocity[0] < -0.1
+
+
+@pytest.mark.parametrize("rate_hz", [7.5, 10.0, 37.5, 75.0])
+def test_legs_named_wrong_are_renamed_after_the_same_time_at_any_scan_rate(rate_hz: float) -> None:
+    # Walking towards +x (left is +y), the legs named the wrong way round and seen so at every
+    # scan: the names are swapped once they have been wrong for 0.26 s — at the first scan
+    # 0.26 s after the birth, whatever the rate (counted in scans, it took 2 s at 10 Hz).
+    wrong_left, wrong_right = np.array([0.0, -0.08]), np.array([0.3, 0.08])
+    person = Person(1, (wrong_left, wrong_right), 0.0, direction=np.array([1.0, 0.0]))
+    renamed_at = None
+    for k in range(1, int(rate_hz)):
+        t = k / rate_hz
+        _step(person, t, [_candidate(*wrong_left), _candidate(*wrong_right)])
+        if person.legs["left"].position[1] > 0.0:
+            renamed_at = t
+            break
+    assert renamed_at is not None
+    assert 0.26 - 1e-9 <= renamed_at < 0.26 + 1.0 / rate_hz
+    np.testing.assert_allclose(person.legs["left"].position, wrong_right, atol=0.02)
