@@ -12,9 +12,11 @@ Per scan the tracker calls, in order:
    candidate on background goes only to a leg that stood there before (:mod:`.background`);
 3. :meth:`Person.correct` — the legs that got a candidate are updated (the others stay
    predicted: hidden); a hidden leg impossibly far from the seen one restarts there; the legs'
-   names are swapped when the left one has stayed right of the walking line; the supporting
-   leg gets the zero-velocity update; then the stage, the landings and the learned T_i and d
-   (:mod:`estimation.stage`). It returns the person's :class:`PedestrianEstimate`.
+   names are swapped when the left one has stayed right of the walking line (for a time, at
+   any scan rate); the supporting leg gets the zero-velocity update; then the stage, the
+   landings and the learned T_i and d (:mod:`estimation.stage`), and a leg found standing
+   at this scan (a landing with a confidence) gets its zero-velocity update at once. It
+   returns the person's :class:`PedestrianEstimate`.
 """
 
 from __future__ import annotations
@@ -534,6 +536,15 @@ class Person:
             {side: not hidden[side] for side in legs},
             observed,
         )
+        if stage.landing is not None and stage.landing.confidence is not None:
+            # A foot found standing is at rest from its landing on, not from the next scan's
+            # update: at 10 Hz a filter still moving back at 2.6 m/s (the heel strike's step
+            # back of the centre) predicted the landed foot 0.26 m behind, and the other leg
+            # took it. Only a landing tested against the swing going on (the change rule's,
+            # with its confidence): the seed's speed rule lands a leg whose filtered speed
+            # dipped, which at 7.5 Hz is often a swing's pause as the cut passes from foot to
+            # shank, and stopping it there lost a walker 4 m away in a real log.
+            legs[stage.landing.side].update_zero_velocity(p.zero_velocity_sigma_mps)
         self.estimate = PedestrianEstimate(
             time_s=time_s,
             legs={

@@ -290,3 +290,34 @@ def test_legs_named_wrong_are_renamed_after_the_same_time_at_any_scan_rate(rate_
     assert renamed_at is not None
     assert 0.26 - 1e-9 <= renamed_at < 0.26 + 1.0 / rate_hz
     np.testing.assert_allclose(person.legs["left"].position, wrong_right, atol=0.02)
+
+
+@pytest.mark.parametrize(("confidence", "at_rest"), [(0.999, True), (None, False)])
+def test_a_leg_found_standing_is_at_rest_at_the_scan_that_reports_it(
+    monkeypatch: pytest.MonkeyPatch, confidence: float | None, at_rest: bool
+) -> None:
+    # A leg swinging at 2 m/s along +x, measured at 10 Hz; at the last scan the stage machine
+    # reports its landing. Found standing (the change rule's landing, with a confidence), the
+    # leg's velocity is brought to rest at that scan; landed by other means (a swing's longest
+    # time, the seed's speed dip: no confidence), it keeps its filter's velocity until the next
+    # scan's update as a supporting leg.
+    import dataclasses
+
+    from estimation.landing import Landing
+    from estimation.stage import StageEstimator
+
+    person = Person(1, (np.array([0.0, 0.08]), np.array([0.4, -0.08])), 0.0)
+    for k in range(1, 4):
+        _step(person, k / 10.0, [_candidate(0.2 * k, 0.08), _candidate(0.4, -0.08)])
+    assert person.legs["left"].velocity[0] > 1.0
+    update = StageEstimator.update
+
+    def landing_now(self: StageEstimator, time_s: float, *args, **kwargs):  # type: ignore[no-untyped-def]
+        state = update(self, time_s, *args, **kwargs)
+        landed = Landing(time_s, "left", np.array([0.8, 0.08]), confidence)
+        return dataclasses.replace(state, landing=landed)
+
+    monkeypatch.setattr(StageEstimator, "update", landing_now)
+    _step(person, 0.4, [_candidate(0.8, 0.08), _candidate(0.4, -0.08)])
+    speed = float(np.hypot(*person.legs["left"].velocity))
+    assert (speed < 0.5) == at_rest, speed

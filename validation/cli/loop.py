@@ -79,8 +79,9 @@ def _add_walker_model(parser: Any) -> None:
         choices=DECISION_MODELS,
         default="seed",
         help="the pedestrian's decision model: seed (decides at its landings from the robot's "
-        "turning, the seed's hypothesis) or mpd (minimal predicted distance regulation, "
-        "Olivier et al.: steers its heading and speed a step ahead) (default %(default)s)",
+        "turning, the seed's hypothesis), mpd (minimal predicted distance regulation, "
+        "Olivier et al.: steers its heading and speed a step ahead) or social-force "
+        "(the social force model as Moussaïd et al. 2009 fitted it) (default %(default)s)",
     )
     parser.add_argument(
         "--latency",
