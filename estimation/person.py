@@ -580,6 +580,7 @@ class Person:
         apart = all(not hidden[s] and observed[s] is not None for s in SIDES)
         if not self.sides_known and apart and abs(lateral) > _SIDE_MARGIN_M:
             self.sides_known = True
+            self._wrong_since_s = time_s  # named now: right (or made so) at this scan
             if lateral < 0.0:
                 self._swap_names()
                 return True

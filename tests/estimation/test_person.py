@@ -321,3 +321,25 @@ def test_a_leg_found_standing_is_at_rest_at_the_scan_that_reports_it(
     _step(person, 0.4, [_candidate(0.8, 0.08), _candidate(0.4, -0.08)])
     speed = float(np.hypot(*person.legs["left"].velocity))
     assert (speed < 0.5) == at_rest, speed
+
+
+def test_the_rename_clock_starts_when_a_guessed_pair_is_first_named() -> None:
+    # Born from one cluster at t = 0 (names a guess), first seen apart at t = 1 s: from then
+    # on a wrong side must last 0.26 s before a rename, not count from the birth.
+    person = Person(
+        1,
+        (np.array([0.0, 0.0]), np.array([0.0, 0.0])),
+        0.0,
+        direction=np.array([1.0, 0.0]),
+        sides_known=False,
+    )
+    seen = dict.fromkeys(("left", "right"), False)
+    apart = {"left": np.array([0.0, 0.08]), "right": np.array([0.3, -0.08])}
+    person.legs["left"].x[:2], person.legs["right"].x[:2] = apart["left"], apart["right"]
+    assert not person._check_sides(seen, apart, 1.0)  # named as they stand
+    assert person.sides_known
+    # The next scans the left leg is estimated right of the line.
+    person.legs["left"].x[1], person.legs["right"].x[1] = -0.08, 0.08
+    assert not person._check_sides(seen, apart, 1.0 + 1 / 75)
+    assert not person._check_sides(seen, apart, 1.2)
+    assert person._check_sides(seen, apart, 1.27)
