@@ -100,7 +100,8 @@ class PersonParameters:
             outside its gate, as having begun its swing (:meth:`LegFilter.started_mahalanobis2`):
             a swing begins between two scans, while the stage machine still holds the foot at
             rest; at 10 Hz the foot is then 0.2-0.4 m on at the next scan, out of the gate of a
-            leg at rest, and a neighbour's leg takes the place.
+            leg at rest, and a neighbour's leg takes the place. Not the supporting leg in the
+            first half of the other one's swing (one foot swings at a time).
         start_speed_sigma_mps: σ of the speed a started leg left at [m/s] (a swing peaks at
             about 2.5 times the walking speed).
         guessed_leg_sigma_m: σ of the legs' first positions when a person is born from one
@@ -367,6 +368,16 @@ class Person:
         # The leg behind a walking person is the next to swing.
         walking = self._walking(time_s)
         self._startable = set(SIDES) - ahead if p.start_hypothesis and walking else set()
+        if (
+            previous.idling is not None
+            and previous.liftoff_s is not None
+            and time_s - previous.liftoff_s < 0.5 * previous.idle_time_s
+        ):
+            # One foot swings at a time: the supporting foot stands at least until the
+            # swinging one has passed it, half its swing time T_i after its lift-off. At 10 Hz
+            # a supporting leg "starting" took the swinging foot's candidate as it passed
+            # (the two legs one cluster the scan before) and the names swapped mid-swing.
+            self._startable.discard(other(previous.idling))
 
     def _walking(self, time_s: float) -> bool:
         """Whether the person walks: its smoothed velocity, or just born walking."""

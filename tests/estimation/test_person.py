@@ -343,3 +343,35 @@ def test_the_rename_clock_starts_when_a_guessed_pair_is_first_named() -> None:
     assert not person._check_sides(seen, apart, 1.0 + 1 / 75)
     assert not person._check_sides(seen, apart, 1.2)
     assert person._check_sides(seen, apart, 1.27)
+
+
+@pytest.mark.parametrize(("since_liftoff_s", "startable"), [(0.1, False), (0.3, True)])
+def test_the_supporting_leg_does_not_start_while_the_other_is_in_the_first_half_of_its_swing(
+    monkeypatch: pytest.MonkeyPatch, since_liftoff_s: float, startable: bool
+) -> None:
+    # Walking towards +x at 1.3 m/s, the left foot behind: the start hypothesis may give it a
+    # candidate ahead — unless the right foot lifted off less than half its swing time
+    # (T_i = 0.4 s here) ago: one foot swings at a time, and the candidate ahead is the
+    # swinging one passing the standing foot.
+    import dataclasses
+
+    from estimation.stage import StageEstimator
+
+    person = Person(
+        1,
+        (np.array([0.0, 0.1]), np.array([0.3, -0.1])),
+        0.0,
+        direction=np.array([1.0, 0.0]),
+        speed_mps=1.3,
+    )
+    current = StageEstimator.current
+
+    def right_idling(self: StageEstimator, time_s: float):  # type: ignore[no-untyped-def]
+        state = current(self, time_s)
+        return dataclasses.replace(
+            state, idling="right", liftoff_s=time_s - since_liftoff_s, idle_time_s=0.4
+        )
+
+    monkeypatch.setattr(StageEstimator, "current", right_idling)
+    person.predict(0.1)
+    assert ("left" in person._startable) == startable

@@ -99,3 +99,16 @@ def test_landings_are_scored_after_the_first_step_apart() -> None:
     # Without the first heel strike (the start from standing): 2 of 3 found.
     assert figures["steady_landing_recall"] == pytest.approx(2 / 3)
     assert figures["steady_landing_precision"] == pytest.approx(2 / 3)
+    # The scans end at 9 s (ten rows, 1 s apart): the heel strike at 7 s, missed, is followed
+    # for 2 s and scored; moved to 8.8 s, only 0.2 s before the end, it is left out, and so is
+    # a landing dated there.
+    assert figures["followed_landing_recall"] == pytest.approx(2 / 4)
+    late = dataclasses.replace(
+        run,
+        landings=[(3.0, "left"), (5.02, "right"), (8.8, "left")],
+        heel_strikes=[(1.0, "right"), (3.0, "left"), (5.0, "right"), (8.8, "left")],
+    )
+    figures = summarise([late])
+    assert figures["landing_recall"] == pytest.approx(3 / 4)
+    assert figures["followed_landing_recall"] == pytest.approx(2 / 3)
+    assert figures["followed_landing_precision"] == pytest.approx(2 / 2)

@@ -76,6 +76,10 @@ GOALS = {
 """The issue's goals: hidden-leg RMSE ≤ 3 cm, stage accuracy ≥ 95 % in single support,
 landing latency median ≤ 40 ms, precision and recall ≥ 98 %."""
 
+FOLLOWED_S = 0.3
+"""The followed landing figures score the heel strikes at least this long before a run's last
+scan [s]: half a stance, time for any rule to see the foot stand."""
+
 ROBOT_AHEAD_M = 5.0
 """The robot stands this far ahead of the walker's start, facing it [m]: the seed's experiment
 (the walker starts at the robot's goal, 5 m ahead)."""
@@ -340,6 +344,21 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         )
         for r in runs
     ]
+    # Followed by the scans: the heel strikes (and the landings dated) at least FOLLOWED_S
+    # before the run's last scan. A landing is confirmed on standing centres after it, and a
+    # walk's last heel strike comes 0.1-0.3 s before its scans end — at 10 Hz one or two
+    # scans, on which no detector can tell a footprint.
+    followed = [
+        landing_score(
+            [(t, side) for t, side in r.landings if t <= r.time_s[-1] - FOLLOWED_S],
+            [(t, side) for t, side in r.heel_strikes if t <= r.time_s[-1] - FOLLOWED_S],
+        )
+        for r in runs
+        if len(r.time_s)
+    ]
+    followed_matched = sum(len(s.latencies_s) for s in followed)
+    followed_estimated = sum(s.estimated for s in followed)
+    followed_true = sum(s.true for s in followed)
     steady_matched = sum(len(s.latencies_s) for s in steady)
     steady_estimated = sum(s.estimated for s in steady)
     steady_true = sum(s.true for s in steady)
@@ -379,6 +398,12 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         if steady_estimated
         else float("nan"),
         "steady_landing_recall": steady_matched / steady_true if steady_true else float("nan"),
+        "followed_landing_precision": followed_matched / followed_estimated
+        if followed_estimated
+        else float("nan"),
+        "followed_landing_recall": followed_matched / followed_true
+        if followed_true
+        else float("nan"),
         "swaps_per_100_scans": float(np.nanmean(swaps)) if swaps else float("nan"),
         "nis_mean": float(np.mean(nis)) if len(nis) else float("nan"),
         "nees_mean": float(np.mean(nees)) if len(nees) else float("nan"),

@@ -246,6 +246,8 @@ def write_estimator_report(
         ("landing_recall", "landing recall (±100 ms)"),
         ("steady_landing_precision", "landing precision after the first step"),
         ("steady_landing_recall", "landing recall after the first step"),
+        ("followed_landing_precision", "landing precision, scans going on 0.3 s after"),
+        ("followed_landing_recall", "landing recall, scans going on 0.3 s after"),
         ("swaps_per_100_scans", "left/right swaps per 100 scans"),
         ("nis_mean", "mean NIS (χ² 2 dof: 2)"),
         ("nees_mean", "mean NEES (χ² 4 dof: 4)"),
@@ -288,6 +290,8 @@ the heel strike" is when the tracker says so.</p>
 _RATE_FIGURES = (
     "landing_precision",
     "landing_recall",
+    "followed_landing_precision",
+    "followed_landing_recall",
     "landing_latency_median_s",
     "landing_report_delay_median_s",
     "stage_accuracy",
@@ -314,7 +318,8 @@ def _rates_html(
         for name in names:
             f = {k: float(cast(float, at[name][k])) for k in _RATE_FIGURES}
             cells.append(
-                f"<td>{f['landing_precision']:.2f} / {f['landing_recall']:.2f}<br>"
+                f"<td>{f['landing_precision']:.2f} / {f['landing_recall']:.2f} "
+                f"({f['followed_landing_precision']:.2f} / {f['followed_landing_recall']:.2f})<br>"
                 f"{f['landing_report_delay_median_s'] * 1e3:.0f} ms · stage "
                 f"{f['stage_accuracy']:.2f}<br>hidden {f['hidden_position_rmse_m'] * 100:.1f} cm"
                 f" · swaps {f['swaps_per_100_scans']:.1f}</td>"
@@ -324,9 +329,11 @@ def _rates_html(
     return f"""<h2>At other scan rates</h2>
 <p>The same {len(trials)} walks scanned again by the same laser ({specs}) with only its rate
 changed, from the same pose with the same noise seed, and tracked by every variant. Each cell:
-landing precision / recall (±100 ms); the median delay from the heel strike to the scan that
-reports its landing; stage accuracy in single support; position RMSE while hidden; left/right
-swaps per 100 scans. Parameters are in seconds, so no variant is retuned per rate.</p>
+landing precision / recall (±100 ms), in brackets on the heel strikes the scans go on for
+0.3 s after (a walk's last heel strike comes 0.1-0.3 s before its scans end, too soon for a
+footprint at 10 Hz); the median delay from the heel strike to the scan that reports its
+landing; stage accuracy in single support; position RMSE while hidden; left/right swaps per
+100 scans. Parameters are in seconds, so no variant is retuned per rate.</p>
 <table><tr><th>rate</th>{"".join(f"<th>{n}</th>" for n in names)}</tr>{"".join(rows)}</table>
 <p>The figure rates.png, below with the others, draws the same figures against the rate.</p>"""
 
