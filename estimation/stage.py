@@ -348,7 +348,10 @@ class StageEstimator:
                 never fires and only the longest swing lands a leg).
 
         A swing ends as the landing detector decides (:mod:`estimation.landing`). A lift-off
-        needs the speed above v_min and the leg behind the other one.
+        needs the speed above v_min and the leg behind the other one — or, for the leg that
+        did not land last, the leg ahead of the one that did, moving faster than it: it swung
+        past that foot before its landing was known, and its lift-off is dated to the end of
+        the double support after that landing (T/2 − T_i after it).
         """
         p = self.parameters
         measured = measured if measured is not None else dict.fromkeys(SIDES, True)
@@ -375,9 +378,24 @@ class StageEstimator:
                 landing = self._apply(decision)
         if self._idling is None:
             behind = min(SIDES, key=lambda side: float(np.dot(positions[side], walking_direction)))
+            front = other(behind)
+            last = self._landings[-1] if self._landings else None
             if speed[behind] > v_min and (landing is None or landing.side != behind):
                 self._idling = behind
                 self._liftoff_s = time_s
+                self.detector.restart()
+            elif (
+                landing is None
+                and last is not None
+                and last.side == behind
+                and speed[front] > max(v_min, speed[behind])
+            ):
+                # The other leg swung past the foot that landed last before that landing was
+                # known: at a few scans a second a landing is confirmed after the next toe-off.
+                # Its swing began after the double support that followed the landing.
+                idle, _, cycle = self.learned()
+                self._idling = front
+                self._liftoff_s = min(time_s, last.time_s + max(0.0, 0.5 * cycle - idle))
                 self.detector.restart()
         if self._idling is None:
             stage = Stage.DOUBLE_SUPPORT

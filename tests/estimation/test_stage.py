@@ -325,3 +325,34 @@ def test_the_change_rule_lands_every_step_at_every_scan_rate(rate_hz: float) -> 
     _, stride, cycle = estimator.learned()
     assert stride == pytest.approx(1.2, rel=0.05)
     assert cycle == pytest.approx(1.2, rel=0.05)
+
+
+def test_a_leg_that_swung_past_the_foot_that_landed_lifts_off_dated_back() -> None:
+    # At 10 Hz: the right foot swings and lands at 0.6 m (the seed's rule, at its first slow
+    # scan), the left stands at 0. By the next scan the left foot has swung past the landed
+    # one (0.9 m, 3 m/s), a lift-off never seen while it was behind. It is the idling leg now,
+    # lifted off at the end of the double support that followed the right foot's landing.
+    estimator = StageEstimator(StageParameters(v_min_mps=0.6))
+    ahead = np.array([1.0, 0.0])
+    left, right = np.array([0.0, 0.05]), np.array([-0.6, -0.05])
+    still, landing = np.zeros(2), None
+    for k in range(1, 7):
+        t = 0.1 * k
+        right = np.array([-0.6 + 0.2 * min(k, 6), -0.05])
+        v_right = np.array([2.0 if k < 6 else 0.0, 0.0])
+        state = estimator.update(
+            t, {"left": left, "right": right}, {"left": still, "right": v_right}, ahead
+        )
+        landing = state.landing or landing
+    assert landing is not None and landing.side == "right"
+    assert state.idling is None
+    state = estimator.update(
+        0.7,
+        {"left": np.array([0.9, 0.05]), "right": right},
+        {"left": np.array([3.0, 0.0]), "right": still},
+        ahead,
+    )
+    idle, _, cycle = estimator.learned()
+    assert state.idling == "left"
+    assert state.liftoff_s == pytest.approx(landing.time_s + 0.5 * cycle - idle)
+    assert state.stage == 4  # the left foot past the right one: the seed's Stage 4
