@@ -308,6 +308,28 @@ def _track(
     )
 
 
+def _pooled_landings(
+    runs: list[EstimatorRun],
+    keep_landing: Callable[[EstimatorRun, float], bool],
+    keep_strike: Callable[[EstimatorRun, float], bool],
+) -> tuple[float, float]:
+    """Landing precision and recall pooled over runs, on the landings and heel strikes kept."""
+    scores = [
+        landing_score(
+            [(t, side) for t, side in r.landings if keep_landing(r, t)],
+            [(t, side) for t, side in r.heel_strikes if keep_strike(r, t)],
+        )
+        for r in runs
+    ]
+    matched = sum(len(s.latencies_s) for s in scores)
+    estimated = sum(s.estimated for s in scores)
+    true = sum(s.true for s in scores)
+    return (
+        matched / estimated if estimated else float("nan"),
+        matched / true if true else float("nan"),
+    )
+
+
 def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
     """Aggregate metrics of one variant over trials (see :mod:`validation.compare.metrics`)."""
 
@@ -337,31 +359,22 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
     # In steady gait: the heel strikes after the walk's first (its start from standing, where
     # the two feet stand side by side and a lift-off is hardest to tell), and the landings
     # dated after it by more than the match window.
-    steady = [
-        landing_score(
-            [(t, side) for t, side in r.landings if t > r.first_heel_strike_s + 0.1],
-            [(t, side) for t, side in r.heel_strikes if t > r.first_heel_strike_s + 0.05],
-        )
-        for r in runs
-    ]
+    steady_precision, steady_recall = _pooled_landings(
+        runs,
+        lambda r, t: t > r.first_heel_strike_s + 0.1,
+        lambda r, t: t > r.first_heel_strike_s + 0.05,
+    )
+
     # Followed by the scans: the heel strikes (and the landings dated) at least FOLLOWED_S
     # before the run's last scan. A landing is confirmed on standing centres after it, and a
     # walk's last heel strike comes 0.1-0.3 s before its scans end — at 10 Hz one or two
     # scans, on which no detector can tell a footprint.
-    followed = [
-        landing_score(
-            [(t, side) for t, side in r.landings if t <= r.time_s[-1] - FOLLOWED_S],
-            [(t, side) for t, side in r.heel_strikes if t <= r.time_s[-1] - FOLLOWED_S],
-        )
-        for r in runs
-        if len(r.time_s)
-    ]
-    followed_matched = sum(len(s.latencies_s) for s in followed)
-    followed_estimated = sum(s.estimated for s in followed)
-    followed_true = sum(s.true for s in followed)
-    steady_matched = sum(len(s.latencies_s) for s in steady)
-    steady_estimated = sum(s.estimated for s in steady)
-    steady_true = sum(s.true for s in steady)
+    def before_end(run: EstimatorRun, time_s: float) -> bool:
+        return time_s <= run.time_s[-1] - FOLLOWED_S
+
+    followed_precision, followed_recall = _pooled_landings(
+        [r for r in runs if len(r.time_s)], before_end, before_end
+    )
     nis = np.concatenate([r.nis[s][np.isfinite(r.nis[s])] for r in runs for s in SIDES])
     nees = np.concatenate([r.nees(s) for r in runs for s in SIDES])
     swaps = [swaps_per_100_scans(r) for r in runs]
@@ -394,16 +407,10 @@ def summarise(runs: list[EstimatorRun]) -> dict[str, object]:
         "landing_report_delay_median_s": float(np.median(delays)) if len(delays) else float("nan"),
         "landing_precision": matched / estimated if estimated else float("nan"),
         "landing_recall": matched / true if true else float("nan"),
-        "steady_landing_precision": steady_matched / steady_estimated
-        if steady_estimated
-        else float("nan"),
-        "steady_landing_recall": steady_matched / steady_true if steady_true else float("nan"),
-        "followed_landing_precision": followed_matched / followed_estimated
-        if followed_estimated
-        else float("nan"),
-        "followed_landing_recall": followed_matched / followed_true
-        if followed_true
-        else float("nan"),
+        "steady_landing_precision": steady_precision,
+        "steady_landing_recall": steady_recall,
+        "followed_landing_precision": followed_precision,
+        "followed_landing_recall": followed_recall,
         "swaps_per_100_scans": float(np.nanmean(swaps)) if swaps else float("nan"),
         "nis_mean": float(np.mean(nis)) if len(nis) else float("nan"),
         "nees_mean": float(np.mean(nees)) if len(nees) else float("nan"),
