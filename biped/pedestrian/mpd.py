@@ -17,8 +17,12 @@ at its toe-off for a trim), from the robot as perceived, it finds the walking di
 speed nearest its goal's that keep the MPD at or above :attr:`MpdParameters.threshold_m`,
 on the side it took (its give-way / pass-first role, or the side away from the robot's
 predicted passing, or its preference when that is undetermined), and returns it as an
-:class:`Intent`. A new MPD below the threshold starts an interaction; the crossing's passing
-ends it.
+:class:`Intent`. A new MPD below the threshold starts an interaction, when the closest
+approach is within the horizon (or earlier for a walker too slow to clear it in time); once
+its own motion keeps the threshold it walks on as it walks — the plateau: re-aiming at the
+goal by the least turn that still clears would let the MPD sag back below the threshold
+before the crossing — and the crossing's passing ends it. It sees the robot wherever it is
+(no reaction distance: when it reacts is the horizon's).
 """
 
 from __future__ import annotations
@@ -84,8 +88,9 @@ class Intent:
         reason: Why: ``"goal"`` (no interaction), ``"clear"`` (an interaction, the MPD
             already above the threshold), ``"hesitate"`` (the side undetermined: a step
             slower before taking one), ``"avoid"`` (head-on or a still robot: by path),
-            ``"give-way"``, ``"pass-first"`` (a crossing's roles), ``"passed"`` (the crossing
-            is behind: back to the goal).
+            ``"give-way"``, ``"pass-first"`` (a crossing's roles), ``"hold"`` (the MPD raised
+            above the threshold: walking on as it walks, the plateau), ``"passed"`` (the
+            crossing is behind: back to the goal).
         side: The side it passes the robot on, as the dodge's direction (−1 right, +1 left,
             0 none).
         changed: The side was taken or changed at this decision.
@@ -137,6 +142,14 @@ class MpdParameters:
             et al. 2014).
         hesitation_time_s: It hesitates only with at least this long to the closest approach
             [s], in [0, 10] (later, it has no step to spare).
+        clearing_heading_rad: A walker too slow to clear the threshold within the horizon
+            starts as early as it needs: when the closest approach is less than 1.5 times the
+            time it takes to move the missing MPD sideways walking this far off its goal's
+            heading [rad], in [0.1, 1.2]. At 1.3 m/s the horizon decides; at the seed's short
+            stride (0.4 m, ~0.4 m/s) it starts ~8 s ahead (older, slower walkers start
+            their avoidance earlier: Hackney et al. 2013).
+        release_m: An interaction whose straight path to the goal clears the threshold by
+            this much (the robot turned away) goes back to the goal [m], in [0, 2].
     """
 
     threshold_m: float = 1.1
@@ -149,6 +162,8 @@ class MpdParameters:
     robot_priority_s: float = 1.0
     hesitation_speed_factor: float = 0.9
     hesitation_time_s: float = 2.0
+    clearing_heading_rad: float = math.radians(30.0)
+    release_m: float = 0.3
 
     def __post_init__(self) -> None:
         check_in_range("threshold_m", self.threshold_m, 0.3, 3.0, "m")
@@ -161,6 +176,17 @@ class MpdParameters:
         check_in_range("robot_priority_s", self.robot_priority_s, 0.0, 5.0, "s")
         check_in_range("hesitation_speed_factor", self.hesitation_speed_factor, 0.5, 1.0)
         check_in_range("hesitation_time_s", self.hesitation_time_s, 0.0, 10.0, "s")
+        check_in_range("clearing_heading_rad", self.clearing_heading_rad, 0.1, 1.2, "rad")
+        check_in_range("release_m", self.release_m, 0.0, 2.0, "m")
+
+    def onset_horizon_s(self, mpd_m: float, speed_mps: float) -> float:
+        """How far ahead a closest approach at ``mpd_m`` starts an interaction [s].
+
+        The horizon, or 1.5 times the time the walker needs to move the missing MPD sideways
+        at :attr:`clearing_heading_rad` off its goal's heading, whichever is longer.
+        """
+        sideways = max(speed_mps, 0.05) * math.sin(self.clearing_heading_rad)
+        return max(self.horizon_s, 1.5 * max(0.0, self.threshold_m - mpd_m) / sideways)
 
 
 SPEED_FACTORS = (1.0, 0.9, 0.8, 0.7, 0.6, 0.5)
@@ -181,7 +207,6 @@ class MpdModel:
         parameters: The regulation's parameters.
         rng: Draws its preferred side, once per interaction whose side is undetermined.
         p_right: Probability that the preferred side is the right, in [0, 1].
-        reaction_distance_m: It does not react to a robot further than this [m].
         ambiguity_m: The robot predicted to pass closer than this to its line leaves the side
             undetermined: it takes its preference [m].
     """
@@ -194,14 +219,12 @@ class MpdModel:
         rng: np.random.Generator,
         *,
         p_right: float = 0.5,
-        reaction_distance_m: float = 6.0,
         ambiguity_m: float = 0.2,
     ) -> None:
         check_in_range("p_right", p_right, 0.0, 1.0)
         self.parameters = parameters
         self.rng = rng
         self.p_right = p_right
-        self.reaction_distance_m = reaction_distance_m
         self.ambiguity_m = ambiguity_m
         self.side = 0
         self.role = ""
@@ -226,14 +249,37 @@ class MpdModel:
         mpd, t_star = minimal_predicted_distance(relative, robot.velocity - straight)
         mpd0, t0 = float(mpd), float(t_star)
         _, t_now = minimal_predicted_distance(robot.xy - me.xy, robot.velocity - straight)
-        in_range = float(np.hypot(*(robot.xy - me.xy))) <= self.reaction_distance_m
-        if float(t_now) <= 0.0 or (t0 <= 0.0 and not self.adapting) or not in_range:
+        if float(t_now) <= 0.0 or (t0 <= 0.0 and not self.adapting):
             # Nothing ahead (or the crossing is behind): to the goal.
             reason = "passed" if self.adapting else "goal"
             self.adapting, self.side, self.role, self.hesitated = False, 0, "", False
             return Intent(goal, me.preferred_speed_mps, reason, mpd_m=float(mpd_now))
-        if not self.adapting and (mpd0 >= p.threshold_m or t0 > p.horizon_s):
+        if not self.adapting and (
+            mpd0 >= p.threshold_m or t0 > p.onset_horizon_s(mpd0, me.preferred_speed_mps)
+        ):
             return Intent(goal, me.preferred_speed_mps, "goal", mpd_m=float(mpd_now))
+        if self.adapting and self.side != 0:
+            if mpd0 >= p.threshold_m + p.release_m:
+                # The straight way clears with room to spare (the robot turned away): goal.
+                return Intent(
+                    goal,
+                    me.preferred_speed_mps,
+                    "clear",
+                    side=self.side,
+                    mpd_m=float(mpd_now),
+                    adapting=True,
+                )
+            held, _ = minimal_predicted_distance(relative, robot.velocity - current)
+            if float(held) >= p.threshold_m:
+                # The MPD regulated: walk on as it walks (the plateau) until the crossing.
+                return Intent(
+                    me.heading_rad,
+                    me.speed_mps,
+                    "hold",
+                    side=self.side,
+                    mpd_m=float(mpd_now),
+                    adapting=True,
+                )
         self.adapting = True
         headings = goal + self._deviations
         speeds = self._speeds * me.preferred_speed_mps

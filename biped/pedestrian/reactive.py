@@ -99,8 +99,9 @@ class PedestrianParameters:
         walk_distance_m: It stops after walking this far along its initial direction [m],
             in [1, 50].
         model: Its decision model, one of :data:`DECISION_MODELS`; the fields above are the
-            ``seed`` model's, but for ``p_right``, ``reaction_distance_m``, ``ambiguity_m``
-            and ``walk_distance_m``, which every model reads.
+            ``seed`` model's, but for ``p_right``, ``ambiguity_m`` and ``walk_distance_m``,
+            which every model reads, and ``reaction_distance_m``, which ``social-force``
+            reads too (``mpd`` reacts by its horizon, wherever the robot is).
         latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
             long ago (0: at once, the seed's reading; people: ~0.15 s and more).
     """

@@ -284,7 +284,6 @@ def decision_model(parameters: PedestrianParameters, rng: np.random.Generator) -
             MpdParameters(),
             rng,
             p_right=p.p_right,
-            reaction_distance_m=p.reaction_distance_m,
             ambiguity_m=p.ambiguity_m,
         )
     if p.model == "social-force":

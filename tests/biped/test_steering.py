@@ -204,6 +204,71 @@ def test_once_the_crossing_is_behind_it_heads_for_its_goal() -> None:
     assert intent.heading_rad == pytest.approx(math.atan2(1.0, 7.0))
 
 
+def _view(xy: tuple[float, float], heading: float, speed: float = SPEED) -> WalkerView:
+    return WalkerView(0.0, np.array(xy), heading, speed, SPEED, np.array([10.0, 0.0]))
+
+
+def test_once_its_motion_keeps_the_threshold_it_walks_on_as_it_walks() -> None:
+    parameters = MpdParameters()
+    model = MpdModel(parameters, np.random.default_rng(0), p_right=1.0)
+    robot = _robot((3.0, 0.0), (-0.5, 0.0))
+    model.decide(_me(), robot)  # hesitates
+    dodge = model.decide(_me(), robot)
+    assert dodge.side == -1 and dodge.heading_rad < 0.0
+    # 1.4 s on: the walker off its line along the dodge, the robot 0.7 m nearer.
+    heading = dodge.heading_rad
+    me = _view((1.4 * SPEED * math.cos(heading), 1.4 * SPEED * math.sin(heading)), heading)
+    later = _robot((2.3, 0.0), (-0.5, 0.0))
+    own = SPEED * np.array([math.cos(heading), math.sin(heading)])
+    held, _ = minimal_predicted_distance(later.xy - me.xy, later.velocity - own)
+    assert float(held) >= parameters.threshold_m  # its motion clears
+    intent = model.decide(me, later)
+    assert (intent.reason, intent.heading_rad, intent.speed_mps) == ("hold", heading, SPEED)
+    assert intent.side == -1 and intent.adapting
+    # Re-aimed at the goal by the least turn that still clears, it would turn back toward
+    # the robot, the MPD on the threshold (and sagging below it before the crossing).
+    turns = np.radians(np.arange(0.0, 61.0))
+    clears = [
+        float(minimal_predicted_distance(later.xy - me.xy, later.velocity - SPEED * v)[0])
+        >= parameters.threshold_m
+        for v in np.stack([np.cos(-turns), np.sin(-turns)], axis=1)
+    ]
+    least = float(turns[clears.index(True)])
+    assert least < abs(heading) - math.radians(2.0)
+    # Back on a heading whose motion no longer clears: it adapts again.
+    back = _view((float(me.xy[0]), float(me.xy[1])), math.radians(-5.0))
+    assert model.decide(back, later).reason == "avoid"
+
+
+def test_the_robot_turning_away_ends_the_dodge_but_not_the_interaction() -> None:
+    model = MpdModel(MpdParameters(), np.random.default_rng(0), p_right=1.0)
+    for _ in range(2):
+        model.decide(_me(), _robot((3.0, 0.0), (-0.5, 0.0)))
+    assert model.side == -1
+    # The robot now drives off to the walker's left: the goal's straight path clears by far.
+    away = model.decide(_me(), _robot((3.0, 1.0), (-0.3, 0.5)))
+    assert away.reason == "clear" and away.heading_rad == 0.0 and away.speed_mps == SPEED
+    assert away.adapting and away.side == -1
+
+
+def test_a_walker_too_slow_to_clear_within_the_horizon_starts_as_early_as_it_needs() -> None:
+    parameters = MpdParameters()
+    # The seed's short stride: 0.38 m/s, a robot dead ahead 6 m off closing at 0.88 m/s
+    # (6.8 s to the closest approach, beyond the 3 s horizon).
+    slow = WalkerView(0.0, np.zeros(2), 0.0, 0.38, 0.38, np.array([10.0, 0.0]))
+    robot = _robot((6.0, 0.0), (-0.5, 0.0))
+    needed = 1.5 * parameters.threshold_m / (0.38 * math.sin(parameters.clearing_heading_rad))
+    assert parameters.onset_horizon_s(0.0, 0.38) == pytest.approx(needed)
+    assert needed > 6.8
+    assert MpdModel(parameters, np.random.default_rng(0)).decide(slow, robot).adapting
+    # At 1.3 m/s the horizon decides: the same robot 10 m off (5.6 s) is not yet a conflict.
+    assert parameters.onset_horizon_s(0.0, SPEED) == parameters.horizon_s
+    far = MpdModel(parameters, np.random.default_rng(0)).decide(
+        _me(), _robot((10.0, 0.0), (-0.5, 0.0))
+    )
+    assert far.reason == "goal" and not far.adapting
+
+
 # --- The step adapter -------------------------------------------------------------------------
 
 

@@ -224,7 +224,10 @@ def measure_run(record: object) -> dict[str, object]:
         )
     ]
     pedestrian = record.scenario.pedestrian
-    conflict = (mpd < 1.1) & (distance < pedestrian.reaction_distance_m)
+    # The cue: a conflict the walker can see (``mpd`` sees the robot anywhere; the others
+    # within their reaction distance).
+    reach = math.inf if pedestrian.model == "mpd" else pedestrian.reaction_distance_m
+    conflict = (mpd < 1.1) & (distance < reach)
     cue = float(time[np.argmax(conflict)]) if conflict.any() else math.nan
     reaction = reacted[0].time_s if reacted else math.nan
     robot_left = float(relative[crossing] @ left)
