@@ -95,7 +95,8 @@ class Intent:
             0 none).
         changed: The side was taken or changed at this decision.
         reversed: The side was given up for the other one (a reversal).
-        mpd_m: The MPD of its current motion, as perceived [m] (inf: nothing to meet).
+        mpd_m: The MPD of its current motion, as perceived [m] (NaN: not computed, nothing
+            seen yet or at its goal).
         adapting: It is in an interaction.
     """
 
@@ -105,7 +106,7 @@ class Intent:
     side: int = 0
     changed: bool = False
     reversed: bool = False
-    mpd_m: float = math.inf
+    mpd_m: float = math.nan
     adapting: bool = False
 
 

@@ -1,6 +1,6 @@
 """The walkers' decision models by name (no imports: the CLI lists them at start-up)."""
 
-__all__ = ["DECISION_MODELS"]
+__all__ = ["DECISION_MODELS", "DEFAULT_LATENCY_S", "DEFAULT_MODEL"]
 
 DECISION_MODELS = ("seed", "mpd", "social-force")
 """The walkers' decision models by name: ``seed`` is :class:`ReactivePedestrian` (the seed's
@@ -9,3 +9,13 @@ predicted distance regulation of :mod:`biped.pedestrian.mpd` (Olivier et al. 201
 ``social-force`` the social force model of :mod:`biped.pedestrian.social_force` (Helbing &
 Molnár 1995, as fitted by Moussaïd et al. 2009); the last two are walked by
 :class:`~biped.pedestrian.steering.SteeringPedestrian`."""
+
+DEFAULT_MODEL = "mpd"
+"""The walkers' decision model unless one is asked for: the one that meets the most of the
+pedestrian targets V1-V8 (``pedlab report pedestrian``: ``mpd`` meets all seven counted at 100
+walkers a scenario; ``seed`` and ``social-force`` do not give way to a robot that drives
+through)."""
+
+DEFAULT_LATENCY_S = 0.15
+"""The walkers' perceptual latency unless one is asked for [s]: the fastest foot corrections
+measured in people come ~155 ms after the cue (Zhang et al. 2020)."""

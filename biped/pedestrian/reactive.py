@@ -49,7 +49,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from biped.gait import GaitParameters
-from biped.pedestrian.names import DECISION_MODELS
+from biped.pedestrian.names import DECISION_MODELS, DEFAULT_LATENCY_S, DEFAULT_MODEL
 from biped.pedestrian.perception import Perception, RobotSighting
 from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
@@ -98,12 +98,13 @@ class PedestrianParameters:
         redecide: May re-decide at later landings when its side is blocked (the dance).
         walk_distance_m: It stops after walking this far along its initial direction [m],
             in [1, 50].
-        model: Its decision model, one of :data:`DECISION_MODELS`; the fields above are the
+        model: Its decision model, one of :data:`DECISION_MODELS` (default
+            :data:`~biped.pedestrian.names.DEFAULT_MODEL`, ``mpd``); the fields above are the
             ``seed`` model's, but for ``p_right``, ``ambiguity_m`` and ``walk_distance_m``,
             which every model reads, and ``reaction_distance_m``, which ``social-force``
             reads too (``mpd`` reacts by its horizon, wherever the robot is).
         latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
-            long ago (0: at once, the seed's reading; people: ~0.15 s and more).
+            long ago (0: at once, the seed's reading; people: ~0.15 s and more, the default).
     """
 
     p_comply: float = 0.8
@@ -116,8 +117,8 @@ class PedestrianParameters:
     max_shift_per_step_m: float = 0.25
     redecide: bool = True
     walk_distance_m: float = 9.0
-    model: str = "seed"
-    latency_s: float = 0.0
+    model: str = DEFAULT_MODEL
+    latency_s: float = DEFAULT_LATENCY_S
 
     def __post_init__(self) -> None:
         check_in_range("p_comply", self.p_comply, 0.0, 1.0)

@@ -367,10 +367,15 @@ def test_the_first_reaction_comes_at_least_the_latency_after_the_cue(
         assert all(abs(d.shift_m) <= 0.05 + 1e-12 for d in pedestrian.decisions)
 
 
-def test_the_seed_model_is_todays_reactive_pedestrian(human: HumanModel) -> None:
+def test_the_seed_model_is_todays_reactive_pedestrian_and_mpd_the_default(
+    human: HumanModel,
+) -> None:
     walker = Walker(human, GaitParameters.normal(1.75))
-    made = make_pedestrian(walker, PedestrianParameters(), np.random.default_rng(0))
-    assert isinstance(made, ReactivePedestrian)
+    seed = PedestrianParameters(model="seed", latency_s=0.0)
+    assert isinstance(make_pedestrian(walker, seed, np.random.default_rng(0)), ReactivePedestrian)
+    default = make_pedestrian(walker, PedestrianParameters(), np.random.default_rng(0))
+    assert isinstance(default, SteeringPedestrian) and default.model is not None
+    assert default.model.name == "mpd" and default.perception.latency_s == 0.15
 
 
 # --- The social force model -------------------------------------------------------------------

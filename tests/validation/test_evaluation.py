@@ -111,6 +111,7 @@ def test_unknown_controllers_are_refused_with_the_names() -> None:
 def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    from biped.pedestrian.names import DEFAULT_LATENCY_S, DEFAULT_MODEL
     from validation.cli import main
 
     common = ["evaluate", "--controllers", "none", "--workers", "1", "--seed", "3"]
@@ -126,11 +127,15 @@ def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
     first = pq.read_table(part / "results.parquet").to_pylist()[0]
     timing = json.loads((part / "timings.json").read_text())[0]
     (part / "results.parquet").unlink()
-    header = {"seed": 3, "base": "head-on", "scene": "empty", "walkers": 1}
-    (part / "journal.jsonl").write_text(
-        json.dumps(header) + "\n" + json.dumps([first, timing]) + '\n[{"trial": 1, "contr'
-    )
+    header: dict[str, object] = {"seed": 3, "base": "head-on", "scene": "empty", "walkers": 1}
+    journal = json.dumps([first, timing]) + '\n[{"trial": 1, "contr'
+    # A journal written before the walker model was recorded is the seed's walker, at once.
+    (part / "journal.jsonl").write_text(json.dumps(header) + "\n" + journal)
     capsys.readouterr()
+    assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 2
+    assert "'walker_model': 'seed', 'latency_s': 0.0}" in capsys.readouterr().err
+    header.update(walker_model=DEFAULT_MODEL, latency_s=DEFAULT_LATENCY_S)
+    (part / "journal.jsonl").write_text(json.dumps(header) + "\n" + journal)
     assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 0
     assert "1 runs kept" in capsys.readouterr().out
     assert not (part / "journal.jsonl").exists()
@@ -143,3 +148,42 @@ def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
     assert main([*common[:-1], "4", "--trials", "3", "--resume", "-o", str(part)]) == 2
     assert "must ask the same" in capsys.readouterr().err
     assert main([*common[:-1], "4", "--trials", "1", "--force", "-o", str(part)]) == 0
+
+
+def test_an_evaluation_per_walker_model_and_latency_with_the_table_of_them_all(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from validation.cli import main
+
+    common = ["evaluate", "--controllers", "none", "--workers", "1", "--trials", "1"]
+    out = tmp_path / "models"
+    assert main([*common, "--walker-model", "seed,mpd", "--latency", "0.15", "-o", str(out)]) == 0
+    for model in ("seed", "mpd"):
+        summary = json.loads((out / f"{model}-0.15s" / "summary.json").read_text())
+        assert summary["settings"]["walker_model"] == model
+        assert summary["settings"]["latency_s"] == 0.15
+    table = (out / "models.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| seed") or "| mpd" in line]
+    assert [row.split(" | ")[:3] for row in rows] == [
+        ["| seed", "0.15", "none"],
+        ["| mpd", "0.15", "none"],
+    ]
+    assert table in capsys.readouterr().out
+    # One model alone writes into the folder itself, as before.
+    single = tmp_path / "single"
+    assert main([*common, "--walker-model", "mpd", "-o", str(single)]) == 0
+    assert (single / "summary.json").exists() and not (single / "models.md").exists()
+    # Bad lists end before any run, naming the value; so does a folder that would be refused.
+    for flags, named in (
+        (["--walker-model", "mpd,teleport"], "'teleport'"),
+        (["--latency", "0.1,2"], "[0, 1]"),
+        (["--latency", "0.1,fast"], "'fast'"),
+        (["--walker-model", "mpd,mpd"], "twice"),
+        (["--walker-model", "social-force,seed"], "--resume"),
+    ):
+        capsys.readouterr()
+        target = out if "social-force,seed" in flags else tmp_path / "bad"
+        assert main([*common, *flags, "-o", str(target)]) == 2
+        assert named in capsys.readouterr().err
+        assert not (target / "social-force-0.15s").exists()
+    assert not (tmp_path / "bad").exists()

@@ -95,8 +95,8 @@ def test_a_robot_that_drives_into_the_walker_collides_and_the_run_stops(
     swing_cache: SwingCache,
 ) -> None:
     fast = dataclasses.replace(SHORT, timeout_s=6.0)
-    pedestrian = dataclasses.replace(fast.pedestrian, reaction_distance_m=0.5)
-    blind = dataclasses.replace(fast, pedestrian=pedestrian)  # it never dodges
+    pedestrian = dataclasses.replace(fast.pedestrian, model="seed", reaction_distance_m=0.5)
+    blind = dataclasses.replace(fast, pedestrian=pedestrian)  # the seed's walker, 0.5 m: blind
     record = run_encounter(blind, make_controller("none"), seed=0, cache=swing_cache)
     assert record.end == "collision"
     assert record.separation_m[-1] == 0.0

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import math
 import os
 import statistics
@@ -70,26 +71,75 @@ def _add_crowd(parser: Any) -> None:
     )
 
 
-def _add_walker_model(parser: Any) -> None:
-    """``--walker-model`` and ``--latency``, shared by ``encounter`` and ``evaluate``."""
-    from biped.pedestrian.names import DECISION_MODELS
+def _add_walker_model(parser: Any, *, several: bool = False) -> None:
+    """``--walker-model`` and ``--latency``, shared by ``encounter`` and ``evaluate``.
 
+    With ``several``, each takes a comma-separated list (``evaluate``: one evaluation per
+    model and latency).
+    """
+    from biped.pedestrian.names import DECISION_MODELS, DEFAULT_LATENCY_S, DEFAULT_MODEL
+
+    lists = (
+        "; comma separated, one evaluation per model and latency into OUTPUT/<model>-<τ>s/ "
+        "and the table of them all in OUTPUT/models.md"
+        if several
+        else ""
+    )
     parser.add_argument(
         "--walker-model",
-        choices=DECISION_MODELS,
-        default="seed",
+        default=DEFAULT_MODEL,
         help="the pedestrian's decision model: seed (decides at its landings from the robot's "
         "turning, the seed's hypothesis), mpd (minimal predicted distance regulation, "
         "Olivier et al.: steers its heading and speed a step ahead) or social-force "
-        "(the social force model as Moussaïd et al. 2009 fitted it) (default %(default)s)",
+        f"(the social force model as Moussaïd et al. 2009 fitted it){lists} (default "
+        "%(default)s: the model that meets the pedestrian targets)",
+        **({} if several else {"choices": DECISION_MODELS}),
     )
     parser.add_argument(
         "--latency",
-        type=float,
-        default=0.0,
+        type=str if several else float,
+        default=str(DEFAULT_LATENCY_S) if several else DEFAULT_LATENCY_S,
         help="the pedestrian's perceptual latency, in [0, 1] s: it acts on the robot as it "
-        "was this long ago (people: ~0.15 s; default %(default)s)",
+        f"was this long ago (people: ~0.15 s){lists and '; comma separated'} (default "
+        "%(default)s)",
     )
+
+
+def walker_settings(models: str, latencies: str) -> list[tuple[str, float]]:
+    """The (model, latency) pairs of ``--walker-model a,b --latency x,y``, models first.
+
+    Raises:
+        ValueError: For an unknown model, a latency that is not a number in [0, 1] s, or
+            one given twice.
+    """
+    from biped.pedestrian.names import DECISION_MODELS
+    from common.checks import check_in_range
+
+    names = [name.strip() for name in models.split(",")]
+    for name in names:
+        if name not in DECISION_MODELS:
+            raise ValueError(
+                f"--walker-model must be some of {', '.join(DECISION_MODELS)}, comma "
+                f"separated, got {name!r}"
+            )
+    values = []
+    for text in latencies.split(","):
+        try:
+            value = float(text)
+        except ValueError:
+            raise ValueError(
+                f"--latency must be numbers in [0, 1] s, comma separated, got {text.strip()!r}"
+            ) from None
+        check_in_range("--latency", value, 0.0, 1.0, "s")
+        values.append(value)
+    if len(set(names)) < len(names) or len(set(values)) < len(values):
+        raise ValueError(f"--walker-model {models} --latency {latencies}: a value given twice")
+    return [(name, value) for name in names for value in values]
+
+
+def walker_folder(model: str, latency_s: float) -> str:
+    """The sub-folder of one model and latency in an evaluation of several."""
+    return f"{model}-{latency_s:g}s"
 
 
 def _add_encounter(commands: Any) -> None:
@@ -97,7 +147,8 @@ def _add_encounter(commands: Any) -> None:
         "encounter",
         help="run one robot-pedestrian encounter in closed loop",
         description="Run one encounter in closed loop at the laser's rate: the reactive "
-        "pedestrian (whole body, deciding at its landings), the PowerBot's laser, the tracker "
+        "pedestrian (whole body, its decision model seeing the robot 0.15 s late), the "
+        "PowerBot's laser, the tracker "
         "(scans only) and a controller. With no arguments: the seed's experiment (goal 5 m "
         "ahead, the pedestrian starting there, face to face) with voluntary guidance. Prints "
         "the outcome and writes to the output folder report.html (top view, a Fig. 9-style "
@@ -120,7 +171,7 @@ def _add_encounter(commands: Any) -> None:
         "--p-comply",
         type=float,
         default=None,
-        help="the pedestrian's compliance, in [0, 1] (default: the scenario's)",
+        help="the pedestrian's compliance, in [0, 1] (the seed's walker; default: the scenario's)",
     )
     encounter.add_argument(
         "--p-right",
@@ -194,7 +245,7 @@ def _add_evaluate(commands: Any) -> None:
         help=f"the scenario the trials vary: {', '.join(SCENARIO_NAMES)} (default %(default)s)",
     )
     _add_crowd(evaluate)
-    _add_walker_model(evaluate)
+    _add_walker_model(evaluate, several=True)
     evaluate.add_argument(
         "--estimator",
         choices=["tracker", "oracle"],
@@ -343,44 +394,63 @@ def _run_encounter(args: argparse.Namespace) -> int:
 
 
 def _run_evaluate(args: argparse.Namespace) -> int:
-    from biped.swing import default_cache_folder
+    from common.files import write_atomic
     from control import CONTROLLERS
-    from validation.compare.evaluation import check_evaluation, evaluate
-    from validation.progress import ProgressBar
-    from validation.reports.evaluation import write_evaluation_report
+    from validation.compare.evaluation import check_evaluation
+    from validation.reports.evaluation import format_models
     from validation.run.scenario import scenario
 
     names = list(CONTROLLERS) if args.controllers == "all" else args.controllers.split(",")
     scenario(args.scenario, scene=args.scene, walkers=args.walkers)  # bad values end here,
-    check_evaluation(  # before any file
-        args.trials,
-        names,
-        args.workers,
-        args.scheduler,
-        estimator=args.estimator,
-        oracle_delay_s=args.oracle_delay,
-        landing_rule=args.landing_rule,
-        walker_model=args.walker_model,
-        latency_s=args.latency,
-    )
-    settings: dict[str, object] = {
-        "trials": args.trials,
-        "controllers": names,
-        "seed": args.seed,
-        "base": args.scenario,
-        "scene": args.scene,
-        "walkers": args.walkers,
-        "estimator": args.estimator,
-        "oracle_delay_s": args.oracle_delay,
-        "landing_rule": args.landing_rule,
-        "walker_model": args.walker_model,
-        "latency_s": args.latency,
-    }
-    done = _earlier_runs(args.output, settings, resume=args.resume, force=args.force)
+    walkers = walker_settings(args.walker_model, args.latency)  # before any file
+    for model, latency in walkers:
+        check_evaluation(
+            args.trials,
+            names,
+            args.workers,
+            args.scheduler,
+            estimator=args.estimator,
+            oracle_delay_s=args.oracle_delay,
+            landing_rule=args.landing_rule,
+            walker_model=model,
+            latency_s=latency,
+        )
+    if len(walkers) == 1:
+        model, latency = walkers[0]
+        return _evaluate_one(args, names, args.output, model, latency)
+    for model, latency in walkers:  # a folder that would be refused is refused before any run
+        folder = args.output / walker_folder(model, latency)
+        _earlier_runs(
+            folder, _settings(args, names, model, latency), resume=args.resume, force=args.force
+        )
+    summaries = {}
+    for model, latency in walkers:
+        folder = args.output / walker_folder(model, latency)
+        print(f"--- walker model {model}, latency {latency:g} s: {folder}")
+        _evaluate_one(args, names, folder, model, latency)
+        summaries[(model, latency)] = json.loads((folder / "summary.json").read_text())
+    table = format_models(summaries)
+    write_atomic(args.output / "models.md", table)
+    print(table, end="")
+    print(f"wrote {args.output / 'models.md'}")
+    return 0
+
+
+def _evaluate_one(
+    args: argparse.Namespace, names: list[str], output: Path, model: str, latency: float
+) -> int:
+    """One evaluation (one walker model and latency) into ``output``."""
+    from biped.swing import default_cache_folder
+    from validation.compare.evaluation import evaluate
+    from validation.progress import ProgressBar
+    from validation.reports.evaluation import write_evaluation_report
+
+    settings = _settings(args, names, model, latency)
+    done = _earlier_runs(output, settings, resume=args.resume, force=args.force)
     if done:
-        print(f"{len(done)} runs kept from {args.output}")
+        print(f"{len(done)} runs kept from {output}")
     cache = default_cache_folder()
-    with _Journal(args.output / JOURNAL, settings) as journal:
+    with _Journal(output / JOURNAL, settings) as journal:
         rows, timings = evaluate(
             args.trials,
             names,
@@ -394,23 +464,42 @@ def _run_evaluate(args: argparse.Namespace) -> int:
             estimator=args.estimator,
             oracle_delay_s=args.oracle_delay,
             landing_rule=args.landing_rule,
-            walker_model=args.walker_model,
-            latency_s=args.latency,
+            walker_model=model,
+            latency_s=latency,
             done=done,
             journal=journal.add,
             progress=ProgressBar(),
         )
-        write_evaluation_report(args.output, rows, settings=settings, timings=timings)
+        write_evaluation_report(output, rows, settings=settings, timings=timings)
         journal.close(remove=True)
     append_run_record(
-        args.output, args, workers=args.workers, scheduler=args.scheduler, resumed=len(done)
+        output, args, workers=args.workers, scheduler=args.scheduler, resumed=len(done)
     )
-    print((args.output / "table.md").read_text(encoding="utf-8"), end="")  # with the pairing
+    print((output / "table.md").read_text(encoding="utf-8"), end="")  # with the pairing
     factors = [float(cast(float, t["real_time_factor"])) for t in timings if t["real_time_factor"]]
     print(f"closed loop: median {statistics.median(factors):.1f}x real time per run")
-    written = sorted(p.name for p in args.output.iterdir() if p.is_file())
-    print(f"wrote {args.output}: {', '.join(written)}")
+    written = sorted(p.name for p in output.iterdir() if p.is_file())
+    print(f"wrote {output}: {', '.join(written)}")
     return 0
+
+
+def _settings(
+    args: argparse.Namespace, names: list[str], model: str, latency: float
+) -> dict[str, object]:
+    """An evaluation's settings, as its summary and journal record them."""
+    return {
+        "trials": args.trials,
+        "controllers": names,
+        "seed": args.seed,
+        "base": args.scenario,
+        "scene": args.scene,
+        "walkers": args.walkers,
+        "estimator": args.estimator,
+        "oracle_delay_s": args.oracle_delay,
+        "landing_rule": args.landing_rule,
+        "walker_model": model,
+        "latency_s": latency,
+    }
 
 
 JOURNAL = "journal.jsonl"

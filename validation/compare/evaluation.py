@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 
 from biped import SwingCache
+from biped.pedestrian.names import DEFAULT_LATENCY_S, DEFAULT_MODEL
 from common.checks import check_in_range, check_integer
 from control import CONTROLLERS
 from validation.parallel import check_scheduler, map_jobs
@@ -74,8 +75,8 @@ def sample_encounters(
     *,
     scene: str = "empty",
     walkers: int = 1,
-    walker_model: str = "seed",
-    latency_s: float = 0.0,
+    walker_model: str = DEFAULT_MODEL,
+    latency_s: float = DEFAULT_LATENCY_S,
 ) -> list[tuple[Scenario, int]]:
     """The trials' scenarios and run seeds, the same for every controller.
 
@@ -114,8 +115,8 @@ def check_evaluation(
     estimator: str = "tracker",
     oracle_delay_s: float = 0.0,
     landing_rule: str | None = None,
-    walker_model: str = "seed",
-    latency_s: float = 0.0,
+    walker_model: str = DEFAULT_MODEL,
+    latency_s: float = DEFAULT_LATENCY_S,
 ) -> None:
     """Refuse what :func:`evaluate` would refuse, before anything is run or written.
 
@@ -214,8 +215,8 @@ def evaluate(
     estimator: str = "tracker",
     oracle_delay_s: float = 0.0,
     landing_rule: str | None = None,
-    walker_model: str = "seed",
-    latency_s: float = 0.0,
+    walker_model: str = DEFAULT_MODEL,
+    latency_s: float = DEFAULT_LATENCY_S,
     done: Mapping[tuple[int, str], tuple[dict[str, object], dict[str, object]]] | None = None,
     journal: Callable[[dict[str, object], dict[str, object]], None] | None = None,
     progress: Callable[[str, int, int], None] | None = None,

@@ -189,6 +189,38 @@ def format_table(summary: dict[str, dict[str, object]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def format_models(summaries: dict[tuple[str, float], dict[str, Any]]) -> str:
+    """The controllers under each walker model and latency (Markdown; ``models.md``).
+
+    ``summaries``: each evaluation's ``summary.json``, by (model, latency). Per row the
+    success (≥ 0.45 m), passing, collision and blocking rates with their 95 % intervals, the
+    median minimum separation, and the success against the baseline on the same trials.
+    """
+    lines = [
+        f"| walker | τ [s] | controller | runs | success (≥ 0.45 m) | passed | collision | "
+        f"blocking | min sep [m] | success vs {BASELINE} |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for (model, latency), summary in summaries.items():
+        paired = summary.get("against_" + BASELINE, {})
+        for name, entry in summary["controllers"].items():
+            cells = [model, f"{latency:g}", name, str(entry["runs"])]
+            for rate in ("success", "passed", "collision", "blocking"):
+                low, high = entry[rate]["ci95"]
+                cells.append(f"{entry[rate]['rate']:.1%} [{low:.1%}, {high:.1%}]")
+            cells.append(f"{entry['min_separation_m']['median']:.2f}")
+            if name in paired:
+                e = paired[name]["success"]
+                cells.append(
+                    f"{e['count']:.0f} vs {e['baseline_count']:.0f} ({e['only_controller']:.0f}/"
+                    f"{e['only_baseline']:.0f}, p = {e['p_value']:.3g})"
+                )
+            else:
+                cells.append("")
+            lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
 def format_paired(paired: dict[str, dict[str, dict[str, float]]]) -> str:
     """Each controller against the baseline on the same trials (Markdown; empty without it)."""
     if not paired:
