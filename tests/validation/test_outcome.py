@@ -123,3 +123,38 @@ def test_same_way_dodging_is_read_from_the_motion(encounter: EncounterRecord) ->
         _sliding(encounter, 0.3, 0.4), separation_m=np.full(len(encounter.time_s), 3.0)
     )
     assert not same_way_dodge(far)
+
+
+def _head_on(n: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """A walker at +x 1.3 m/s and a robot 6 m ahead at -x 0.5 m/s, sampled every 0.05 s."""
+    t = np.arange(n) * 0.05
+    walker = np.stack([1.3 * np.ones(n), np.zeros(n)], axis=1)
+    robot = np.stack([-0.5 * np.ones(n), np.zeros(n)], axis=1)
+    return t, walker, robot, np.array([6.0, 0.0])
+
+
+def _positions(t: np.ndarray, velocity: np.ndarray, start: np.ndarray) -> np.ndarray:
+    steps = np.vstack([np.zeros(2), np.cumsum(velocity[:-1] * np.diff(t)[:, None], axis=0)])
+    return start + steps
+
+
+@pytest.mark.parametrize("who", ["walker", "robot", "both"])
+def test_the_mpd_change_is_split_between_the_agents_who_made_it(who: str) -> None:
+    from common.motion import minimal_predicted_distance
+    from validation.run.outcome import mpd_shares
+
+    t, walker, robot, start = _head_on()
+    dodge = np.clip((t - 0.5) / 1.0, 0.0, 1.0) * 0.4  # a lateral speed reached over 1 s
+    if who in ("walker", "both"):
+        walker[:, 1] = -dodge
+    if who in ("robot", "both"):
+        robot[:, 1] = dodge
+    relative = _positions(t, robot, start) - _positions(t, walker, np.zeros(2))
+    own, other = mpd_shares(relative, walker, robot)
+    mpd, _ = minimal_predicted_distance(relative, robot - walker)
+    # The parts add up to the change (at constant velocity the positions keep the MPD).
+    assert own + other == pytest.approx(float(mpd[-1] - mpd[0]), abs=1e-9)
+    assert own + other > 0.5
+    share = own / (own + other)
+    expected = {"walker": 1.0, "robot": 0.0, "both": 0.5}[who]
+    assert share == pytest.approx(expected, abs=1e-9)

@@ -64,6 +64,7 @@ FIGURES = (
     "turn_after_true_landing_s",
     "turn_after_estimated_landing_scans",
     "turn_after_dated_landing_s",
+    "walker_mpd_share",
 )
 """The figures summarised by their median and mean over a controller's runs."""
 

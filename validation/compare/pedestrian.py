@@ -265,6 +265,7 @@ def measure_run(record: object) -> dict[str, object]:
         else math.nan,
         "onset_s": float(onset),
         "mpd_onset_m": motion.mpd_onset_m,
+        "walker_mpd_share": motion.walker_share,
         "adapted": bool(reacted),
         "cue_s": cue,
         "reaction_s": float(reaction),

@@ -45,6 +45,7 @@ __all__ = [
     "EncounterOutcome",
     "clopper_pearson",
     "encounter_outcome",
+    "mpd_shares",
     "passing_side",
     "same_way_dodge",
     "walker_motion",
@@ -132,6 +133,8 @@ class EncounterOutcome:
         walker_delay_s: The time it lost on its way [s].
         mpd_onset_m: The MPD when it first adapted [m] (NaN: it never did).
         mpd_cross_m: The MPD at the closest approach [m].
+        walker_mpd_share: The walker's share of the MPD's change from its onset to the
+            crossing, the robot's the rest (:attr:`WalkerMotion.walker_share`).
         walker_model: The pedestrian's decision model
             (:data:`~biped.pedestrian.DECISION_MODELS`).
         latency_s: Its perceptual latency [s].
@@ -175,6 +178,7 @@ class EncounterOutcome:
     walker_delay_s: float = math.nan
     mpd_onset_m: float = math.nan
     mpd_cross_m: float = math.nan
+    walker_mpd_share: float = math.nan
     walker_model: str = "seed"
     latency_s: float = 0.0
 
@@ -271,6 +275,10 @@ class WalkerMotion:
             speed at the run's end, in seconds of that walk (the start from standing
             included, as in every run) [s].
         mpd_onset_m: The MPD when it first adapted (NaN: it never did) [m].
+        walker_share: The walker's share of the MPD's change from its onset to the crossing
+            (Olivier et al. 2013 split it between the two walkers): the change its own
+            velocity changes made, over the change both made (:func:`mpd_shares`); NaN when
+            it never adapted or the MPD changed by less than 1 cm.
     """
 
     body: np.ndarray
@@ -280,6 +288,37 @@ class WalkerMotion:
     deviation_m: float
     delay_s: float
     mpd_onset_m: float
+    walker_share: float = math.nan
+
+
+def mpd_shares(
+    relative_xy: np.ndarray, own_velocity: np.ndarray, other_velocity: np.ndarray
+) -> tuple[float, float]:
+    """How much each agent's velocity changes moved the MPD between two agents [m].
+
+    The MPD depends on the relative velocity alone (the positions move along it), so its change
+    from one sample to the next is split between the two velocity changes, each taken
+    half with the other's old velocity and half with its new one (the symmetric split, exact
+    for the sum: the two parts add up to the change at the new position).
+
+    Args:
+        relative_xy: The other's position relative to one's own, (n, 2) [m].
+        own_velocity: One's velocity, (n, 2) [m/s].
+        other_velocity: The other's, (n, 2) [m/s].
+
+    Returns:
+        One's part and the other's, summed over the samples [m].
+    """
+    r = np.asarray(relative_xy, dtype=float)[1:]
+    a0, a1 = own_velocity[:-1], own_velocity[1:]
+    b0, b1 = other_velocity[:-1], other_velocity[1:]
+
+    def mpd(b: np.ndarray, a: np.ndarray) -> np.ndarray:
+        return minimal_predicted_distance(r, b - a)[0]
+
+    own = 0.5 * ((mpd(b0, a1) - mpd(b0, a0)) + (mpd(b1, a1) - mpd(b1, a0)))
+    other = 0.5 * ((mpd(b1, a0) - mpd(b0, a0)) + (mpd(b1, a1) - mpd(b0, a1)))
+    return float(np.sum(own)), float(np.sum(other))
 
 
 def walker_motion(record: EncounterRecord) -> WalkerMotion:
@@ -307,6 +346,13 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
         gait.speed_mps * float(time[-1] - time[0]), record.scenario.pedestrian.walk_distance_m
     )
     onset = next((d.time_s for d in record.decisions if d.on_course), math.nan)
+    share = math.nan
+    if math.isfinite(onset):
+        first = int(np.searchsorted(time, onset))
+        span = slice(first, max(first, crossing) + 1)
+        own, other = mpd_shares(relative[span], velocity[span], robot_velocity[span])
+        if abs(own + other) >= 0.01:
+            share = own / (own + other)
     return WalkerMotion(
         body=body,
         velocity=velocity,
@@ -315,6 +361,7 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
         deviation_m=float(np.max(np.abs(lateral[: crossing + 1]))),
         delay_s=max(0.0, nominal - progress) / gait.speed_mps,
         mpd_onset_m=float(np.interp(onset, time, mpd)) if math.isfinite(onset) else math.nan,
+        walker_share=share,
     )
 
 
@@ -406,6 +453,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         walker_delay_s=motion.delay_s if motion else math.nan,
         mpd_onset_m=motion.mpd_onset_m if motion else math.nan,
         mpd_cross_m=float(motion.mpd_m[motion.crossing]) if motion else math.nan,
+        walker_mpd_share=motion.walker_share if motion else math.nan,
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
     )
