@@ -20,7 +20,7 @@ from validation.run.outcome import (
     same_way_dodge,
 )
 from validation.run.scenario import scenario
-from validation.run.simulation import EncounterRecord, run_encounter
+from validation.run.simulation import EncounterRecord, empty_run_time_s, run_encounter
 
 
 @pytest.mark.parametrize(("k", "n"), [(0, 300), (1, 300), (7, 50), (50, 50), (3, 10)])
@@ -55,6 +55,10 @@ def test_a_runs_figures_agree_with_its_record(encounter: EncounterRecord) -> Non
     if encounter.end == "goal":
         assert outcome.time_to_goal_s == pytest.approx(encounter.time_s[-1])
         assert outcome.path_length_ratio >= 1.0 - 1e-3
+        # The walker's cost to the robot: over the same controller's run with no one about.
+        empty = empty_run_time_s(encounter.scenario, encounter.controller)
+        assert outcome.robot_delay_s == pytest.approx(outcome.time_to_goal_s - empty)
+        assert outcome.robot_delay_s >= 0.0
     assert outcome.blocking == (outcome.outcome in ("b-3", "b-4"))
     assert outcome.passed == (encounter.end == "goal" and not outcome.blocking)
     assert outcome.success == (outcome.passed and outcome.min_separation_m >= INTIMATE_M)
@@ -158,3 +162,18 @@ def test_the_mpd_change_is_split_between_the_agents_who_made_it(who: str) -> Non
     share = own / (own + other)
     expected = {"walker": 1.0, "robot": 0.0, "both": 0.5}[who]
     assert share == pytest.approx(expected, abs=1e-9)
+
+
+@pytest.mark.parametrize(("controller", "scene"), [("guidance", "empty"), ("none", "office")])
+def test_an_empty_run_takes_the_cruises_time_to_the_goal(controller: str, scene: str) -> None:
+    from control import CruiseParameters
+
+    chosen = scenario("head-on", scene=scene)
+    cruise = CruiseParameters()
+    # Up to the cruise speed at the acceleration limit, then on at it to the goal's tolerance.
+    v, a = cruise.speed_mps, cruise.limits.max_acceleration_mps2
+    distance = float(np.hypot(*chosen.goal_xy)) - cruise.goal_tolerance_m
+    ideal = v / a + (distance - v * v / (2 * a)) / v
+    took = empty_run_time_s(chosen, controller)
+    assert ideal <= took <= ideal + 0.2  # the drive's response to its commands adds a little
+    assert empty_run_time_s(chosen, controller) == took  # kept: the same number

@@ -65,6 +65,7 @@ FIGURES = (
     "turn_after_estimated_landing_scans",
     "turn_after_dated_landing_s",
     "walker_mpd_share",
+    "robot_delay_s",
 )
 """The figures summarised by their median and mean over a controller's runs."""
 

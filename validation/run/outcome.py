@@ -133,6 +133,10 @@ class EncounterOutcome:
         walker_delay_s: The time it lost on its way [s].
         mpd_onset_m: The MPD when it first adapted [m] (NaN: it never did).
         mpd_cross_m: The MPD at the closest approach [m].
+        robot_delay_s: The time the walkers cost the robot: its time to goal over the same
+            controller's with no one about [s] (:func:`~validation.run.simulation.
+            empty_run_time_s`; NaN when either run missed the goal, or for a controller not
+            in :data:`control.CONTROLLERS`).
         walker_mpd_share: The walker's share of the MPD's change from its onset to the
             crossing, the robot's the rest (:attr:`WalkerMotion.walker_share`).
         walker_model: The pedestrian's decision model
@@ -179,6 +183,7 @@ class EncounterOutcome:
     mpd_onset_m: float = math.nan
     mpd_cross_m: float = math.nan
     walker_mpd_share: float = math.nan
+    robot_delay_s: float = math.nan
     walker_model: str = "seed"
     latency_s: float = 0.0
 
@@ -365,6 +370,16 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
     )
 
 
+def _robot_delay_s(record: EncounterRecord) -> float:
+    """The robot's time to goal over its empty run's (see :class:`EncounterOutcome`)."""
+    from control import CONTROLLERS
+    from validation.run.simulation import empty_run_time_s
+
+    if record.end != "goal" or record.controller not in CONTROLLERS:
+        return math.nan
+    return float(record.time_s[-1]) - empty_run_time_s(record.scenario, record.controller)
+
+
 def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     """The outcome and figures of one run (see the module's docstring)."""
     time = record.time_s
@@ -454,6 +469,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         mpd_onset_m=motion.mpd_onset_m if motion else math.nan,
         mpd_cross_m=float(motion.mpd_m[motion.crossing]) if motion else math.nan,
         walker_mpd_share=motion.walker_share if motion else math.nan,
+        robot_delay_s=_robot_delay_s(record),
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
     )

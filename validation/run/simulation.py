@@ -61,6 +61,7 @@ __all__ = [
     "FAR_M",
     "RECORD_SCHEMA_VERSION",
     "EncounterRecord",
+    "empty_run_time_s",
     "footprint_separation",
     "load_record",
     "run_encounter",
@@ -547,6 +548,52 @@ def run_encounter(
         return record
     name = "oracle" if oracle_delay_s == 0.0 else f"oracle+{oracle_delay_s:g}s"
     return dataclasses.replace(record, estimator=name)
+
+
+_EMPTY_RUNS: dict[tuple[str, str], float] = {}
+
+
+def empty_run_time_s(scenario: Scenario, controller: str) -> float:
+    """When the robot reaches its goal with no one about [s] (NaN: it does not in time).
+
+    The run of :func:`run_encounter` without the walkers: the same robot, goal, scene, laser
+    (noise-free) and tracker, the controller named; a walker's cost to the robot is its time
+    to goal over this one. Kept per process by scenario and controller (it depends on
+    neither the walker nor the seed).
+    """
+    spec = dataclasses.replace(scenario.laser_spec(), noise_sigma_m=0.0)
+    goal = tuple(float(v) for v in scenario.goal_xy)
+    key = (repr((goal, scenario.scene, spec, scenario.timeout_s)), controller)
+    if key in _EMPTY_RUNS:
+        return _EMPTY_RUNS[key]
+    control = make_controller(controller)
+    control.reset()
+    bot = PowerBot.load()
+    scene = scenario.scene_model()
+    clutter = scene if scene.items else None
+    scanner = LaserScanner(spec)
+    tracker = MultiPersonTracker()
+    drive = DifferentialDrive(control.cruise.limits, wheel_separation_m=bot.wheel_separation_m)
+    base, dt, reached = BaseState(), spec.scan_time_s, math.nan
+    no_legs = np.zeros((0, 2, 2))
+    quiet = np.random.default_rng(0)  # noise-free: never drawn from
+    for k in range(math.floor(scenario.timeout_s / dt) + 1):
+        t = k * dt
+        pose = laser_pose(base, bot)
+        true_ranges, _ = scanner.true_ranges(pose, no_legs, clutter)
+        scan = scanner.scan_from_true_ranges(pose, true_ranges, quiet, stamp_s=t)
+        estimates = tracker.step(scan)
+        nearest = nearest_person(estimates, scan.sensor_pose[:2])
+        situation = Situation(
+            t, base, scenario.goal_xy, nearest, tuple(estimates), obstacle_points(scan, estimates)
+        )
+        command = control.command(situation)
+        if control.cruise.goal_reached(situation):
+            reached = t
+            break
+        base = drive.step(base, command.v_mps, command.omega_radps, dt).state
+    _EMPTY_RUNS[key] = reached
+    return reached
 
 
 ESTIMATE_OF_M = 1.0
