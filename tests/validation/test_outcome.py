@@ -177,3 +177,27 @@ def test_an_empty_run_takes_the_cruises_time_to_the_goal(controller: str, scene:
     took = empty_run_time_s(chosen, controller)
     assert ideal <= took <= ideal + 0.2  # the drive's response to its commands adds a little
     assert empty_run_time_s(chosen, controller) == took  # kept: the same number
+
+
+def test_the_bodys_separation_is_the_legs_nearest_at_every_chassis_height(
+    encounter: EncounterRecord,
+) -> None:
+    from shapely.geometry import Polygon
+
+    from common.planar import to_world
+    from validation.run.outcome import CHASSIS_HEIGHTS_M, body_separation_m
+    from validation.run.simulation import subject
+
+    body = body_separation_m(encounter)
+    assert np.all(body <= encounter.separation_m + 1e-12)  # the 0.1 m cut is one of them
+    k = int(np.argmin(body))
+    _, sectioner = subject(encounter.scenario.height_m, encounter.scenario.mass_kg)
+    footprint = Polygon(to_world(tuple(encounter.robot[k, :3]), encounter.footprint_m))
+    distances = []
+    for height in CHASSIS_HEIGHTS_M:
+        for section in sectioner.sections(encounter.q[k], height).values():
+            distances += [footprint.distance(Polygon(loop)) for loop in section.polygons()]
+    assert body[k] == pytest.approx(min(distances), abs=2e-3)  # outline points vs edges
+    outcome = encounter_outcome(encounter)
+    assert outcome.min_body_separation_m == pytest.approx(float(body.min()))
+    assert outcome.success_body == (outcome.passed and outcome.min_body_separation_m >= 0.45)

@@ -66,6 +66,7 @@ FIGURES = (
     "turn_after_dated_landing_s",
     "walker_mpd_share",
     "robot_delay_s",
+    "min_body_separation_m",
 )
 """The figures summarised by their median and mean over a controller's runs."""
 

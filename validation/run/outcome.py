@@ -38,11 +38,13 @@ from common.motion import minimal_predicted_distance
 from validation.run.simulation import EncounterRecord
 
 __all__ = [
+    "CHASSIS_HEIGHTS_M",
     "INTIMATE_M",
     "NEAR_MISS_M",
     "OUTCOMES",
     "PERSONAL_M",
     "EncounterOutcome",
+    "body_separation_m",
     "clopper_pearson",
     "encounter_outcome",
     "mpd_shares",
@@ -133,6 +135,10 @@ class EncounterOutcome:
         walker_delay_s: The time it lost on its way [s].
         mpd_onset_m: The MPD when it first adapted [m] (NaN: it never did).
         mpd_cross_m: The MPD at the closest approach [m].
+        min_body_separation_m: The smallest distance from the footprint to the walker's legs
+            at any of the chassis' heights (:func:`body_separation_m`) [m]: the 0.1 m cut's
+            ``min_separation_m`` or less.
+        success_body: ``success`` with the body's separation in place of the cut's.
         robot_delay_s: The time the walkers cost the robot: its time to goal over the same
             controller's with no one about [s] (:func:`~validation.run.simulation.
             empty_run_time_s`; NaN when either run missed the goal, or for a controller not
@@ -183,6 +189,8 @@ class EncounterOutcome:
     mpd_onset_m: float = math.nan
     mpd_cross_m: float = math.nan
     walker_mpd_share: float = math.nan
+    min_body_separation_m: float = math.nan
+    success_body: bool = False
     robot_delay_s: float = math.nan
     walker_model: str = "seed"
     latency_s: float = 0.0
@@ -370,6 +378,39 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
     )
 
 
+CHASSIS_HEIGHTS_M = (0.02, 0.1, 0.18, 0.26, 0.34)
+"""Where the legs are cut for the body's separation [m]: the PowerBot's chassis box spans
+0.01-0.37 m above the floor (its URDF), and the legs below 0.37 m (the toes in front of the
+0.1 m cut, the shank behind it as it swings) can come closer to it than the laser's cut."""
+
+BODY_NEAR_M = 1.0
+"""The body's separation is computed where the 0.1 m cut's is below this [m]; further away
+only the intimate zone's edge matters and the cut's is kept."""
+
+
+def body_separation_m(record: EncounterRecord) -> np.ndarray:
+    """The footprint's distance to the walker's legs at every chassis height, per scan [m].
+
+    The lowest over :data:`CHASSIS_HEIGHTS_M` of
+    :func:`~validation.run.simulation.footprint_separation`, at the scans where the 0.1 m
+    cut's separation is below :data:`BODY_NEAR_M` (elsewhere the cut's); the pedestrian's
+    legs (the human model is a lower body: no arms or trunk at the chassis' height).
+    """
+    from robot.base import BaseState
+    from validation.run.simulation import footprint_separation, subject
+
+    scenario = record.scenario
+    _, sectioner = subject(scenario.height_m, scenario.mass_kg)
+    out = np.array(record.separation_m, dtype=float)
+    for k in np.nonzero(out < BODY_NEAR_M)[0]:
+        x, y, yaw = (float(v) for v in record.robot[k, :3])
+        base = BaseState(x, y, yaw)
+        for height in CHASSIS_HEIGHTS_M:
+            sections = sectioner.sections(record.q[k], height)
+            out[k] = min(out[k], footprint_separation(record.footprint_m, base, sections))
+    return out
+
+
 def _robot_delay_s(record: EncounterRecord) -> float:
     """The robot's time to goal over its empty run's (see :class:`EncounterOutcome`)."""
     from control import CONTROLLERS
@@ -425,6 +466,11 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
     after_dated = turn_start - dated[-1] if turns and dated else math.nan
     finite = separation[np.isfinite(separation)]
     min_separation = float(finite.min()) if len(finite) else math.inf
+    body = body_separation_m(record)
+    if len(record.others_separation_m) == len(body):  # the others at the laser's cut
+        body = np.minimum(body, record.others_separation_m)
+    finite_body = body[np.isfinite(body)]
+    min_body = float(finite_body.min()) if len(finite_body) else math.inf
     motion = walker_motion(record) if len(time) > 1 else None
     return EncounterOutcome(
         controller=record.controller,
@@ -469,6 +515,8 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         mpd_onset_m=motion.mpd_onset_m if motion else math.nan,
         mpd_cross_m=float(motion.mpd_m[motion.crossing]) if motion else math.nan,
         walker_mpd_share=motion.walker_share if motion else math.nan,
+        min_body_separation_m=min_body,
+        success_body=outcome in ("b-1", "b-2") and min_body >= INTIMATE_M,
         robot_delay_s=_robot_delay_s(record),
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
