@@ -194,7 +194,7 @@ def test_the_bodys_separation_is_the_legs_nearest_at_every_chassis_height(
     _, sectioner = subject(encounter.scenario.height_m, encounter.scenario.mass_kg)
     footprint = Polygon(to_world(tuple(encounter.robot[k, :3]), encounter.footprint_m))
     distances = []
-    for height in CHASSIS_HEIGHTS_M:
+    for height in (*CHASSIS_HEIGHTS_M, 0.1):  # and the laser's
         for section in sectioner.sections(encounter.q[k], height).values():
             distances += [footprint.distance(Polygon(loop)) for loop in section.polygons()]
     assert body[k] == pytest.approx(min(distances), abs=2e-3)  # outline points vs edges

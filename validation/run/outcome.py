@@ -378,10 +378,11 @@ def walker_motion(record: EncounterRecord) -> WalkerMotion:
     )
 
 
-CHASSIS_HEIGHTS_M = (0.02, 0.1, 0.18, 0.26, 0.34)
-"""Where the legs are cut for the body's separation [m]: the PowerBot's chassis box spans
-0.01-0.37 m above the floor (its URDF), and the legs below 0.37 m (the toes in front of the
-0.1 m cut, the shank behind it as it swings) can come closer to it than the laser's cut."""
+CHASSIS_HEIGHTS_M = (0.02, 0.18, 0.26, 0.34)
+"""Where the legs are cut for the body's separation besides the laser's plane (the record's
+separation) [m]: the PowerBot's chassis box spans 0.01-0.37 m above the floor (its URDF), and
+the legs below 0.37 m (the toes in front of the 0.1 m cut, the shank behind it as it swings)
+can come closer to it than the laser's cut."""
 
 BODY_NEAR_M = 1.0
 """The body's separation is computed where the 0.1 m cut's is below this [m]; further away
@@ -391,7 +392,8 @@ only the intimate zone's edge matters and the cut's is kept."""
 def body_separation_m(record: EncounterRecord) -> np.ndarray:
     """The footprint's distance to the walker's legs at every chassis height, per scan [m].
 
-    The lowest over :data:`CHASSIS_HEIGHTS_M` of
+    The lowest of the record's separation (the laser's cut) and, over
+    :data:`CHASSIS_HEIGHTS_M`,
     :func:`~validation.run.simulation.footprint_separation`, at the scans where the 0.1 m
     cut's separation is below :data:`BODY_NEAR_M` (elsewhere the cut's); the pedestrian's
     legs (the human model is a lower body: no arms or trunk at the chassis' height).
