@@ -146,7 +146,7 @@ def _add_encounter(commands: Any) -> None:
     encounter = commands.add_parser(
         "encounter",
         help="run one robot-pedestrian encounter in closed loop",
-        description="Run one encounter in closed loop at the laser's rate: the reactive "
+        description="Run one encounter in closed loop at the laser's rate: the "
         "pedestrian (whole body, its decision model seeing the robot 0.15 s late), the "
         "PowerBot's laser, the tracker "
         "(scans only) and a controller. With no arguments: the seed's experiment (goal 5 m "
