@@ -10,7 +10,9 @@ acceleration input, eqs. 5-16, :class:`LegFilter`, and the gait stage and learne
 rule, :class:`FootprintLandingDetector` or :class:`ChangeLandingDetector`, a likelihood ratio
 test — ends each swing), :func:`assign` (χ²-gated global assignment of candidates to every
 person's legs), :class:`PersonInitiator` (a person only from walking evidence) and
-:class:`PersonDeleter`. The estimator sees scans and the sensor pose only.
+:class:`PersonDeleter`. The estimator sees scans and the sensor pose only; offline, a log read
+whole, :class:`BackwardExtension` carries each person back through the scans before it was
+confirmed.
 """
 
 from common.lazy import attach_stub

@@ -7,7 +7,8 @@ from estimation.association import (
     associate_with_stops,
     leg_costs,
 )
-from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.background import BackgroundParameters, LogFreeSpace, StaticWorldModel
+from estimation.backward import BackwardExtension, BackwardParameters
 from estimation.cut import CutModel, CutOffset
 from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import EstimationError, TimestampError
@@ -47,6 +48,8 @@ __all__ = [
     "CHI2_2DOF_99",
     "AssociationParameters",
     "BackgroundParameters",
+    "BackwardExtension",
+    "BackwardParameters",
     "ChangeLandingDetector",
     "CutModel",
     "CutOffset",
@@ -63,6 +66,7 @@ __all__ = [
     "LegEstimate",
     "LegFilter",
     "LegPhase",
+    "LogFreeSpace",
     "MultiPersonTracker",
     "PedestrianEstimate",
     "PedestrianTracker",

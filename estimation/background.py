@@ -54,7 +54,7 @@ from common.kernels import compiled as resolve_compiled
 from estimation.legs import LegCandidate
 from robot.laser import Scan
 
-__all__ = ["BackgroundParameters", "StaticWorldModel"]
+__all__ = ["BackgroundParameters", "LogFreeSpace", "StaticWorldModel"]
 
 _OFFSET = 1 << 30  # cell indices within ±2³⁰; (index + offset) << 32 stays inside int64
 _MEMORY_STEP_S = 0.05  # the free-space memory keeps at most one scan in this time
@@ -498,3 +498,107 @@ class StaticWorldModel:
         self._score = np.concatenate([self._score, np.zeros(keys.size)])[order]
         self._last_hit = np.concatenate([self._last_hit, np.full(keys.size, -np.inf)])[order]
         self._since = np.concatenate([self._since, np.full(keys.size, np.inf)])[order]
+
+
+class LogFreeSpace:
+    """Where a whole log's beams saw empty space: the offline question "was this ever free?".
+
+    :meth:`StaticWorldModel.seen_free` remembers a few seconds; a log read whole can ask every
+    scan. A place a person stood in at a log's start and left is seen free once the beams pass
+    it for the wall behind, scan after scan; a chair's leg never is, however long it was in the
+    map, and the edge of a table or a chair the beams graze is seen free now and then. A point
+    is seen free at a scan when the beam nearest its bearing passed within
+    :attr:`BackgroundParameters.free_lateral_m` of it and returned more than
+    :attr:`BackgroundParameters.range_tolerance_m` beyond it (or nothing, as
+    :attr:`BackgroundParameters.no_return_is_free` and ``no_return_free_within_m`` say); it
+    was **vacated** when that held in every scan for at least ``min_run_s`` on end. Poses are
+    the log's (its tf, or a still sensor): no odometry drift is allowed for.
+
+    Args:
+        scans: The log's scans, in time order.
+        parameters: The map's tolerances.
+        min_run_s: How long on end a place must be seen free [s], in (0, 60].
+    """
+
+    def __init__(
+        self,
+        scans: list[Scan],
+        parameters: BackgroundParameters | None = None,
+        *,
+        min_run_s: float = 1.0,
+    ) -> None:
+        check_in_range("min_run_s", min_run_s, 0.0, 60.0, "s", open_low=True)
+        self.parameters = parameters if parameters is not None else BackgroundParameters()
+        self.min_run_s = float(min_run_s)
+        beams = max((len(s.ranges) for s in scans), default=0)
+        self._ranges = np.full((len(scans), beams), np.nan)
+        for k, scan in enumerate(scans):
+            self._ranges[k, : len(scan.ranges)] = scan.ranges
+        self._beams = np.array([len(s.ranges) for s in scans], dtype=np.int64)
+        self._poses = np.array([s.sensor_pose for s in scans], dtype=float).reshape(-1, 3)
+        self._angle_min = np.array([s.angle_min for s in scans], dtype=float)
+        self._increment = np.array([s.angle_increment for s in scans], dtype=float)
+        self._range_min = np.array([s.range_min for s in scans], dtype=float)
+        self._stamps = np.array([s.stamp_s for s in scans], dtype=float)
+
+    def free_at(self, points: np.ndarray) -> np.ndarray:
+        """Whether each scan saw each of an (n, 2) array of points free, shape (scans, n)."""
+        return self._observed(points)[0]
+
+    def occupied_share(self, points: np.ndarray) -> np.ndarray:
+        """Per point, the share of the scans that saw it, free or hit, that hit it, shape (n,).
+
+        A hit is a return within :attr:`BackgroundParameters.range_tolerance_m` of the point's
+        range on the beam nearest its bearing; 0 for a point no scan saw.
+        """
+        free, hit = self._observed(points)
+        seen = (free | hit).sum(axis=0)
+        return np.asarray(hit.sum(axis=0) / np.maximum(seen, 1))
+
+    def _observed(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(free, hit) per scan and point, each of shape (scans, n)."""
+        p = self.parameters
+        points = np.asarray(points, dtype=float).reshape(-1, 2)
+        shape = (self._stamps.size, points.shape[0])
+        if not p.enabled:
+            return np.ones(shape, dtype=bool), np.zeros(shape, dtype=bool)
+        dx = points[None, :, 0] - self._poses[:, 0, None]
+        dy = points[None, :, 1] - self._poses[:, 1, None]
+        distance = np.hypot(dx, dy)
+        bearing = np.remainder(
+            np.arctan2(dy, dx) - self._poses[:, 2, None] - self._angle_min[:, None], 2 * math.pi
+        )
+        increment = self._increment[:, None]
+        beam = np.rint(bearing / increment).astype(np.int64)
+        in_view = (beam >= 0) & (beam < self._beams[:, None])
+        beam = np.where(in_view, beam, 0)
+        measured = np.take_along_axis(self._ranges, beam, axis=1)
+        lateral = distance * np.abs(bearing - beam * increment)
+        in_view &= distance > self._range_min[:, None]
+        with np.errstate(invalid="ignore"):
+            returned = np.isfinite(measured) & (measured >= self._range_min[:, None])
+            beyond = returned & (measured > distance + p.range_tolerance_m)
+            nothing = np.isposinf(measured) & (
+                p.no_return_is_free or (distance < p.no_return_free_within_m)
+            )
+            hit = in_view & returned & (np.abs(measured - distance) <= p.range_tolerance_m)
+        free = in_view & (lateral <= p.free_lateral_m) & (beyond | nothing)
+        return np.asarray(free), np.asarray(hit)
+
+    def vacated(self, points: np.ndarray, min_run_s: float) -> np.ndarray:
+        """Whether each of an (n, 2) array of points was seen free for ``min_run_s`` on end.
+
+        Raises:
+            ValueError: If ``min_run_s`` is not in (0, 60] s.
+        """
+        check_in_range("min_run_s", min_run_s, 0.0, 60.0, "s", open_low=True)
+        free = self.free_at(points)
+        if free.shape[0] == 0 or free.shape[1] == 0:
+            return np.zeros(free.shape[1], dtype=bool)
+        edges = np.diff(np.pad(free.astype(np.int8), ((1, 1), (0, 0))), axis=0)
+        start_point, start_scan = np.nonzero(edges.T == 1)  # a run begins at this scan
+        _, end_scan = np.nonzero(edges.T == -1)  # ... and its last scan is the one before
+        spans = self._stamps[end_scan - 1] - self._stamps[start_scan]
+        longest = np.full(free.shape[1], -np.inf)
+        np.maximum.at(longest, start_point, spans)
+        return np.asarray(longest >= min_run_s - 1e-9)

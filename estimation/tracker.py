@@ -23,6 +23,13 @@ The data path visits each part once per scan, in this order (Stone Soup's split 
 7. **mapping** — the scan teaches the background map;
 8. **deletion** — persons lost, unseen too long or duplicated (:mod:`estimation.deletion`).
 
+Offline (a log read whole, ``MultiPersonTracker(offline=True)``), :meth:`MultiPersonTracker.
+offline_rows` adds what only the scans after can tell: each person carried back from its first
+row through the scans before it (:mod:`estimation.backward`). It supersedes
+:attr:`MultiPersonTracker.retrodicted` (the evidence window replayed through the hypothesis'
+own candidates only: one cluster, for a hypothesis born of one, so both legs on it): on the
+hand-labelled real logs, labels found 94 → 98 % (positive_1).
+
 :class:`MultiPersonTracker` returns every person; :class:`PedestrianTracker` is the one-person
 view for existing users (the person nearest the sensor). With ``use_stage_input=False`` the
 same tracker runs the constant-velocity baseline (u = 0). The tracker sees scans and the sensor
@@ -40,7 +47,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from estimation.association import AssociationParameters, assign
-from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.background import BackgroundParameters, LogFreeSpace, StaticWorldModel
+from estimation.backward import BackwardExtension, BackwardParameters
 from estimation.config import from_mapping, to_toml
 from estimation.deletion import DeletionParameters, PersonDeleter
 from estimation.errors import TimestampError
@@ -79,6 +87,7 @@ class TrackerParameters:
         association: Gates.
         initiation: Walking evidence that starts a person.
         deletion: When a person is deleted.
+        backward: How far back :meth:`MultiPersonTracker.offline_rows` carries a person.
         filter: Noise levels of each leg's filter.
         stage: Thresholds, priors and the A_ave form.
         use_stage_input: The seed's acceleration input (``True``) or the constant-velocity
@@ -103,6 +112,7 @@ class TrackerParameters:
     association: AssociationParameters = field(default_factory=AssociationParameters)
     initiation: InitiationParameters = field(default_factory=InitiationParameters)
     deletion: DeletionParameters = field(default_factory=DeletionParameters)
+    backward: BackwardParameters = field(default_factory=BackwardParameters)
     filter: FilterParameters = field(default_factory=FilterParameters)
     stage: StageParameters = field(default_factory=StageParameters)
     use_stage_input: bool = True
@@ -159,9 +169,12 @@ class MultiPersonTracker:
 
     Args:
         parameters: Tuning; the defaults are the seed's filter with A_ave as eq. 13 writes it.
+        offline: Keep every scan's candidates and rows, for :meth:`offline_rows`.
     """
 
-    def __init__(self, parameters: TrackerParameters | None = None) -> None:
+    def __init__(
+        self, parameters: TrackerParameters | None = None, *, offline: bool = False
+    ) -> None:
         self.parameters = parameters if parameters is not None else TrackerParameters()
         p = self.parameters
         self._person_parameters = p.person
@@ -178,6 +191,9 @@ class MultiPersonTracker:
         """The persons confirmed at the last scan, at the earlier scans of their evidence
         (oldest first, flagged ``retrodicted``): what an offline user of a log may add to the
         scans before, and an online one ignores."""
+        self._log: list[tuple[Scan, list[LegCandidate], list[PedestrianEstimate]]] | None = (
+            [] if offline else None
+        )
 
     def step(self, scan: Scan) -> list[PedestrianEstimate]:
         """Process one scan; returns the estimate of each person tracked at it, by id.
@@ -225,7 +241,37 @@ class MultiPersonTracker:
             self.persons.append(person)
         self.world.update(scan)
         self.persons = self._deleter.survivors(self.persons, t)
-        return sorted(estimates, key=lambda e: e.person_id)
+        estimates.sort(key=lambda e: e.person_id)
+        if self._log is not None:
+            self._log.append((scan, candidates, list(estimates)))
+        return estimates
+
+    def offline_rows(self) -> list[list[PedestrianEstimate]]:
+        """Per scan fed, every person's rows known after the last scan (module docstring).
+
+        The online rows and the backward extension's (flagged ``retrodicted``), each scan's
+        sorted by person id; rows where no leg was measured included
+        (:attr:`PedestrianEstimate.seen`).
+
+        Raises:
+            RuntimeError: If the tracker was not made with ``offline=True``.
+        """
+        if self._log is None:
+            raise RuntimeError("offline_rows needs MultiPersonTracker(offline=True)")
+        p = self.parameters
+        extension = BackwardExtension(
+            [(float(scan.stamp_s), candidates) for scan, candidates, _ in self._log],
+            LogFreeSpace([scan for scan, _, _ in self._log], p.background),
+            self.world,
+            self._associate_and_correct,
+            self._person_parameters,
+            p.association,
+            exclusion_m=p.initiation.exclusion_m,
+            max_unseen_s=p.deletion.max_unseen_s,
+            death_sigma_m=p.deletion.death_sigma_m,
+            parameters=p.backward,
+        )
+        return extension.rows([rows for _, _, rows in self._log])
 
     def _born(self, birth: Birth, time_s: float) -> Person:
         """A new person, started at its evidence window's first scan.

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from estimation.background import BackgroundParameters, StaticWorldModel
+from estimation.background import BackgroundParameters, LogFreeSpace, StaticWorldModel
 from estimation.legs import LegCandidate, detect_legs
 from robot.laser import Clutter, LaserScanner, LaserSpec
 
@@ -165,6 +165,45 @@ def test_a_place_is_seen_free_only_when_beams_passed_it_for_long_enough() -> Non
     still = StaticWorldModel(BackgroundParameters(free_min_s=0.4))
     still.update(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, clutter=wall))
     assert still.seen_free(point)[0]
+
+
+def test_a_whole_log_says_where_a_place_was_vacated_and_how_often_it_was_hit() -> None:
+    """LogFreeSpace over 10 s at 10 Hz, in front of a wall.
+
+    A pole stands for the first 2 s and is taken away, a chair leg stays, another flickers (hit
+    in every fourth scan); each on a beam, 2.2 m away.
+    """
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    rng = np.random.default_rng(0)
+    wall = np.array([[[4.0, -2.0], [4.0, 2.0]]])
+    taken, stays, flicker = (
+        [2.2 * math.cos(a), 2.2 * math.sin(a), 0.05]
+        for a in (0.0, math.radians(20.0), -math.radians(20.0))
+    )
+    scans = []
+    for k in range(100):
+        circles = [stays] + ([taken] if k < 20 else []) + ([flicker] if k % 4 == 0 else [])
+        clutter = Clutter(circles=np.array(circles), segments=wall)
+        scans.append(scanner.scan((0.0, 0.0, 0.0), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
+                                  clutter=clutter))  # fmt: skip
+    log = LogFreeSpace(scans)
+    # Each leg's near side, where the beam towards its centre hits it, and a point out of view.
+    centres = np.array([taken[:2], stays[:2], flicker[:2]])
+    near_side = centres * (1.0 - 0.05 / np.hypot(*centres.T))[:, None]
+    points = np.vstack([near_side, [[-1.0, 0.0]]])
+    free = log.free_at(points)
+    assert free.shape == (100, 4)
+    np.testing.assert_array_equal(free[:, 0], np.arange(100) >= 20)  # the wall seen through
+    assert not free[:, 1].any() and not free[:, 3].any()  # a leg that stays; out of view
+    np.testing.assert_array_equal(free[:, 2], np.arange(100) % 4 != 0)
+    # Vacated: free on end for the run asked (7.9 s for the pole; 0.2 s for the flicker).
+    np.testing.assert_array_equal(log.vacated(points, 1.0), [True, False, False, False])
+    np.testing.assert_array_equal(log.vacated(points, 0.2), [True, False, True, False])
+    assert not log.vacated(points[:1], 8.0)[0]
+    np.testing.assert_allclose(log.occupied_share(points), [0.2, 1.0, 0.25, 0.0])
+    with pytest.raises(ValueError, match="min_run_s"):
+        log.vacated(points, 0.0)
 
 
 def test_a_thin_leg_caught_now_and_then_has_been_hit_all_along_and_a_footprint_not() -> None:

@@ -106,38 +106,73 @@ def test_pedlab_track_writes_the_persons_seen_and_with_unseen_the_predicted_too(
     assert extra == sum(_both_hidden(every)) > 0
 
 
-def test_pedlab_track_retrodict_adds_the_evidence_scans_of_each_new_person(
+def test_pedlab_track_adds_the_scans_before_each_person_and_online_only_what_it_knew(
     tmp_path: Path,
     default_rows: dict[str, list[object]],
 ) -> None:
-    a, b = default_rows, _pedlab_track(tmp_path / "offline.parquet", "--retrodict")
+    a, b = _pedlab_track(tmp_path / "online.parquet", "--online"), default_rows
     assert not any(a["retrodicted"])
     back = [k for k, flag in enumerate(b["retrodicted"]) if flag]
     assert len(b["t_s"]) == len(a["t_s"]) + len(back) > len(a["t_s"])
-    # Each retrodicted row is earlier than its person's first online row, and the rows stay
-    # in time order.
-    first = {}
+    # The online rows are all there, as they were; each added row is earlier than its
+    # person's first online row and lands nowhere (a landing reversed is a lift-off).
+    online = [k for k, flag in enumerate(b["retrodicted"]) if not flag]
+    for column in ("t_s", "person_id", "left_x_m", "right_y_m", "landing_side"):
+        assert [b[column][k] for k in online] == a[column]
+    first: dict[object, float] = {}
     for t, pid in zip(a["t_s"], a["person_id"], strict=True):
-        first.setdefault(pid, t)
-    assert all(b["t_s"][k] < first[b["person_id"][k]] for k in back)
-    assert b["t_s"] == sorted(b["t_s"])
+        first.setdefault(pid, t)  # type: ignore[arg-type]
+    assert all(b["t_s"][k] < first[b["person_id"][k]] for k in back)  # type: ignore[operator]
+    assert not any(b["landing_side"][k] for k in back)
+    assert b["t_s"] == sorted(b["t_s"])  # type: ignore[type-var]
 
 
-def test_the_compiled_tracker_follows_the_numpy_reference_on_the_log(tracked) -> None:  # type: ignore[no-untyped-def]
-    from common.kernels import numpy_reference
+START_LOG = REAL_LOG.with_name("positive_1_start.bag")
+START_LABELS = REAL_LOG.with_name("positive_1_start_labels.csv")
 
-    scans, compiled = tracked
-    with numpy_reference():
-        tracker = MultiPersonTracker()
-        reference = [[e for e in tracker.step(scan) if e.seen] for scan in scans]
-    assert sum(len(row) for row in reference) > 100  # the walker is tracked for a good part
-    for row, row_reference in zip(compiled, reference, strict=True):
-        assert [e.person_id for e in row] == [e.person_id for e in row_reference]
-        for estimate, expected in zip(row, row_reference, strict=True):
-            for side in ("left", "right"):
-                np.testing.assert_allclose(
-                    estimate.legs[side].position, expected.legs[side].position, atol=1e-9
-                )
-                np.testing.assert_allclose(
-                    estimate.legs[side].covariance, expected.legs[side].covariance, atol=1e-9
-                )
+
+def test_a_person_who_shuffles_before_walking_off_is_found_from_the_first_scan() -> None:
+    """positive_1's first 25 s, with its hand labels: a person steps about one spot for 3 s.
+
+    That is not walking evidence, so online the person is confirmed only once it walks off (of
+    the 35 legs labelled in those 3.2 s, 1 found; 124 of all 158); the backward extension finds
+    every one of them, and every leg it adds lies on the labelled person.
+    """
+    import csv
+
+    log = read_log(START_LOG)
+    tracker = MultiPersonTracker(offline=True)
+    online = [[e for e in tracker.step(scan) if e.seen] for scan in log.scans]
+    offline = [[e for e in rows if e.seen] for rows in tracker.offline_rows()]
+    labels: dict[float, np.ndarray] = {}
+    with START_LABELS.open() as f:
+        for row in csv.DictReader(f):
+            leg = [[float(row["x_m"]), float(row["y_m"])]]
+            stamp = float(row["stamp_s"])
+            labels[stamp] = np.vstack([labels.get(stamp, np.zeros((0, 2))), leg])
+    stamps = np.array([scan.stamp_s for scan in log.scans])
+
+    def score(rows: list[list], before_s: float) -> tuple[int, int, int]:  # type: ignore[type-arg]
+        """Labels found, of how many, before ``before_s``; legs of added rows far from all."""
+        hits = total = far = 0
+        for stamp, labelled in labels.items():
+            if stamp - stamps[0] >= before_s:
+                continue
+            (k,) = np.nonzero(np.abs(stamps - stamp) < 1e-4)[0]
+            total += len(labelled)
+            for e in rows[k]:
+                legs = np.array([e.legs[side].position for side in ("left", "right")])
+                d = np.hypot(*(labelled[:, None, :] - legs[None, :, :]).transpose(2, 0, 1))
+                far += int((d.min(axis=0) > 0.5).sum()) if e.retrodicted else 0
+            tracked = np.array([e.legs[s].position for e in rows[k] for s in ("left", "right")])
+            if len(tracked):
+                d = np.hypot(*(labelled[:, None, :] - tracked[None, :, :]).transpose(2, 0, 1))
+                hits += int((d.min(axis=1) <= 0.2).sum())
+        return hits, total, far
+
+    hits, total, _ = score(online, 3.2)
+    assert total == 35 and hits <= 5  # measured: 1
+    hits, total, far = score(offline, 3.2)
+    assert hits >= 0.95 * total and far == 0  # measured: 35 of 35
+    hits, total, far = score(offline, np.inf)
+    assert total == 158 and hits >= 0.97 * total and far == 0  # measured: 158

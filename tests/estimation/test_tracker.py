@@ -364,3 +364,74 @@ def test_a_birth_retrodicts_every_scan_of_its_hypothesis_and_leaves_the_online_r
     for row in retrodicted[3.0]:
         k = int(np.argmin(np.abs(walk.time_s - row.time_s)))
         assert np.hypot(*(row.body_position - truth[k])) < 0.5
+
+
+def test_offline_rows_carry_a_person_back_through_its_standing_start_and_not_onto_a_chair(
+    walk: GaitTrajectory,
+) -> None:
+    """A walker stands for 3 s beside a chair, walks off, and stands at its goal (20 s at 15 Hz).
+
+    Online, walking evidence needs the walk, so the person is confirmed only after it starts.
+    Offline, the backward extension gives it the last 2 s of its stand
+    (:attr:`~estimation.backward.BackwardParameters.max_still_s`; before, a thing that stood
+    is not told from furniture): the measured legs within 0.1 m of their true sections and
+    named as the truth names them (the sensor sees the front foot; the other one stands behind
+    it), never on the chair's legs (background for the whole log), the online rows untouched
+    and the added ones flagged retrodicted.
+    """
+    from biped.model import HumanModel
+    from biped.section import LegSectioner
+    from estimation.tracker import MultiPersonTracker
+    from robot.laser import LaserScanner
+
+    sectioner = LegSectioner(HumanModel.for_subject(walk.height_m, walk.mass_kg))
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=15.0)
+    scanner = LaserScanner(spec)
+    t0, duration = float(walk.time_s[0]), float(walk.time_s[-1] - walk.time_s[0])
+    start = walk.configuration_at(t0)[:2].copy()
+    wall = [[start[0] - 3.0, start[1] + 2.0], [start[0] + 6.0, start[1] + 2.0]]
+    chair = Clutter(
+        circles=np.array(
+            [[start[0] + dx, start[1] + dy, 0.02] for dx in (-0.2, 0.2) for dy in (0.5, 0.9)]
+        ),
+        segments=np.array([wall]),
+    )
+    sensor = (float(start[0]) + 1.5, float(start[1]) - 3.0, math.pi / 2)
+    stand_s, rng = 3.0, np.random.default_rng(7)
+    tracker = MultiPersonTracker(offline=True)
+    truth, online = [], []
+    for k in range(math.floor(20.0 * spec.rate_hz)):
+        t = k * spec.scan_time_s
+        walked = min(max(0.0, t - stand_s), duration)
+        sections = sectioner.sections(walk.configuration_at(t0 + walked), 0.1)
+        segments = [sections[side].segments for side in ("left", "right")]
+        truth.append({side: s.segments.reshape(-1, 2).mean(axis=0) for side, s in sections.items()})
+        scan = scanner.scan(sensor, np.concatenate(segments), rng, stamp_s=t, clutter=chair)
+        online.append(tracker.step(scan))
+    first_online = min(e.time_s for rows in online for e in rows)
+    assert first_online > stand_s  # not confirmed while standing
+    offline = tracker.offline_rows()
+    for rows, rows_online in zip(offline, online, strict=True):
+        assert [e for e in rows if not e.retrodicted] == rows_online
+        assert all(e.time_s < first_online for e in rows if e.retrodicted)
+    standing = [
+        (k, e) for k, rows in enumerate(offline) for e in rows if e.time_s < stand_s and e.seen
+    ]
+    still_s = tracker.parameters.backward.max_still_s
+    # Back from where a foot last stood (its first step's stance: it stands on after the walk
+    # starts) no more than max_still_s: 1.5 s of the stand at least, and none before.
+    assert len(standing) >= 0.9 * 1.5 * spec.rate_hz
+    assert min(e.time_s for _, e in standing) >= stand_s - still_s - 2 * spec.scan_time_s
+    named_right = measured = 0
+    for k, e in standing:
+        for side, leg in e.legs.items():
+            assert np.hypot(*(chair.circles[:, :2] - leg.position).T).min() > 0.15  # not a chair
+            if leg.hidden:  # behind the other one: somewhere a foot of this person can be
+                other = e.legs["left" if side == "right" else "right"].position
+                assert float(np.hypot(*(leg.position - other))) <= 1.2
+                continue
+            measured += 1
+            nearest = min(truth[k].values(), key=lambda p: float(np.hypot(*(leg.position - p))))
+            assert float(np.hypot(*(leg.position - nearest))) < 0.1
+            named_right += float(np.hypot(*(leg.position - truth[k][side]))) < 0.1
+    assert named_right >= 0.9 * measured >= 0.9 * len(standing)

@@ -15,7 +15,9 @@ DESCRIPTION = (
     ".mcap) or an MCAP file (from pedlab scan or a real robot), with the sensor's pose from "
     "tf when the log has it (else the sensor frame is the world), run the multi-person leg "
     "tracker, and write one row per person per scan to FILE.parquet (person_id, both legs' "
-    "position, velocity and hidden flag, the stage and the landings), the parameters used to "
+    "position, velocity and hidden flag, the stage and the landings; by default every scan a "
+    "person was in, as the whole log tells it, the rows known only later flagged retrodicted; "
+    "with --online what the tracker knew at each scan), the parameters used to "
     "FILE.params.toml beside it, and with --plot a picture of the scan points with each "
     "person's legs and landings."
 )
@@ -88,11 +90,12 @@ def add_parser(commands: Any) -> None:
         "through an occlusion until deleted); by default a row means a leg was measured",
     )
     track.add_argument(
-        "--retrodict",
+        "--online",
         action="store_true",
-        help="also give a new person the rows of the scans of its walking evidence, before "
-        "its confirmation (flagged retrodicted); by default the rows are what the tracker knew "
-        "at each scan",
+        help="only the rows the tracker knew at each scan, as a robot would have them; by "
+        "default a person also gets the scans before its confirmation: those of its walking "
+        "evidence, and those it is followed back through from its first row (flagged "
+        "retrodicted)",
     )
     track.add_argument(
         "--plot", type=Path, default=None, help="also write a PNG of the scans, legs and landings"
@@ -153,20 +156,16 @@ def run(args: argparse.Namespace) -> int:
     log = read_log(
         args.log, topic=args.topic, fixed_frame=args.fixed_frame, sensor_frame=args.sensor_frame
     )
-    tracker = MultiPersonTracker(parameters)
+    tracker = MultiPersonTracker(parameters, offline=not args.online)
     progress = ProgressBar()
     per_scan: list[list[Any]] = []
-    index_of = {float(scan.stamp_s): k for k, scan in enumerate(log.scans)}
     for k, scan in enumerate(log.scans):
         if k % 200 == 0:
             progress("scan", k, len(log.scans))
-        per_scan.append([e for e in tracker.step(scan) if args.unseen or e.seen])
-        if args.retrodict:
-            for past in tracker.retrodicted:
-                if args.unseen or past.seen:
-                    per_scan[index_of[past.time_s]].append(past)
-    for scan_estimates in per_scan:
-        scan_estimates.sort(key=lambda e: e.person_id)
+        per_scan.append(tracker.step(scan))
+    if not args.online:
+        per_scan = tracker.offline_rows()
+    per_scan = [[e for e in rows if args.unseen or e.seen] for rows in per_scan]
     progress("scan", len(log.scans), len(log.scans))
     metadata = {
         "source": args.log.name,
@@ -177,7 +176,7 @@ def run(args: argparse.Namespace) -> int:
         "frame_note": log.frame_note,
         "scans": len(log.scans),
         "rows": "every tracked person" if args.unseen else "persons with a leg measured",
-        "retrodicted": bool(args.retrodict),
+        "retrodicted": not args.online,
         "parameters": parameters.to_toml(),
         "laser_height_m": args.laser_height,
     }

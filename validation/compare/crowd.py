@@ -59,7 +59,10 @@ def track_crowd(
     """Every scan through the multi-person tracker; the persons tracked at each scan.
 
     With ``retrodict`` a person confirmed at a scan is also reported at the earlier scans of
-    its walking evidence (as ``pedlab track --retrodict`` writes them): an offline score.
+    its walking evidence (:attr:`~estimation.tracker.MultiPersonTracker.retrodicted`): an
+    offline score of the walkers in view, who are counted from their first toe-off.
+    (``pedlab track`` writes the backward extension instead, :mod:`estimation.backward`,
+    which also carries a person back through a stand before it walked.)
     """
     tracker = MultiPersonTracker(parameters)
     out: list[list[PedestrianEstimate]] = []

@@ -28,7 +28,9 @@ __all__ = ["TRACKS_SCHEMA_VERSION", "tracks_figure", "tracks_table", "write_trac
 
 TRACKS_SCHEMA_VERSION = 5
 """Version of the tracks table: 2 added ``person_id`` (one row per person per scan), 3
-``retrodicted`` (rows a person got after the fact, from the scans of its walking evidence), 4
+``retrodicted`` (rows a person got after the fact: the scans before its first online row,
+carried back by :mod:`estimation.backward`; files of earlier versions flag its walking
+evidence's scans), 4
 null instead of an empty string in ``idling`` and ``landing_side`` where there is none, 5 the
 ankles through the cut model (``<side>_ankle_{x,y}_m``)."""
 
