@@ -555,6 +555,15 @@ class LogFreeSpace:
         seen = (free | hit).sum(axis=0)
         return np.asarray(hit.sum(axis=0) / np.maximum(seen, 1))
 
+    def occupied_s(self, points: np.ndarray) -> np.ndarray:
+        """Per point, how long the scans hit it, in all [s], shape (n,).
+
+        Its hits times the log's median scan period.
+        """
+        _, hit = self._observed(points)
+        period = float(np.median(np.diff(self._stamps))) if self._stamps.size > 1 else 0.0
+        return np.asarray(hit.sum(axis=0) * period)
+
     def _observed(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(free, hit) per scan and point, each of shape (scans, n)."""
         p = self.parameters

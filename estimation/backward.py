@@ -8,15 +8,20 @@ person model (:class:`~estimation.person.Person`) and the same association, over
 scan's candidates. A walk reversed is a walk the other way: the person starts with its legs'
 velocities and its direction negated and its legs' names swapped (its left leg is right of
 the reversed walking line); each estimate is turned back (:func:`forward`): names and
-velocities back, a swing's halves swapped (its acceleration is its deceleration reversed),
-no landings (they are lift-offs forward). Rows are flagged ``retrodicted``.
+velocities back, a swing's halves swapped (its acceleration is its deceleration reversed).
+Its landings are lift-offs forward and are dropped; its lift-offs are landings forward, each
+put on the row nearest its time (offline, a landing is known at once). Rows are flagged
+``retrodicted``.
 
-What the log as a whole shows decides what is furniture: a candidate is background when the
-map learned by the end of the log holds it (:meth:`~estimation.background.StaticWorldModel.
-occupied_since`) and its place was never **vacated** — seen free for
-:attr:`BackwardParameters.vacated_s` on end (:class:`~estimation.background.LogFreeSpace`):
-the place a person stood in and left is, a chair's leg is not, nor the edge of a table the
-beams graze now and then. The pass stops
+What the log as a whole shows decides what is furniture
+(:class:`~estimation.background.LogFreeSpace`): a candidate is background when its place was
+hit in a share :attr:`BackwardParameters.furniture_share` of the scans that saw it and for
+:attr:`BackwardParameters.furniture_min_s` in all — a chair, a table's edge the beams graze now
+and then, a chair that stood for a third of a log before it was pushed (positive_5) — or when
+the map learned by the end of the log holds it
+(:meth:`~estimation.background.StaticWorldModel.occupied_since`) and its place was never
+**vacated**, seen free for :attr:`BackwardParameters.vacated_s` on end: the place a person
+stood in and left is, a chair's leg is not. The pass stops
 
 - when no leg was measured for :attr:`~estimation.deletion.DeletionParameters.max_unseen_s`,
   or both legs' σ exceeds ``death_sigma_m`` (as the online deletion);
@@ -37,6 +42,7 @@ of positive_1 before walking off (hand-labelled legs found 88 → 98 %).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -46,6 +52,7 @@ from biped.gait import SIDES, Stage, other
 from common.checks import check_in_range
 from estimation.association import AssociationParameters
 from estimation.background import LogFreeSpace, StaticWorldModel
+from estimation.landing import Landing
 from estimation.legs import LegCandidate
 from estimation.person import LegEstimate, PedestrianEstimate, Person, PersonParameters
 from estimation.stage import StageState
@@ -67,9 +74,12 @@ class BackwardParameters:
     Attributes:
         enabled: Run it (off: the offline rows are the online ones).
         vacated_s: A place seen free this long on end was not furniture [s], in (0, 60].
-        furniture_share: A place hit in this share of the scans that saw it is furniture
-            [-], in (0, 1]: a chair, a table's edge the beams graze now and then, a chair that
-            stood for a third of a log before it was pushed.
+        furniture_share: A place hit in this share of the scans that saw it, and for
+            ``furniture_min_s`` in all, is furniture [-], in (0, 1]: a chair, a table's edge the
+            beams graze now and then, a chair that stood for a third of a log before it was
+            pushed.
+        furniture_min_s: ... for this long in all [s], in [0, 600]: longer than a foot
+            stands, so that in a short log the spot a walker started from is not furniture.
         max_still_s: Stop where a measured leg has stood on one spot this long [s], in
             (0, 60].
         still_m: A leg within this of a spot stands on it [m], in (0, 1].
@@ -79,6 +89,7 @@ class BackwardParameters:
     enabled: bool = True
     vacated_s: float = 1.0
     furniture_share: float = 0.2
+    furniture_min_s: float = 4.0
     max_still_s: float = 2.0
     still_m: float = 0.1
     still_gap_s: float = 0.5
@@ -86,10 +97,13 @@ class BackwardParameters:
     def __post_init__(self) -> None:
         check_in_range("vacated_s", self.vacated_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("furniture_share", self.furniture_share, 0.0, 1.0, open_low=True)
+        check_in_range("furniture_min_s", self.furniture_min_s, 0.0, 600.0, "s")
         check_in_range("max_still_s", self.max_still_s, 0.0, 60.0, "s", open_low=True)
         check_in_range("still_m", self.still_m, 0.0, 1.0, "m", open_low=True)
         check_in_range("still_gap_s", self.still_gap_s, 0.0, 10.0, "s", open_low=True)
 
+
+_MIN_STEP_S = 0.25  # two landings of a walker are at least this far apart (a brisk 2 steps/s)
 
 _REVERSED_STAGE = {
     Stage.DOUBLE_SUPPORT: Stage.DOUBLE_SUPPORT,
@@ -157,7 +171,16 @@ class BackwardExtension:
         for person_id in sorted(first):
             k0 = first[person_id]
             start = next(e for e in rows[k0] if e.person_id == person_id and e.seen)
-            for k, estimate in self.extend(start, k0, rows):
+            after = next(
+                (
+                    e.stage.landing.side
+                    for scan_rows in rows[k0:]
+                    for e in scan_rows
+                    if e.person_id == person_id and e.stage.landing is not None
+                ),
+                None,
+            )
+            for k, estimate in self.extend(start, k0, rows, after):
                 rows[k].append(estimate)
         for scan_rows in rows:
             scan_rows.sort(key=lambda e: e.person_id)
@@ -179,21 +202,29 @@ class BackwardExtension:
                 middles = np.array([c.points[len(c.points) // 2] for c in candidates])
                 vacated = self._free.vacated(middles, p.vacated_s)
                 share = self._free.occupied_share(middles)
+                held = self._free.occupied_s(middles)
                 furniture = [
-                    bool(h >= p.furniture_share or (f and not v))
-                    for f, v, h in zip(furniture, vacated, share, strict=True)
+                    bool((h >= p.furniture_share and s >= p.furniture_min_s) or (f and not v))
+                    for f, v, h, s in zip(furniture, vacated, share, held, strict=True)
                 ]
             always = -self._log[-1][0]
             self._background[k] = [always if f else np.inf for f in furniture]
         return self._background[k]
 
     def extend(
-        self, start: PedestrianEstimate, k0: int, rows: list[list[PedestrianEstimate]]
+        self,
+        start: PedestrianEstimate,
+        k0: int,
+        rows: list[list[PedestrianEstimate]],
+        next_landing_side: str | None = None,
     ) -> list[tuple[int, PedestrianEstimate]]:
         """The person of row ``start`` (at scan ``k0``) carried back: (scan index, row) pairs.
 
         ``rows`` holds every person's rows per scan (the others' bound this one's pass); the
-        pairs run back to the earliest scan a leg was measured at.
+        pairs run back to the earliest scan a leg was measured at. ``next_landing_side``: the
+        side of the person's first landing from ``start`` on, if any: the feet alternate, so
+        the landings carried back must too (a supporting foot's jitter lifts it off in reversed
+        time now and then; on the simulator's first step from standing at 75 Hz, three times).
         """
         p = self.parameters
         reach = self._exclusion_m
@@ -215,6 +246,8 @@ class BackwardExtension:
         last_seen = -start.time_s
         spots = _Spots(p.still_m, p.still_gap_s, p.max_still_s)
         spots.stood(last_seen, [leg.position for leg in legs.values() if not leg.hidden])
+        landings: list[Landing] = []
+        lifted: float | None = None
         for k in range(k0 - 1, -1, -1):
             t, candidates = self._log[k]
             others = [
@@ -241,6 +274,11 @@ class BackwardExtension:
             (estimate,) = self._associate([person], -t, candidates, background, flags, taken)
             row = forward(estimate, t)
             out.append((k, row))
+            liftoff = estimate.stage.liftoff_s
+            if liftoff is not None and estimate.stage.idling is not None and liftoff != lifted:
+                lifted = liftoff  # a lift-off in reversed time is a landing forward
+                side = other(estimate.stage.idling)
+                landings.append(Landing(-liftoff, side, row.legs[side].position.copy()))
             if not estimate.seen:
                 if (
                     -t - last_seen > self._max_unseen_s
@@ -252,7 +290,21 @@ class BackwardExtension:
             last_seen, kept = -t, len(out)
             if spots.stood(-t, [leg.position for leg in row.legs.values() if not leg.hidden]):
                 break  # a foot stood here for long before: not a walker's pause
-        return out[:kept]
+        out = out[:kept]
+        # Each landing at the row nearest its time (offline, it is known at once); latest first,
+        # the sides alternating, a step apart.
+        expected, later = next_landing_side, start.time_s + _MIN_STEP_S
+        for landing in sorted(landings, key=lambda landing: -landing.time_s):
+            if not out or not (out[-1][1].time_s <= landing.time_s <= start.time_s):
+                continue
+            if landing.side == expected or later - landing.time_s < _MIN_STEP_S:
+                continue
+            expected, later = landing.side, landing.time_s
+            n = min(range(len(out)), key=lambda i: abs(out[i][1].time_s - landing.time_s))
+            k, row = out[n]
+            stage = dataclasses.replace(row.stage, landing=landing, last_landing=landing)
+            out[n] = (k, dataclasses.replace(row, stage=stage))
+        return out
 
 
 class _Spots:

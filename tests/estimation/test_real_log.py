@@ -115,7 +115,7 @@ def test_pedlab_track_adds_the_scans_before_each_person_and_online_only_what_it_
     back = [k for k, flag in enumerate(b["retrodicted"]) if flag]
     assert len(b["t_s"]) == len(a["t_s"]) + len(back) > len(a["t_s"])
     # The online rows are all there, as they were; each added row is earlier than its
-    # person's first online row and lands nowhere (a landing reversed is a lift-off).
+    # person's first online row, and so are its landings.
     online = [k for k, flag in enumerate(b["retrodicted"]) if not flag]
     for column in ("t_s", "person_id", "left_x_m", "right_y_m", "landing_side"):
         assert [b[column][k] for k in online] == a[column]
@@ -123,7 +123,11 @@ def test_pedlab_track_adds_the_scans_before_each_person_and_online_only_what_it_
     for t, pid in zip(a["t_s"], a["person_id"], strict=True):
         first.setdefault(pid, t)  # type: ignore[arg-type]
     assert all(b["t_s"][k] < first[b["person_id"][k]] for k in back)  # type: ignore[operator]
-    assert not any(b["landing_side"][k] for k in back)
+    assert all(
+        b["landing_t_s"][k] < first[b["person_id"][k]]  # type: ignore[operator]
+        for k in back
+        if b["landing_side"][k]
+    )
     assert b["t_s"] == sorted(b["t_s"])  # type: ignore[type-var]
 
 

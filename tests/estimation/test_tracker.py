@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -435,3 +436,40 @@ def test_offline_rows_carry_a_person_back_through_its_standing_start_and_not_ont
             assert float(np.hypot(*(leg.position - nearest))) < 0.1
             named_right += float(np.hypot(*(leg.position - truth[k][side]))) < 0.1
     assert named_right >= 0.9 * measured >= 0.9 * len(standing)
+
+
+def test_offline_rows_give_the_first_heel_strike_the_online_rows_miss(walk: GaitTrajectory) -> None:
+    """The walker starts from standing 5 m ahead, and online it misses its first heel strike.
+
+    The person is confirmed at that strike (0.85 s). At 10 Hz the rows carried back land that
+    foot within a scan of the truth, on its side, before an online landing of the other foot;
+    at 75 Hz, where the supporting foot's jitter lifts it off in reversed time, none is added
+    on the wrong foot.
+    """
+    from estimation.tracker import MultiPersonTracker
+
+    strikes = walk.events_of("heel_strike")
+    for rate_hz in (10.0, 75.0):
+        spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=rate_hz)
+        start = BaseState(5.0, 0.0, math.pi)
+        scans = [s.scan for s in scan_walk(walk, spec, start, np.random.default_rng(4))]
+        tracker = MultiPersonTracker(offline=True)
+        online = [tracker.step(scan) for scan in scans]
+        first_online = min(e.time_s for rows in online for e in rows)
+        assert first_online >= strikes[0].time_s - 0.01  # the first heel strike is not seen
+        added = [
+            e.stage.landing
+            for rows in tracker.offline_rows()
+            for e in rows
+            if e.retrodicted and e.stage.landing is not None
+        ]
+        later = [e.stage.landing for rows in online for e in rows if e.stage.landing]
+        sides = [landing.side for landing in sorted(added, key=lambda x: x.time_s)]
+        sides += [min(later, key=lambda x: x.time_s).side]
+        assert all(a != b for a, b in itertools.pairwise(sides))
+        for landing in added:
+            (truth,) = [s for s in strikes if abs(s.time_s - landing.time_s) < 0.2]
+            assert truth.side == landing.side
+            assert abs(truth.time_s - landing.time_s) <= 1.0 / rate_hz
+        if rate_hz == 10.0:
+            assert len(added) == 1
