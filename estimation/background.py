@@ -551,18 +551,34 @@ class LogFreeSpace:
         A hit is a return within :attr:`BackgroundParameters.range_tolerance_m` of the point's
         range on the beam nearest its bearing; 0 for a point no scan saw.
         """
-        free, hit = self._observed(points)
-        seen = (free | hit).sum(axis=0)
-        return np.asarray(hit.sum(axis=0) / np.maximum(seen, 1))
+        return self.summary(points)[1]
 
     def occupied_s(self, points: np.ndarray) -> np.ndarray:
         """Per point, how long the scans hit it, in all [s], shape (n,).
 
         Its hits times the log's median scan period.
         """
-        _, hit = self._observed(points)
+        return self.summary(points)[2]
+
+    def summary(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per point, from one pass over the log: three arrays of shape (n,).
+
+        The longest time it was seen free on end [s] (``-inf``: never), its
+        :meth:`occupied_share` and its :meth:`occupied_s`.
+        """
+        free, hit = self._observed(points)
+        n = free.shape[1]
+        seen = (free | hit).sum(axis=0)
+        share = hit.sum(axis=0) / np.maximum(seen, 1)
         period = float(np.median(np.diff(self._stamps))) if self._stamps.size > 1 else 0.0
-        return np.asarray(hit.sum(axis=0) * period)
+        longest = np.full(n, -np.inf)
+        if free.shape[0] and n:
+            edges = np.diff(np.pad(free.astype(np.int8), ((1, 1), (0, 0))), axis=0)
+            start_point, start_scan = np.nonzero(edges.T == 1)  # a run begins at this scan
+            _, end_scan = np.nonzero(edges.T == -1)  # ... and its last scan is the one before
+            spans = self._stamps[end_scan - 1] - self._stamps[start_scan]
+            np.maximum.at(longest, start_point, spans)
+        return longest, np.asarray(share), np.asarray(hit.sum(axis=0) * period)
 
     def _observed(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(free, hit) per scan and point, each of shape (scans, n)."""
@@ -601,13 +617,4 @@ class LogFreeSpace:
             ValueError: If ``min_run_s`` is not in (0, 60] s.
         """
         check_in_range("min_run_s", min_run_s, 0.0, 60.0, "s", open_low=True)
-        free = self.free_at(points)
-        if free.shape[0] == 0 or free.shape[1] == 0:
-            return np.zeros(free.shape[1], dtype=bool)
-        edges = np.diff(np.pad(free.astype(np.int8), ((1, 1), (0, 0))), axis=0)
-        start_point, start_scan = np.nonzero(edges.T == 1)  # a run begins at this scan
-        _, end_scan = np.nonzero(edges.T == -1)  # ... and its last scan is the one before
-        spans = self._stamps[end_scan - 1] - self._stamps[start_scan]
-        longest = np.full(free.shape[1], -np.inf)
-        np.maximum.at(longest, start_point, spans)
-        return np.asarray(longest >= min_run_s - 1e-9)
+        return np.asarray(self.summary(points)[0] >= min_run_s - 1e-9)

@@ -200,12 +200,13 @@ class BackwardExtension:
             if candidates:
                 p = self.parameters
                 middles = np.array([c.points[len(c.points) // 2] for c in candidates])
-                vacated = self._free.vacated(middles, p.vacated_s)
-                share = self._free.occupied_share(middles)
-                held = self._free.occupied_s(middles)
+                run, share, held = self._free.summary(middles)
                 furniture = [
-                    bool((h >= p.furniture_share and s >= p.furniture_min_s) or (f and not v))
-                    for f, v, h, s in zip(furniture, vacated, share, held, strict=True)
+                    bool(
+                        (h >= p.furniture_share and s >= p.furniture_min_s)
+                        or (f and r < p.vacated_s - 1e-9)
+                    )
+                    for f, r, h, s in zip(furniture, run, share, held, strict=True)
                 ]
             always = -self._log[-1][0]
             self._background[k] = [always if f else np.inf for f in furniture]
