@@ -143,7 +143,8 @@ def tracks_figure(
     Left: the top view — every scan's returns as grey dots (dark where they stay: walls and
     furniture), each person's legs as coloured paths, its landings as dots. Right: the same
     returns' distance from the sensor over time, with each person's two legs (solid left,
-    dashed right) and landings (▲ left, ▼ right), which shows the legs taking turns.
+    dashed right) and landings (▲ left, ▼ right), which shows the legs taking turns; shaded in
+    the person's colour, the time its rows were carried back (``retrodicted``).
 
     Args:
         scans: The scans, in time order.
@@ -175,6 +176,9 @@ def tracks_figure(
             origin = np.array([origin_of.get(e.time_s, np.zeros(2)) for e in rows])
             top.plot(xy[:, 0], xy[:, 1], style, color=colour, lw=0.8, label=None)
             waterfall.plot(t, np.hypot(*(xy - origin).T), style, color=colour, lw=0.8)
+        back = [e.time_s - t0 for e in rows if e.retrodicted]
+        if back:
+            waterfall.axvspan(min(back), max(back), color=colour, alpha=0.12, lw=0)
         landed = [e for e in rows if e.stage.landing is not None]
         for e in landed:
             assert e.stage.landing is not None
@@ -197,7 +201,9 @@ def tracks_figure(
     waterfall.set_xlabel("time [s]")
     waterfall.set_ylabel("distance from the sensor [m]")
     waterfall.set_ylim(0, max_range_m)
-    waterfall.set_title("returns over time; legs and landings (▲ left, ▼ right)")
+    waterfall.set_title(
+        "returns over time; legs and landings (▲ left, ▼ right); shaded: carried back"
+    )
     if title:
         figure.suptitle(title)
     data = figure_png(figure, dpi=100)
