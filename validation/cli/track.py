@@ -93,9 +93,8 @@ def add_parser(commands: Any) -> None:
         "--online",
         action="store_true",
         help="only the rows the tracker knew at each scan, as a robot would have them; by "
-        "default a person also gets the scans before its confirmation: those of its walking "
-        "evidence, and those it is followed back through from its first row (flagged "
-        "retrodicted)",
+        "default each person is also followed back from its first row through the scans "
+        "before its confirmation (those rows flagged retrodicted)",
     )
     track.add_argument(
         "--plot", type=Path, default=None, help="also write a PNG of the scans, legs and landings"
