@@ -180,3 +180,23 @@ def test_a_person_who_shuffles_before_walking_off_is_found_from_the_first_scan()
     assert hits >= 0.95 * total and far == 0  # measured: 35 of 35
     hits, total, far = score(offline, np.inf)
     assert total == 158 and hits >= 0.97 * total and far == 0  # measured: 158
+
+
+def test_the_compiled_tracker_follows_the_numpy_reference_on_the_log(tracked) -> None:  # type: ignore[no-untyped-def]
+    from common.kernels import numpy_reference
+
+    scans, compiled = tracked
+    with numpy_reference():
+        tracker = MultiPersonTracker()
+        reference = [[e for e in tracker.step(scan) if e.seen] for scan in scans]
+    assert sum(len(row) for row in reference) > 100  # the walker is tracked for a good part
+    for row, row_reference in zip(compiled, reference, strict=True):
+        assert [e.person_id for e in row] == [e.person_id for e in row_reference]
+        for estimate, expected in zip(row, row_reference, strict=True):
+            for side in ("left", "right"):
+                np.testing.assert_allclose(
+                    estimate.legs[side].position, expected.legs[side].position, atol=1e-9
+                )
+                np.testing.assert_allclose(
+                    estimate.legs[side].covariance, expected.legs[side].covariance, atol=1e-9
+                )
