@@ -511,25 +511,19 @@ class LogFreeSpace:
     :attr:`BackgroundParameters.free_lateral_m` of it and returned more than
     :attr:`BackgroundParameters.range_tolerance_m` beyond it (or nothing, as
     :attr:`BackgroundParameters.no_return_is_free` and ``no_return_free_within_m`` say); it
-    was **vacated** when that held in every scan for at least ``min_run_s`` on end. Poses are
-    the log's (its tf, or a still sensor): no odometry drift is allowed for.
+    was **vacated** when that held in every scan for a while on end (:meth:`vacated`). Seen
+    from a driving robot, scans far apart along its path disagree by its odometry's drift: asked
+    about a scan (``at``), only the scans whose path differs from its by so little that the
+    drift, range × :attr:`BackgroundParameters.heading_drift_rad_per_sqrt_m` × √(path), stays
+    within :attr:`BackgroundParameters.free_drift_m` count (for a still sensor, all of them).
 
     Args:
         scans: The log's scans, in time order.
         parameters: The map's tolerances.
-        min_run_s: How long on end a place must be seen free [s], in (0, 60].
     """
 
-    def __init__(
-        self,
-        scans: list[Scan],
-        parameters: BackgroundParameters | None = None,
-        *,
-        min_run_s: float = 1.0,
-    ) -> None:
-        check_in_range("min_run_s", min_run_s, 0.0, 60.0, "s", open_low=True)
+    def __init__(self, scans: list[Scan], parameters: BackgroundParameters | None = None) -> None:
         self.parameters = parameters if parameters is not None else BackgroundParameters()
-        self.min_run_s = float(min_run_s)
         beams = max((len(s.ranges) for s in scans), default=0)
         self._ranges = np.full((len(scans), beams), np.nan)
         for k, scan in enumerate(scans):
@@ -540,10 +534,16 @@ class LogFreeSpace:
         self._increment = np.array([s.angle_increment for s in scans], dtype=float)
         self._range_min = np.array([s.range_min for s in scans], dtype=float)
         self._stamps = np.array([s.stamp_s for s in scans], dtype=float)
+        steps = np.hypot(*np.diff(self._poses[:, :2], axis=0).T) if len(scans) > 1 else []
+        self._path = np.concatenate([[0.0], np.cumsum(steps)])[: len(scans)]
 
-    def free_at(self, points: np.ndarray) -> np.ndarray:
-        """Whether each scan saw each of an (n, 2) array of points free, shape (scans, n)."""
-        return self._observed(points)[0]
+    def free_at(self, points: np.ndarray, at: int | None = None) -> np.ndarray:
+        """Whether each scan saw each of an (n, 2) array of points free, shape (scans, n).
+
+        ``at``: as seen from that scan's place on the path (class docstring); the scans too far
+        along the path from it say nothing.
+        """
+        return self._observed(points, at)[0]
 
     def occupied_share(self, points: np.ndarray) -> np.ndarray:
         """Per point, the share of the scans that saw it, free or hit, that hit it, shape (n,).
@@ -560,13 +560,15 @@ class LogFreeSpace:
         """
         return self.summary(points)[2]
 
-    def summary(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def summary(
+        self, points: np.ndarray, at: int | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per point, from one pass over the log: three arrays of shape (n,).
 
         The longest time it was seen free on end [s] (``-inf``: never), its
-        :meth:`occupied_share` and its :meth:`occupied_s`.
+        :meth:`occupied_share` and its :meth:`occupied_s`; ``at`` as in :meth:`free_at`.
         """
-        free, hit = self._observed(points)
+        free, hit = self._observed(points, at)
         n = free.shape[1]
         seen = (free | hit).sum(axis=0)
         share = hit.sum(axis=0) / np.maximum(seen, 1)
@@ -580,7 +582,7 @@ class LogFreeSpace:
             np.maximum.at(longest, start_point, spans)
         return longest, np.asarray(share), np.asarray(hit.sum(axis=0) * period)
 
-    def _observed(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _observed(self, points: np.ndarray, at: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(free, hit) per scan and point, each of shape (scans, n)."""
         p = self.parameters
         points = np.asarray(points, dtype=float).reshape(-1, 2)
@@ -608,6 +610,11 @@ class LogFreeSpace:
             )
             hit = in_view & returned & (np.abs(measured - distance) <= p.range_tolerance_m)
         free = in_view & (lateral <= p.free_lateral_m) & (beyond | nothing)
+        if at is not None and p.heading_drift_rad_per_sqrt_m > 0.0:
+            reach = np.maximum(np.hypot(*(points - self._poses[at, :2]).T), 0.1)
+            limit = (p.free_drift_m / (p.heading_drift_rad_per_sqrt_m * reach)) ** 2
+            near = np.abs(self._path - self._path[at])[:, None] <= limit[None, :]
+            free, hit = free & near, hit & near
         return np.asarray(free), np.asarray(hit)
 
     def vacated(self, points: np.ndarray, min_run_s: float) -> np.ndarray:

@@ -200,7 +200,7 @@ class BackwardExtension:
             if candidates:
                 p = self.parameters
                 middles = np.array([c.points[len(c.points) // 2] for c in candidates])
-                run, share, held = self._free.summary(middles)
+                run, share, held = self._free.summary(middles, at=k)
                 furniture = [
                     bool(
                         (h >= p.furniture_share and s >= p.furniture_min_s)

@@ -206,6 +206,37 @@ def test_a_whole_log_says_where_a_place_was_vacated_and_how_often_it_was_hit() -
         log.vacated(points, 0.0)
 
 
+def test_a_driving_robots_log_is_asked_only_of_the_scans_its_drift_leaves_in_register() -> None:
+    """A robot drives 4 m past a pole at 0.4 m/s, its recorded heading drifting 1° a metre.
+
+    Far along its path the pole seems to have moved, and its place seems free (17 scans of
+    100). Asked about the first scan, only the scans within the drift's allowance count: the
+    pole's place is hit in every one of them, and never free.
+    """
+    import dataclasses
+
+    spec = LaserSpec.preset("sick-lms200-1deg", rate_hz=10.0, noise_sigma_m=0.0)
+    scanner = LaserScanner(spec)
+    rng = np.random.default_rng(0)
+    clutter = Clutter(
+        circles=np.array([[1.0, 2.0, 0.05]]), segments=np.array([[[-5.0, 4.0], [9.0, 4.0]]])
+    )
+    scans = []
+    for k in range(100):
+        x = 0.04 * k
+        scan = scanner.scan((x, 0.0, math.pi / 2), np.zeros((0, 2, 2)), rng, stamp_s=0.1 * k,
+                            clutter=clutter)  # fmt: skip
+        drift = math.radians(1.0) * x  # the recorded heading, off by 1° a metre driven
+        scans.append(dataclasses.replace(scan, sensor_pose=(x, 0.0, math.pi / 2 + drift)))
+    log = LogFreeSpace(scans)
+    near_side = np.array([[1.0 - 0.05 * 1.0 / math.sqrt(5.0), 2.0 - 0.05 * 2.0 / math.sqrt(5.0)]])
+    assert log.free_at(near_side).sum() >= 10  # every scan asked: the drifted ones see through
+    assert not log.free_at(near_side, at=0).any()
+    _, share, _ = log.summary(near_side)
+    _, share_in_register, hit_s = log.summary(near_side, at=0)
+    assert share[0] < 0.8 and share_in_register[0] == 1.0 and hit_s[0] > 0.5
+
+
 def test_a_thin_leg_caught_now_and_then_has_been_hit_all_along_and_a_footprint_not() -> None:
     """hit_since: how long the beams have been hitting a place.
 
