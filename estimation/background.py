@@ -511,7 +511,7 @@ class LogFreeSpace:
     :attr:`BackgroundParameters.free_lateral_m` of it and returned more than
     :attr:`BackgroundParameters.range_tolerance_m` beyond it (or nothing, as
     :attr:`BackgroundParameters.no_return_is_free` and ``no_return_free_within_m`` say); it
-    was **vacated** when that held in every scan for a while on end (:meth:`vacated`). Seen
+    was **vacated** when that held in every scan for a while on end (:meth:`summary`). Seen
     from a driving robot, scans far apart along its path disagree by its odometry's drift: asked
     about a scan (``at``), only the scans whose path differs from its by so little that the
     drift, range × :attr:`BackgroundParameters.heading_drift_rad_per_sqrt_m` × √(path), stays
@@ -545,28 +545,16 @@ class LogFreeSpace:
         """
         return self._observed(points, at)[0]
 
-    def occupied_share(self, points: np.ndarray) -> np.ndarray:
-        """Per point, the share of the scans that saw it, free or hit, that hit it, shape (n,).
-
-        A hit is a return within :attr:`BackgroundParameters.range_tolerance_m` of the point's
-        range on the beam nearest its bearing; 0 for a point no scan saw.
-        """
-        return self.summary(points)[1]
-
-    def occupied_s(self, points: np.ndarray) -> np.ndarray:
-        """Per point, how long the scans hit it, in all [s], shape (n,).
-
-        Its hits times the log's median scan period.
-        """
-        return self.summary(points)[2]
-
     def summary(
         self, points: np.ndarray, at: int | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per point, from one pass over the log: three arrays of shape (n,).
 
-        The longest time it was seen free on end [s] (``-inf``: never), its
-        :meth:`occupied_share` and its :meth:`occupied_s`; ``at`` as in :meth:`free_at`.
+        The longest time it was seen free on end [s] (``-inf``: never); the share of the scans
+        that saw it, free or hit, that hit it (a hit: a return within
+        :attr:`BackgroundParameters.range_tolerance_m` of its range on the beam nearest its
+        bearing; 0 where no scan saw it); how long the scans hit it in all [s] (its hits times
+        the log's median scan period). ``at`` as in :meth:`free_at`.
         """
         free, hit = self._observed(points, at)
         n = free.shape[1]
@@ -616,12 +604,3 @@ class LogFreeSpace:
             near = np.abs(self._path - self._path[at])[:, None] <= limit[None, :]
             free, hit = free & near, hit & near
         return np.asarray(free), np.asarray(hit)
-
-    def vacated(self, points: np.ndarray, min_run_s: float) -> np.ndarray:
-        """Whether each of an (n, 2) array of points was seen free for ``min_run_s`` on end.
-
-        Raises:
-            ValueError: If ``min_run_s`` is not in (0, 60] s.
-        """
-        check_in_range("min_run_s", min_run_s, 0.0, 60.0, "s", open_low=True)
-        return np.asarray(self.summary(points)[0] >= min_run_s - 1e-9)

@@ -198,12 +198,12 @@ def test_a_whole_log_says_where_a_place_was_vacated_and_how_often_it_was_hit() -
     assert not free[:, 1].any() and not free[:, 3].any()  # a leg that stays; out of view
     np.testing.assert_array_equal(free[:, 2], np.arange(100) % 4 != 0)
     # Vacated: free on end for the run asked (7.9 s for the pole; 0.2 s for the flicker).
-    np.testing.assert_array_equal(log.vacated(points, 1.0), [True, False, False, False])
-    np.testing.assert_array_equal(log.vacated(points, 0.2), [True, False, True, False])
-    assert not log.vacated(points[:1], 8.0)[0]
-    np.testing.assert_allclose(log.occupied_share(points), [0.2, 1.0, 0.25, 0.0])
-    with pytest.raises(ValueError, match="min_run_s"):
-        log.vacated(points, 0.0)
+    run, share, hit_s = log.summary(points)
+    np.testing.assert_array_equal(run >= 1.0, [True, False, False, False])
+    np.testing.assert_array_equal(run >= 0.2 - 1e-9, [True, False, True, False])
+    assert run[0] < 8.0
+    np.testing.assert_allclose(share, [0.2, 1.0, 0.25, 0.0])
+    np.testing.assert_allclose(hit_s, [2.0, 10.0, 2.5, 0.0])
 
 
 def test_a_driving_robots_log_is_asked_only_of_the_scans_its_drift_leaves_in_register() -> None:
