@@ -20,7 +20,8 @@ with its walker, leg or scene item (:func:`generate_crowd_sample`).
 Every file goes through :func:`common.files.write_atomic`, so an interrupted run leaves whole
 files or none; a sample counts as done only when ``done.json`` exists and its hashes match.
 While a run writes a folder it holds a lock on ``.lock`` there (``flock``: released when the
-process ends, however it ends), and a second run on the same folder is refused. A run that
+process and the workers it forked end, however they end), and a second run on the same folder
+is refused after 5 s of asking (the workers of a run just killed take a moment to go). A run that
 fails before its first sample (a bad seed or scheduler address) leaves no folder it made.
 :func:`verify_dataset` also reports files the manifest does not list and a sample count that
 disagrees with them.
@@ -38,6 +39,7 @@ import json
 import math
 import os
 import shutil
+import time
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -385,6 +387,7 @@ def _work(
 
 
 _LOCK = ".lock"
+_LOCK_WAIT_S = 5.0  # a held lock is asked again this long before the run is refused
 
 
 @contextlib.contextmanager
@@ -398,14 +401,21 @@ def _locked(root: Path) -> Iterator[None]:
 
     root.mkdir(parents=True, exist_ok=True)
     with open(root / _LOCK, "a+") as handle:
-        try:
-            fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.seek(0)
-            holder = handle.read().strip() or "another process"
-            raise DatasetError(
-                f"{root} is being written by {holder}; wait for it to end or choose another folder"
-            ) from None
+        deadline = time.monotonic() + _LOCK_WAIT_S
+        while True:
+            try:
+                fcntl.flock(handle.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+                break
+            except BlockingIOError:
+                if time.monotonic() < deadline:  # a killed run's workers may still be going
+                    time.sleep(0.1)
+                    continue
+                handle.seek(0)
+                holder = handle.read().strip() or "another process"
+                raise DatasetError(
+                    f"{root} is being written by {holder}; wait for it to end or choose another "
+                    "folder"
+                ) from None
         handle.seek(0)
         handle.truncate()
         handle.write(f"pedlab (pid {os.getpid()})\n")
