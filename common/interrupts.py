@@ -7,7 +7,8 @@ Two libraries the lab calls turn a Ctrl-C into something else:
   for the user's Ctrl-C (:func:`noting_interrupts`);
 - trimesh wraps its optional imports in ``except BaseException`` (to fail later, on use): a
   Ctrl-C during ``import trimesh`` — a second of the start of every command that builds a body
-  — is caught there and lost, and the command runs on (:func:`interrupts_kept`).
+  — is caught there and lost, and the command runs on, or fails later for it
+  (:func:`interrupts_kept`).
 
 Both only act where Ctrl-C raises ``KeyboardInterrupt`` as usual: the main thread, with
 Python's own handler. Elsewhere (a worker that ignores SIGINT, a thread) they change nothing.
@@ -50,8 +51,18 @@ def noting_interrupts() -> Iterator[list[bool]]:
 
 @contextlib.contextmanager
 def interrupts_kept() -> Iterator[None]:
-    """Raise ``KeyboardInterrupt`` after the block if a Ctrl-C arrived in it and was caught."""
+    """Raise ``KeyboardInterrupt`` if a Ctrl-C arrived in the block and was caught there.
+
+    Also when the block then failed for it: trimesh, having swallowed a Ctrl-C in one optional
+    import, uses the placeholder it kept in a type annotation, and its import ends in a
+    ``TypeError`` that would be reported as a fault of the lab.
+    """
     with noting_interrupts() as noted:
-        yield
+        try:
+            yield
+        except Exception:
+            if noted:
+                raise KeyboardInterrupt from None
+            raise
     if noted:
         raise KeyboardInterrupt

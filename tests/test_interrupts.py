@@ -39,6 +39,20 @@ def test_a_ctrl_c_caught_inside_the_block_is_raised_after_it(python_handler: Non
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
+def test_a_ctrl_c_the_block_then_fails_for_is_raised_instead_of_the_failure(
+    python_handler: None,
+) -> None:
+    # trimesh keeps a placeholder for the import the Ctrl-C broke, and then fails on it.
+    with pytest.raises(KeyboardInterrupt), interrupts_kept():
+        _a_library_that_swallows_it()
+        raise TypeError("unsupported operand type(s) for |: 'ExceptionWrapper' and 'NoneType'")
+
+
+def test_a_failure_without_a_ctrl_c_is_the_failure(python_handler: None) -> None:
+    with pytest.raises(TypeError), interrupts_kept():
+        raise TypeError("a fault of its own")
+
+
 def test_without_a_ctrl_c_the_block_runs_through(python_handler: None) -> None:
     with interrupts_kept():
         value = sum(range(10))
@@ -66,9 +80,16 @@ def test_outside_the_main_thread_nothing_changes() -> None:
     assert seen == [[]]
 
 
-def test_ctrl_c_during_the_mesh_library_import_stops_the_program() -> None:
+@pytest.mark.parametrize(
+    "module",
+    [
+        "trimesh.voxel",  # caught, and the import runs on
+        "trimesh.path",  # caught, and the import then fails with a TypeError
+    ],
+)
+def test_ctrl_c_during_the_mesh_library_import_stops_the_program(module: str) -> None:
     # The signal is sent from inside the import (trimesh's own optional imports catch it):
-    # the program must stop there, not import on.
+    # the program must stop there, not import on, and not fail for it.
     script = textwrap.dedent(
         """
         import os, signal, sys
@@ -76,7 +97,7 @@ def test_ctrl_c_during_the_mesh_library_import_stops_the_program() -> None:
 
         class Hook:
             def find_spec(self, name, path=None, target=None):
-                if name == "trimesh.voxel":  # imported in one of its try-blocks
+                if name == "MODULE":  # imported in one of its try-blocks
                     os.kill(os.getpid(), signal.SIGINT)
                 return None
 
@@ -88,7 +109,7 @@ def test_ctrl_c_during_the_mesh_library_import_stops_the_program() -> None:
         else:
             print("imported on")
         """
-    )
+    ).replace("MODULE", module)
     done = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, timeout=120, check=True
     )

@@ -293,6 +293,8 @@ def solve_swing(problem: SwingProblem, *, accept_acceptable: bool = False) -> Sw
                 raise KeyboardInterrupt from None
             stats = problem.opti.stats()
             raise GaitInfeasible(str(stats.get("return_status", "unknown")), problem.spec) from err
+    if interrupted:  # a Ctrl-C CasADi caught where IPOPT did not stop for it
+        raise KeyboardInterrupt
     elapsed = time.perf_counter() - start
     status = str(stats.get("return_status", "unknown"))
     if status != _SUCCESS and not (accept_acceptable and status == _ACCEPTABLE):

@@ -6,6 +6,7 @@ previous ones intact (the same bytes).
 
 from __future__ import annotations
 
+import os
 import signal
 import subprocess
 import sys
@@ -297,9 +298,11 @@ def _ctrl_c_as_a_terminal_sends_it() -> None:
 def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
     tmp_path: Path,
 ) -> None:
-    # Uncached swings (an unusual step) keep IPOPT busy for a second or more; CasADi turns
-    # a Ctrl-C inside it into "NonIpopt_Exception_Thrown", which used to be reported as an
-    # impossible walk. Wherever the signal lands, the command stops as for Ctrl-C.
+    # Uncached swings keep IPOPT busy for a second each; CasADi turns a Ctrl-C inside it
+    # into "NonIpopt_Exception_Thrown", which used to be reported as an impossible walk.
+    # The signal is sent 0.4 s after the first swing's solve began, from a cache of its own
+    # (a shared one may hold these swings, and the walk would be over before the signal).
+    # Wherever the signal lands, the command stops as for Ctrl-C.
     script = str(Path(sys.executable).with_name("pedlab"))
     output = tmp_path / "g.parquet"
     argv = [script, "gait", "--steps", "8", "--step-length", "0.62", "--period", "1.04"]
@@ -310,11 +313,15 @@ def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
         text=True,
         start_new_session=True,  # its own group
         preexec_fn=_ctrl_c_as_a_terminal_sends_it,
+        env={**os.environ, "PEDLAB_CACHE_DIR": str(tmp_path / "swings")},
     )
-    time.sleep(1.5)
+    assert process.stderr is not None
+    first = process.stderr.readline()
+    assert first.startswith("swing: 0/8"), first
+    time.sleep(0.4)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=120)
-    assert process.returncode == 130, err
+    assert process.returncode == 130, first + err
     assert err.strip().splitlines()[-1] == "pedlab gait: stopped (Ctrl-C)"
     assert not output.exists()
 
