@@ -122,6 +122,23 @@ def test_a_killed_run_resumes_to_the_same_bytes(dataset: Path, tmp_path: Path) -
     assert _hashes(root) == _hashes(dataset)
 
 
+def test_a_resumed_sample_starts_from_an_empty_folder(dataset: Path, tmp_path: Path) -> None:
+    # A worker terminated mid-write leaves its temporary file (and any file before done.json):
+    # the resume writes the sample again, and nothing of the stopped attempt stays.
+    import shutil
+
+    root = tmp_path / "stopped"
+    shutil.copytree(dataset, root)
+    (root / "manifest.json").unlink()
+    sample = root / "samples" / "000001"
+    (sample / "done.json").unlink()
+    (sample / ".params.json.n5w4ozfb").write_text('{"ind')
+    (sample / "scans.parquet").write_bytes(b"PAR1")
+    generate_dataset(root, COUNT, seed=5, workers=1, formats=("parquet", "mcap"), resume=True)
+    assert verify_dataset(root) == []
+    assert _hashes(root) == _hashes(dataset)
+
+
 def test_sample_parameters_are_reproducible_and_plausible() -> None:
     a = [sample_parameters(i, np.random.default_rng(i), "sick-lms200-1deg") for i in range(20)]
     b = [sample_parameters(i, np.random.default_rng(i), "sick-lms200-1deg") for i in range(20)]

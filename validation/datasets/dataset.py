@@ -234,7 +234,9 @@ class _SampleFiles:
     """One sample's files, each written atomically, with their sha256 and row counts."""
 
     def __init__(self, folder: Path, parameters: SampleParameters | CrowdSampleParameters) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
+        if folder.exists():  # a stopped attempt's files: a sample is written whole, or again
+            shutil.rmtree(folder)
+        folder.mkdir(parents=True)
         self.folder = folder
         self.written: dict[str, dict[str, object]] = {}
         self.put("params.json", strict_json(asdict(parameters), sort_keys=True).encode(), 1)
