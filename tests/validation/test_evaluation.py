@@ -128,13 +128,24 @@ def test_an_evaluation_resumes_and_extends_to_the_same_bytes(
     timing = json.loads((part / "timings.json").read_text())[0]
     (part / "results.parquet").unlink()
     header: dict[str, object] = {"seed": 3, "base": "head-on", "scene": "empty", "walkers": 1}
-    journal = json.dumps([first, timing]) + '\n[{"trial": 1, "contr'
+    # The kept run as a version before success read the body's separation wrote it.
+    renamed = {"success": "success", "success_cut": "success_body"}
+    swapped = {"success": "success_cut", "success_cut": "success"}
+    older = {renamed.get(key, key): first[swapped.get(key, key)] for key in first}
+    journal = json.dumps([older, timing]) + '\n[{"trial": 1, "contr'
     # A journal written before the walker model was recorded is the seed's walker, at once.
     (part / "journal.jsonl").write_text(json.dumps(header) + "\n" + journal)
     capsys.readouterr()
     assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 2
     assert "'walker_model': 'seed', 'latency_s': 0.0}" in capsys.readouterr().err
     header.update(walker_model=DEFAULT_MODEL, latency_s=DEFAULT_LATENCY_S)
+    (part / "journal.jsonl").write_text(json.dumps(header) + "\n" + journal)
+    oldest = {key: value for key, value in older.items() if key != "success_body"}
+    (part / "journal.jsonl").write_text(
+        json.dumps(header) + "\n" + json.dumps([oldest, timing]) + "\n"
+    )
+    assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 2
+    assert "scored on the 0.1 m cut alone" in capsys.readouterr().err
     (part / "journal.jsonl").write_text(json.dumps(header) + "\n" + journal)
     assert main([*common, "--trials", "3", "--resume", "-o", str(part)]) == 0
     assert "1 runs kept" in capsys.readouterr().out

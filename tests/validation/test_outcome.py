@@ -61,7 +61,8 @@ def test_a_runs_figures_agree_with_its_record(encounter: EncounterRecord) -> Non
         assert outcome.robot_delay_s >= 0.0
     assert outcome.blocking == (outcome.outcome in ("b-3", "b-4"))
     assert outcome.passed == (encounter.end == "goal" and not outcome.blocking)
-    assert outcome.success == (outcome.passed and outcome.min_separation_m >= INTIMATE_M)
+    assert outcome.success == (outcome.passed and outcome.min_body_separation_m >= INTIMATE_M)
+    assert outcome.success_cut == (outcome.passed and outcome.min_separation_m >= INTIMATE_M)
     assert outcome.near_miss == (not outcome.collision and outcome.min_separation_m < 0.2)
     assert outcome.dances == sum(d.changed for d in encounter.decisions) - 1
     # The walker's side: an MPD is never more than the distance now (t* = 0 is a candidate).
@@ -87,7 +88,7 @@ def test_blocking_is_b3_when_the_walker_first_took_its_right(encounter: Encounte
     assert encounter_outcome(_with_decisions(encounter, (1, False), (-1, True))).outcome == "b-4"
     passed = encounter_outcome(_with_decisions(encounter, (-1, False)))
     assert passed.outcome in ("b-1", "b-2") and passed.passed
-    assert passed.success == (passed.min_separation_m >= INTIMATE_M)
+    assert passed.success == (passed.min_body_separation_m >= INTIMATE_M)
 
 
 def test_the_passing_side_is_where_the_robot_was_as_the_walker_went_by(
@@ -200,4 +201,6 @@ def test_the_bodys_separation_is_the_legs_nearest_at_every_chassis_height(
     assert body[k] == pytest.approx(min(distances), abs=2e-3)  # outline points vs edges
     outcome = encounter_outcome(encounter)
     assert outcome.min_body_separation_m == pytest.approx(float(body.min()))
-    assert outcome.success_body == (outcome.passed and outcome.min_body_separation_m >= 0.45)
+    assert outcome.success == (outcome.passed and outcome.min_body_separation_m >= 0.45)
+    assert outcome.success_cut == (outcome.passed and outcome.min_separation_m >= 0.45)
+    assert outcome.min_body_separation_m <= outcome.min_separation_m

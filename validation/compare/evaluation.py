@@ -44,6 +44,7 @@ __all__ = [
 
 RATES = (
     "success",
+    "success_cut",
     "passed",
     "collision",
     "near_miss",

@@ -216,7 +216,8 @@ def _separation(plt: Any, record: EncounterRecord) -> bytes:
 def _summary_rows(outcome: EncounterOutcome, real_time_factor: float) -> str:
     rows = [
         ("outcome", outcome.outcome),
-        ("success (passed, never within 0.45 m)", str(outcome.success)),
+        ("success (passed, the body never within 0.45 m)", str(outcome.success)),
+        ("success on the 0.1 m cut", str(outcome.success_cut)),
         ("passed (goal, no collision, no blocking)", str(outcome.passed)),
         ("near miss (< 0.2 m, no collision)", str(outcome.near_miss)),
         ("minimum separation [m]", f"{outcome.min_separation_m:.2f}"),

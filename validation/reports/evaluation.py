@@ -125,7 +125,8 @@ def write_evaluation_report(
     if timings is not None:
         write_atomic(folder / "timings.json", strict_json(timings))
     header = (
-        "<tr><th>controller</th><th>runs</th><th>success (passed, ≥ 0.45 m)</th><th>passed</th>"
+        "<tr><th>controller</th><th>runs</th><th>success (passed, body ≥ 0.45 m)</th>"
+        "<th>success on the 0.1 m cut</th><th>passed</th>"
         "<th>collision</th><th>near miss (&lt; 0.2 m)</th><th>furniture</th><th>blocking</th>"
         "<th>timeout</th><th>same-way dodge (from motion)</th>"
         "<th>min separation [m]</th><th>time to goal [s]</th>"
@@ -172,9 +173,10 @@ def _estimation(settings: dict[str, object]) -> str:
 def format_table(summary: dict[str, dict[str, object]]) -> str:
     """The side-by-side table as Markdown (what ``pedlab evaluate`` prints)."""
     lines = [
-        "| controller | runs | success (≥ 0.45 m) | passed | collision | near miss (< 0.2 m) | "
-        "furniture | blocking | timeout | same-way (motion) | min sep [m] | time to goal [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| controller | runs | success (body ≥ 0.45 m) | success (cut ≥ 0.45 m) | passed | "
+        "collision | near miss (< 0.2 m) | furniture | blocking | timeout | same-way (motion) | "
+        "min sep [m] | time to goal [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, entry in summary.items():
         cells = [name, str(entry["runs"])]
@@ -193,11 +195,12 @@ def format_models(summaries: dict[tuple[str, float], dict[str, Any]]) -> str:
     """The controllers under each walker model and latency (Markdown; ``models.md``).
 
     ``summaries``: each evaluation's ``summary.json``, by (model, latency). Per row the
-    success (≥ 0.45 m), passing, collision and blocking rates with their 95 % intervals, the
-    median minimum separation, and the success against the baseline on the same trials.
+    success (the body ≥ 0.45 m), passing, collision and blocking rates with their 95 %
+    intervals, the median minimum separation, and the success against the baseline on the
+    same trials.
     """
     lines = [
-        f"| walker | τ [s] | controller | runs | success (≥ 0.45 m) | passed | collision | "
+        f"| walker | τ [s] | controller | runs | success (body ≥ 0.45 m) | passed | collision | "
         f"blocking | min sep [m] | success vs {BASELINE} |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]

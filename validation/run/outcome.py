@@ -14,16 +14,17 @@ One run's :class:`EncounterOutcome`, by priority:
 - ``"unpassed"``: the robot reached its goal but the pedestrian never went by it.
 
 *Passed* is b-1 or b-2: reaching the goal having passed, without a collision or a blocking;
-*success* is a pass that never came within the intimate zone (the minimum separation
-≥ 0.45 m), and a *near miss* a run without collision that came within 0.2 m (the rates need
-not add up to one: ``unpassed`` is none of them). The walker's side of it
-(:func:`walker_motion`): its largest deviation from its line before it crossed the robot, the
-time it lost on its way, and the minimal predicted distance (MPD, Olivier et al. 2012) at its
-first adaptation and at the crossing. Separations are from the robot's footprint to the nearest leg
-section of any walker (the legs are what the robot can hit); zones
-as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m, personal
-0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events in N
-runs still bound the rate above by ≈ 3.7/N.
+*success* is a pass whose body never came within the intimate zone (the minimum separation from
+the footprint to the legs cut at every height of the chassis ≥ 0.45 m; ``success_cut`` reads
+the 0.1 m cut alone, as the lab scored it before), and a *near miss* a run without collision
+that came within 0.2 m (the rates need not add up to one: ``unpassed`` is none of them). The
+walker's side of it (:func:`walker_motion`): its largest deviation from its line before it
+crossed the robot, the time it lost on its way, and the minimal predicted distance (MPD,
+Olivier et al. 2012) at its first adaptation and at the crossing. Separations are from the
+robot's footprint to the nearest leg section of any walker (the legs are what the robot can
+hit); zones as Hall's proxemics, as CrowdNav and SocNavBench use them: intimate < 0.45 m,
+personal 0.45-1.2 m. Rates carry Clopper-Pearson (exact binomial) 95 % intervals: zero events
+in N runs still bound the rate above by ≈ 3.7/N.
 """
 
 from __future__ import annotations
@@ -90,9 +91,9 @@ class EncounterOutcome:
         controller: The controller's name.
         seed: The run's seed.
         outcome: One of :data:`OUTCOMES`.
-        success: Passed (see ``passed``) and never inside the intimate zone: the minimum
-            separation ≥ :data:`INTIMATE_M` (0.45 m; Hall's intimate zone, the passing
-            distances of Pacchierotti et al. 2006, Neggers et al. 2022).
+        success: Passed (see ``passed``) and the body never inside the intimate zone:
+            ``min_body_separation_m`` ≥ :data:`INTIMATE_M` (0.45 m; Hall's intimate zone, the
+            passing distances of Pacchierotti et al. 2006, Neggers et al. 2022).
         passed: Reached the goal with neither collision nor blocking (the success of earlier
             versions).
         near_miss: No collision, but a walker's leg closer than :data:`NEAR_MISS_M` to the
@@ -138,7 +139,8 @@ class EncounterOutcome:
         min_body_separation_m: The smallest distance from the footprint to the walker's legs
             at any of the chassis' heights (:func:`body_separation_m`) [m]: the 0.1 m cut's
             ``min_separation_m`` or less.
-        success_body: ``success`` with the body's separation in place of the cut's.
+        success_cut: ``success`` with the 0.1 m cut's ``min_separation_m`` in place of the
+            body's (the success of earlier versions, ≥ ``success``).
         robot_delay_s: The time the walkers cost the robot: its time to goal over the same
             controller's with no one about [s] (:func:`~validation.run.simulation.
             empty_run_time_s`; NaN when either run missed the goal, or for a controller not
@@ -190,7 +192,7 @@ class EncounterOutcome:
     mpd_cross_m: float = math.nan
     walker_mpd_share: float = math.nan
     min_body_separation_m: float = math.nan
-    success_body: bool = False
+    success_cut: bool = False
     robot_delay_s: float = math.nan
     walker_model: str = "seed"
     latency_s: float = 0.0
@@ -478,7 +480,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         controller=record.controller,
         seed=record.seed,
         outcome=outcome,
-        success=outcome in ("b-1", "b-2") and min_separation >= INTIMATE_M,
+        success=outcome in ("b-1", "b-2") and min_body >= INTIMATE_M,
         collision=collision,
         furniture_collision=furniture,
         collided_with={"collision": "pedestrian", "walker": "walker", "furniture": "furniture"}.get(
@@ -518,7 +520,7 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         mpd_cross_m=float(motion.mpd_m[motion.crossing]) if motion else math.nan,
         walker_mpd_share=motion.walker_share if motion else math.nan,
         min_body_separation_m=min_body,
-        success_body=outcome in ("b-1", "b-2") and min_body >= INTIMATE_M,
+        success_cut=outcome in ("b-1", "b-2") and min_separation >= INTIMATE_M,
         robot_delay_s=_robot_delay_s(record),
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
