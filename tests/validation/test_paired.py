@@ -124,6 +124,31 @@ def test_compare_prints_and_writes_the_paired_table(
     assert "two or more" in capsys.readouterr().err
 
 
+def test_compare_scores_an_earlier_version_s_evaluation_on_the_body(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from validation.cli import main
+
+    same = {"trials": 12, "seed": 1, "base": "head-on", "scene": "empty", "walkers": 1}
+    a = _folder(tmp_path / "a", same, [True] * 8 + [False] * 4)
+    old = _folder(tmp_path / "old", same, [False] * 12)
+    rows = pq.read_table(old / "results.parquet").to_pylist()
+    for row in rows:  # success on the cut, success_body on the body, as that version wrote
+        del row["success_cut"]
+        row["success"], row["success_body"] = True, False
+    pq.write_table(pa.Table.from_pylist(rows), old / "results.parquet")
+    assert main(["compare", str(a), str(old)]) == 0
+    assert "| guidance | success | 12 | 33.3% | 0.0% |" in capsys.readouterr().out
+    for row in rows:
+        del row["success_body"]
+    pq.write_table(pa.Table.from_pylist(rows), old / "results.parquet")
+    assert main(["compare", str(a), str(old)]) == 2
+    assert "scored on the 0.1 m cut alone" in capsys.readouterr().err
+
+
 def test_each_controller_is_paired_against_speed_only_on_the_same_trials() -> None:
     from validation.compare.evaluation import against_baseline
     from validation.reports.evaluation import format_paired

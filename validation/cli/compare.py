@@ -49,8 +49,13 @@ def _evaluation(folder: Path) -> tuple[dict[str, Any], list[dict[str, object]]]:
             f"{folder}: not a finished evaluation (expected summary.json and results.parquet "
             "from `pedlab evaluate`)"
         )
+    from validation.run.outcome import rescore_success
+
     settings = json.loads(summary.read_text(encoding="utf-8")).get("settings", {})
-    return settings, pq.read_table(results).to_pylist()
+    rows = pq.read_table(results).to_pylist()
+    for row in rows:  # an evaluation of an earlier version scored as this one scores
+        rescore_success(folder, row)
+    return settings, rows
 
 
 def _label(settings: dict[str, Any]) -> str:

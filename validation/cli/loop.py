@@ -524,6 +524,8 @@ def _earlier_runs(
     """
     import json
 
+    from validation.run.outcome import rescore_success
+
     results, journal = folder / "results.parquet", folder / JOURNAL
     if not (results.exists() or journal.exists()):
         return {}
@@ -558,33 +560,8 @@ def _earlier_runs(
             done[(int(row["trial"]), str(row["controller"]))] = (row, timing)
     for row, _ in done.values():  # rows written before the estimator was recorded
         row.setdefault("estimator", "tracker")
-        _body_success(folder, row)
+        rescore_success(folder, row)
     return done
-
-
-def _body_success(folder: Path, row: dict[str, object]) -> None:
-    """Score a row written before ``success`` read the body's separation as it does now.
-
-    Rows from then have ``success`` on the 0.1 m cut and, from the version that added the
-    body's separation, ``success_body``: they become ``success_cut`` and ``success``.
-
-    Raises:
-        ValueError: For a row older than the body's separation (it cannot be scored again).
-    """
-    if "success_cut" in row:
-        return
-    if "success_body" not in row:
-        raise ValueError(
-            f"{folder} holds runs scored on the 0.1 m cut alone, from before the body's "
-            "separation: run them again with --force"
-        )
-    cut, body, items = row["success"], row["success_body"], list(row.items())
-    row.clear()  # the columns in the order the outcome has them now
-    for key, value in items:
-        if key == "success_body":
-            row["success_cut"] = cut
-        else:
-            row[key] = body if key == "success" else value
 
 
 _DEFAULTS: dict[str, object] = {

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 from scipy.stats import beta
@@ -50,6 +51,7 @@ __all__ = [
     "encounter_outcome",
     "mpd_shares",
     "passing_side",
+    "rescore_success",
     "same_way_dodge",
     "walker_motion",
 ]
@@ -525,3 +527,28 @@ def encounter_outcome(record: EncounterRecord) -> EncounterOutcome:
         walker_model=record.scenario.pedestrian.model,
         latency_s=record.scenario.pedestrian.latency_s,
     )
+
+
+def rescore_success(folder: Path, row: dict[str, object]) -> None:
+    """Score a row of ``folder`` written before ``success`` read the body's separation, as now.
+
+    Rows from then have ``success`` on the 0.1 m cut and, from the version that added the
+    body's separation, ``success_body``: they become ``success_cut`` and ``success``.
+
+    Raises:
+        ValueError: For a row older than the body's separation (it cannot be scored again).
+    """
+    if "success_cut" in row:
+        return
+    if "success_body" not in row:
+        raise ValueError(
+            f"{folder} holds runs scored on the 0.1 m cut alone, from before the body's "
+            "separation: run them again with --force"
+        )
+    cut, body, items = row["success"], row["success_body"], list(row.items())
+    row.clear()  # the columns in the order the outcome has them now
+    for key, value in items:
+        if key == "success_body":
+            row["success_cut"] = cut
+        else:
+            row[key] = body if key == "success" else value
