@@ -543,7 +543,7 @@ def rescore_success(folder: Path, row: dict[str, object]) -> None:
     if "success_body" not in row:
         raise ValueError(
             f"{folder} holds runs scored on the 0.1 m cut alone, from before the body's "
-            "separation: run them again with --force"
+            "separation: run the evaluation again (pedlab evaluate --force)"
         )
     cut, body, items = row["success"], row["success_body"], list(row.items())
     row.clear()  # the columns in the order the outcome has them now
