@@ -316,7 +316,9 @@ def test_ctrl_c_while_a_swing_is_solved_stops_the_command_and_blames_no_walk(
         env={**os.environ, "PEDLAB_CACHE_DIR": str(tmp_path / "swings")},
     )
     assert process.stderr is not None
-    first = process.stderr.readline()
+    first = ""
+    while not first.startswith("swing: ") and process.poll() is None:  # past any warning
+        first = process.stderr.readline()
     assert first.startswith("swing: 0/8"), first
     time.sleep(0.4)
     process.send_signal(signal.SIGINT)
