@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from common.errors import PicklesByArguments
+
 __all__ = ["BipedError", "FrameNotFound", "GaitInfeasible", "UnsupportedJoint"]
 
 
@@ -9,7 +11,7 @@ class BipedError(Exception):
     """Base class of every error raised by :mod:`biped`."""
 
 
-class FrameNotFound(BipedError, KeyError):
+class FrameNotFound(BipedError, KeyError, PicklesByArguments):
     """A frame name that the human model does not have.
 
     Attributes:
@@ -18,6 +20,7 @@ class FrameNotFound(BipedError, KeyError):
     """
 
     def __init__(self, name: str, available: list[str]) -> None:
+        self.arguments = (name, available)
         self.name = name
         self.available = sorted(available)
         super().__init__(f"no frame named {name!r}; the model has: {', '.join(self.available)}")
@@ -26,7 +29,7 @@ class FrameNotFound(BipedError, KeyError):
         return str(self.args[0])
 
 
-class UnsupportedJoint(BipedError):
+class UnsupportedJoint(BipedError, PicklesByArguments):
     """A pinocchio joint type that :mod:`biped.dynamics` cannot express in CasADi.
 
     Attributes:
@@ -36,6 +39,7 @@ class UnsupportedJoint(BipedError):
     """
 
     def __init__(self, joint_name: str, joint_type: str, supported: tuple[str, ...]) -> None:
+        self.arguments = (joint_name, joint_type, supported)
         self.joint_name = joint_name
         self.joint_type = joint_type
         self.supported = supported
@@ -45,7 +49,7 @@ class UnsupportedJoint(BipedError):
         )
 
 
-class GaitInfeasible(BipedError):
+class GaitInfeasible(BipedError, PicklesByArguments):
     """The swing optimal control problem has no solution IPOPT could find.
 
     Attributes:
@@ -54,6 +58,7 @@ class GaitInfeasible(BipedError):
     """
 
     def __init__(self, status: str, parameters: object) -> None:
+        self.arguments = (status, parameters)
         self.status = status
         self.parameters = parameters
         super().__init__(f"no swing found for {parameters} (IPOPT: {status})")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from common.errors import PicklesByArguments
+
 __all__ = ["ControlError", "SituationOutOfOrder", "UnknownController"]
 
 
@@ -9,7 +11,7 @@ class ControlError(Exception):
     """Base class of every error raised by :mod:`control`."""
 
 
-class UnknownController(ControlError, KeyError):
+class UnknownController(ControlError, KeyError, PicklesByArguments):
     """A controller name that is not in the registry.
 
     Attributes:
@@ -18,6 +20,7 @@ class UnknownController(ControlError, KeyError):
     """
 
     def __init__(self, name: str, valid: tuple[str, ...]) -> None:
+        self.arguments = (name, valid)
         self.name = name
         self.valid = valid
         super().__init__(f"unknown controller {name!r}; valid names: {', '.join(valid)}")
@@ -27,7 +30,7 @@ class UnknownController(ControlError, KeyError):
         return str(self.args[0])
 
 
-class SituationOutOfOrder(ControlError, ValueError):
+class SituationOutOfOrder(ControlError, ValueError, PicklesByArguments):
     """A situation older than the one the controller saw before it.
 
     Attributes:
@@ -36,6 +39,7 @@ class SituationOutOfOrder(ControlError, ValueError):
     """
 
     def __init__(self, time_s: float, previous_s: float) -> None:
+        self.arguments = (time_s, previous_s)
         self.time_s = time_s
         self.previous_s = previous_s
         super().__init__(

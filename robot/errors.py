@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from common.errors import PicklesByArguments
+
 __all__ = ["LogError", "RobotError", "UnknownPreset"]
 
 
@@ -15,7 +17,7 @@ class LogError(RobotError, ValueError):
     """A laser log that cannot be read: not a log, damaged, no such topic, malformed scans."""
 
 
-class UnknownPreset(RobotError, KeyError):
+class UnknownPreset(RobotError, KeyError, PicklesByArguments):
     """A laser preset name that does not exist; lists those that do.
 
     Attributes:
@@ -24,6 +26,7 @@ class UnknownPreset(RobotError, KeyError):
     """
 
     def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.arguments = (name, sorted(available))
         self.name = name
         self.available = sorted(available)
         super().__init__(f"no laser preset {name!r}; presets: {', '.join(self.available)}")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 
+from common.errors import PicklesByArguments
+
 __all__ = [
     "DatasetError",
     "DatasetExists",
@@ -29,7 +31,7 @@ class UnknownSchema(DatasetError):
     """A dataset written with another schema version."""
 
 
-class UnknownScenario(ValidationError, KeyError):
+class UnknownScenario(ValidationError, KeyError, PicklesByArguments):
     """No scenario has this name; the message lists the names there are.
 
     Attributes:
@@ -39,6 +41,7 @@ class UnknownScenario(ValidationError, KeyError):
 
     def __init__(self, name: str, available: Iterable[str]) -> None:
         super().__init__(name)
+        self.arguments = (name, sorted(available))
         self.name = name
         self.available = sorted(available)
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from common.errors import PicklesByArguments
+
 __all__ = ["SceneError", "UnknownScene", "WorldError"]
 
 
@@ -13,11 +15,12 @@ class SceneError(WorldError, ValueError):
     """A scene file or a scene item that is not valid (the message names the file and item)."""
 
 
-class UnknownScene(WorldError, KeyError):
+class UnknownScene(WorldError, KeyError, PicklesByArguments):
     """A scene preset that does not exist; the message lists the presets."""
 
     def __init__(self, name: str, presets: object) -> None:
         super().__init__(name)
+        self.arguments = (name, sorted(presets))  # type: ignore[call-overload]
         self.name = name
         self.presets = sorted(presets)  # type: ignore[call-overload]
 
