@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from biped.errors import GaitInfeasible
 from biped.gait import GaitEvent
 from biped.walk.frames import configuration_to_world, heading_vector
 from biped.walk.placement import Step, SwingPlan
@@ -152,15 +153,18 @@ class LiveWalk:
         self.steps[-1] = step
         self._steered = True
 
-    def plan(self, step: Step | None, *, time_s: float) -> None:
+    def plan(self, step: Step | None, *, time_s: float, alternatives: Sequence[Step] = ()) -> None:
         """Decide at ``time_s`` the next step (``None``: stop, come to rest and stand).
 
         The step starts at the last planned landing, however late after it the decision is
-        taken (a closed loop decides at its first sample past the landing).
+        taken (a closed loop decides at its first sample past the landing). Where the step's
+        swing has no solution, each of ``alternatives`` is tried in turn (a walker that
+        shortens its steps abruptly: the shortest swing after a long one may not exist).
 
         Raises:
             ValueError: If the last planned foot has not landed yet (a plan changes only at
                 landings), or the walk has stopped.
+            GaitInfeasible: If neither the step's swing nor any alternative's has a solution.
         """
         if self.stopped:
             raise ValueError("the walk has stopped; no step can follow")
@@ -173,7 +177,13 @@ class LiveWalk:
             self._phases.append(self._builder.finish())
             self.stopped = True
         else:
-            self._append(step)
+            for k, candidate in enumerate([step, *alternatives]):
+                try:
+                    self._append(candidate)
+                    break
+                except GaitInfeasible:
+                    if k == len(alternatives):
+                        raise
             self._steered = False
 
     def configuration(self, time_s: float) -> np.ndarray:

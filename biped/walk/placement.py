@@ -92,20 +92,25 @@ class FootPlacer:
         return "right" if self.index % 2 == 0 else "left"
 
     def place(self, step: Step) -> SwingPlan:
-        """The next swing, to ``step``'s placement; its OCP is solved or taken from the cache."""
+        """The next swing, to ``step``'s placement; its OCP is solved or taken from the cache.
+
+        Raises:
+            GaitInfeasible: If the swing has no solution; the placement is then as it was.
+        """
         side = self.next_side
         stance = self.feet[other(side)]
-        self.heading += step.heading_change_rad
-        forward = heading_vector(self.heading)
+        heading = self.heading + step.heading_change_rad  # kept once the swing is solved
+        forward = heading_vector(heading)
         left_normal = np.array([-forward[1], forward[0]])
         lateral = -step.width_m if side == "right" else step.width_m
         target_xy = (
             stance.xy + step.length_m * forward + (lateral + step.lateral_shift_m) * left_normal
         )
-        target = Pose(target_xy, self.heading)
+        target = Pose(target_xy, heading)
         start = self.feet[side]
         step_from = float(np.dot(stance.xy - start.xy, forward))
         solution = self.solve(step_from, step.length_m)
+        self.heading = heading
         swing = SwingPlan(
             side,
             Pose(stance.xy.copy(), stance.yaw),

@@ -8,10 +8,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from biped.errors import GaitInfeasible
 from biped.gait import GaitParameters
 from biped.model import HumanModel
 from biped.section import LegSectioner
-from biped.swing import SwingCache
+from biped.swing import SwingCache, SwingSolution
 from biped.trajectory import Q_COLUMNS, GaitTrajectory
 from biped.walk import LiveWalk, Step, Walker
 
@@ -282,6 +283,39 @@ def test_a_live_walk_takes_a_new_step_only_at_a_landing(
     live.configuration(landing + 1.0)
     with pytest.raises(ValueError, match="must not go back"):
         live.configuration(landing)
+
+
+class _NoShortSwings(Walker):
+    """A walker that finds no swing to a step shorter than 0.3 m (as IPOPT may not)."""
+
+    def solve_swing(self, step_from_m: float, step_to_m: float) -> SwingSolution:
+        if step_to_m < 0.3:
+            raise GaitInfeasible("Infeasible_Problem_Detected", f"a step of {step_to_m} m")
+        return super().solve_swing(step_from_m, step_to_m)
+
+
+def test_a_step_with_no_swing_is_replaced_by_its_first_alternative_that_has_one(
+    human: HumanModel, normal_gait: GaitParameters, swing_cache: SwingCache
+) -> None:
+    walker = _NoShortSwings(human, normal_gait, cache=swing_cache)
+    live = LiveWalk(walker, Step(0.35))
+    landing = live.planned_until_s
+    live.configuration(landing)
+    turned = [Step(length, heading_change_rad=0.2) for length in (0.1, 0.2, 0.4, 0.7)]
+    live.plan(turned[0], time_s=landing, alternatives=turned[1:])
+    assert live.steps[-1] == turned[2]  # the first with a swing
+    assert live.walking_heading_rad == pytest.approx(0.2)  # turned once, not once per try
+    # With no alternative that has one, the error, and the walk as it was.
+    landing = live.planned_until_s
+    live.configuration(landing)
+    with pytest.raises(GaitInfeasible, match=r"0\.2 m"):
+        live.plan(turned[0], time_s=landing, alternatives=turned[1:2])
+    assert len(live.steps) == 2 and live.awaiting_step(landing)
+    live.plan(Step(0.7), time_s=landing)
+    assert live.walking_heading_rad == pytest.approx(0.2)
+    swing = live.foot_placements()[-1]
+    direction = swing[1] - live.foot_placements()[-3][1]  # the same foot, a stride on
+    assert math.atan2(direction[1], direction[0]) == pytest.approx(0.2, abs=0.05)
 
 
 def test_a_live_swing_is_steered_once_at_its_toe_off(
