@@ -27,6 +27,7 @@ from biped.pedestrian.steering import (
     decision_model,
     make_pedestrian,
 )
+from biped.pedestrian.yielding import Yielding, time_to_collision
 
 __all__ = [
     "DECISION_MODELS",
@@ -48,9 +49,11 @@ __all__ = [
     "SteeringPedestrian",
     "StepAdapter",
     "WalkerView",
+    "Yielding",
     "closest_approach",
     "decision_model",
     "interaction_force",
     "make_pedestrian",
     "minimal_predicted_distance",
+    "time_to_collision",
 ]

@@ -36,6 +36,11 @@ it needs no sensor):
    side chosen and the robot is again on a collision course, the side is blocked (both
    dodged the same way, Fig. 5 b-3/b-4): the pedestrian re-decides with the same rule, and a
    change of side is counted as a dance.
+5. **Yielding.** At each landing, while it predicts a collision with the robot sooner than
+   :attr:`~PedestrianParameters.yield_time_s` (itself on along its line, the robot on at
+   its velocity), the next step is shorter (:class:`~biped.pedestrian.yielding.Yielding`,
+   the rule every walker shares; logged as a ``"yield"`` decision). Its predictions then
+   use the speed it walks at.
 
 Every random draw comes from the generator passed in, so the same seed gives the same walk.
 """
@@ -51,6 +56,7 @@ import numpy as np
 from biped.gait import GaitParameters
 from biped.pedestrian.names import DECISION_MODELS, DEFAULT_LATENCY_S, DEFAULT_MODEL
 from biped.pedestrian.perception import Perception, RobotSighting
+from biped.pedestrian.yielding import Yielding
 from biped.walk import LiveWalk, Step, Walker
 from common.checks import check_in_range
 from common.motion import closest_approach
@@ -105,6 +111,9 @@ class PedestrianParameters:
             reads too (``mpd`` reacts by its horizon, wherever the robot is).
         latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
             long ago (0: at once, the seed's reading; people: ~0.15 s and more, the default).
+        yield_time_s: Every model's last resort (:class:`~biped.pedestrian.yielding.Yielding`):
+            it shortens its next step while it predicts a collision with the robot sooner
+            than this [s], in [0, 5] (0: never; the seed's hypothesis as first written).
     """
 
     p_comply: float = 0.8
@@ -119,6 +128,7 @@ class PedestrianParameters:
     walk_distance_m: float = 9.0
     model: str = DEFAULT_MODEL
     latency_s: float = DEFAULT_LATENCY_S
+    yield_time_s: float = Yielding.time_s
 
     def __post_init__(self) -> None:
         check_in_range("p_comply", self.p_comply, 0.0, 1.0)
@@ -135,6 +145,12 @@ class PedestrianParameters:
                 f"model must be one of {', '.join(DECISION_MODELS)}, got {self.model!r}"
             )
         check_in_range("latency_s", self.latency_s, 0.0, 1.0, "s")
+        check_in_range("yield_time_s", self.yield_time_s, 0.0, 5.0, "s")
+
+    @property
+    def yielding(self) -> Yielding:
+        """Its last resort before a collision: :attr:`yield_time_s` with the rule's defaults."""
+        return Yielding(time_s=self.yield_time_s)
 
 
 @dataclass(frozen=True)
@@ -142,13 +158,15 @@ class PedestrianDecision:
     """What the pedestrian decided after one landing.
 
     Attributes:
-        time_s: When it was taken: the toe-off after a landing (``"stop"``: the landing) [s].
+        time_s: When it was taken: the toe-off after a landing (``"stop"``, ``"yield"``: the
+            landing) [s].
         on_course: The robot was on a collision course.
         side: The side chosen (−1 right, +1 left, 0 none yet).
         changed: The side changed at this decision (a dance when one was chosen before).
         blocked: The chosen side was blocked by the robot's lateral motion.
-        reason: ``"comply"``, ``"natural"``, ``"prefer"``, ``"keep"``, ``"none"`` or
-            ``"stop"``.
+        reason: ``"comply"``, ``"natural"``, ``"prefer"``, ``"keep"``, ``"none"``,
+            ``"stop"`` or ``"yield"`` (the seed's walker, at a landing: a shorter step before
+            a predicted collision); a steering model's :attr:`~biped.pedestrian.mpd.Intent.reason`.
         cue_mps: The robot's visible lateral speed, positive to the pedestrian's left [m/s].
         offset_m: Predicted lateral offset of the robot at the closest approach, positive to
             the pedestrian's left [m].
@@ -198,6 +216,7 @@ class ReactivePedestrian:
     walk: LiveWalk = field(init=False)
     perception: Perception = field(init=False)
     _last_seen_s: float = field(init=False, default=-math.inf)
+    _speed_factor: float = field(init=False, default=1.0)
 
     def __post_init__(self) -> None:
         self.perception = Perception(self.parameters.latency_s)
@@ -232,7 +251,11 @@ class ReactivePedestrian:
         ends the double support, the side and the shift of that step are decided.
         """
         if self.walk.awaiting_step(time_s):
-            self.walk.plan(self._next_step(time_s), time_s=time_s)
+            step = self._next_step(time_s)
+            longer = [] if step is None else self._longer(step)
+            self.walk.plan(step, time_s=time_s, alternatives=longer)
+            if step is not None:  # the step taken: a shortened one may have been lengthened
+                self._speed_factor = self.walk.steps[-1].length_m / self.gait.step_length_m
         if self.walk.can_steer(time_s):
             shift = self._decide(time_s)
             if shift:
@@ -276,7 +299,7 @@ class ReactivePedestrian:
         here, forward, left = self._frame(now)
         relative = robot.xy - here
         distance = float(np.hypot(*relative))
-        velocity = forward * self.gait.speed_mps
+        velocity = forward * self.gait.speed_mps * self._speed_factor
         horizon = self.parameters.reaction_distance_m / max(self.gait.speed_mps, 0.1)
         t_star, at = closest_approach(relative, robot.velocity - velocity, horizon)
         offset = float(at @ left)
@@ -311,7 +334,29 @@ class ReactivePedestrian:
             on_course, offset = self.predicted_offset(time_s)
             self._record(time_s, on_course, False, False, "stop", self.lateral_cue_mps(), offset, 0)
             return None
-        return Step(gait.step_length_m, gait.step_width_m)
+        factor = self._yield_factor(time_s)
+        if factor < 1.0:
+            # A collision predicted too soon: a shorter step (the side stays its decision's).
+            on_course, offset = self.predicted_offset(time_s)
+            cue = self.lateral_cue_mps(time_s)
+            self._record(time_s, True, False, False, "yield", cue, offset, 0.0, factor)
+        length = gait.step_length_m if factor >= 1.0 else round(factor * gait.step_length_m, 6)
+        return Step(length, gait.step_width_m)
+
+    def _longer(self, step: Step) -> list[Step]:
+        """The alternatives of a step shortened by yielding, up to a full one."""
+        full = self.gait.step_length_m
+        return self.parameters.yielding.longer_steps(step, full, full)
+
+    def _yield_factor(self, time_s: float) -> float:
+        """The fraction of its gait's step it takes next (:class:`Yielding`; 1: a full one)."""
+        percept = self.perception.at(time_s)
+        if percept is None:
+            return 1.0
+        here, _, _ = self._frame(time_s)
+        return self.parameters.yielding.speed_factor(
+            here, self.walk.walking_heading_rad, self.gait.speed_mps, percept.xy, percept.velocity
+        )
 
     def _decide(self, time_s: float) -> float:
         """At a toe-off: the side, and the sideways shift of the swing that starts [m]."""
@@ -357,9 +402,19 @@ class ReactivePedestrian:
         cue: float,
         offset: float,
         shift: float,
+        speed_factor: float = 1.0,
     ) -> None:
         self.decisions.append(
             PedestrianDecision(
-                time_s, on_course, self.side, changed, blocked, reason, cue, offset, shift
+                time_s,
+                on_course,
+                self.side,
+                changed,
+                blocked,
+                reason,
+                cue,
+                offset,
+                shift,
+                speed_factor=speed_factor,
             )
         )

@@ -14,12 +14,15 @@ perceptual latency (:class:`~biped.pedestrian.perception.Perception`); the step 
   toward the heading the model now wants, by at most :attr:`StepAdapter.max_trim_m`.
 
 So the walker turns (its heading follows its path, no crab-walk), slows by shorter steps, and
-comes to rest at its goal.
+comes to rest at its goal. Whatever the model decides, the step is shorter while a collision
+with the robot is predicted too soon (:class:`~biped.pedestrian.yielding.Yielding`, the rule
+every walker shares, the seed's too).
 """
 
 from __future__ import annotations
 
 import copy
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -90,11 +93,22 @@ class StepAdapter:
         check_in_range("min_speed_factor", self.min_speed_factor, 0.3, 1.0)
         check_in_range("swing_quantum_m", self.swing_quantum_m, 1e-6, 0.01, "m")
 
-    def step(self, intent: Intent, heading_rad: float, gait: GaitParameters) -> Step:
-        """The next step toward ``intent`` from walking along ``heading_rad``."""
+    def step(
+        self,
+        intent: Intent,
+        heading_rad: float,
+        gait: GaitParameters,
+        min_speed_factor: float | None = None,
+    ) -> Step:
+        """The next step toward ``intent`` from walking along ``heading_rad``.
+
+        ``min_speed_factor``: the shortest step this once, instead of
+        :attr:`min_speed_factor` (a walker yielding before a collision).
+        """
         turn = _wrap(intent.heading_rad - heading_rad)
         turn = min(max(turn, -self.max_turn_per_step_rad), self.max_turn_per_step_rad)
-        factor = min(max(intent.speed_mps / gait.speed_mps, self.min_speed_factor), 1.0)
+        shortest = self.min_speed_factor if min_speed_factor is None else min_speed_factor
+        factor = min(max(intent.speed_mps / gait.speed_mps, shortest), 1.0)
         quantum = self.length_quantum_m
         length = round(factor * gait.step_length_m / quantum) * quantum
         return Step(round(length, 6), gait.step_width_m, heading_change_rad=turn)
@@ -173,7 +187,8 @@ class SteeringPedestrian:
     def configuration(self, time_s: float) -> np.ndarray:
         """The whole-body configuration at ``time_s``: deciding first at a landing or a toe-off."""
         if self.walk.awaiting_step(time_s):
-            self.walk.plan(self._next_step(time_s), time_s=time_s)
+            step, longer = self._next_step(time_s)
+            self.walk.plan(step, time_s=time_s, alternatives=longer)
         if self.walk.can_steer(time_s):
             trim = self._trim(time_s)
             if trim:
@@ -198,19 +213,41 @@ class SteeringPedestrian:
             lead_s,
         )
 
-    def _next_step(self, time_s: float) -> Step | None:
-        """At a landing: the step toward the model's intent, or ``None`` at the goal."""
+    def _next_step(self, time_s: float) -> tuple[Step | None, list[Step]]:
+        """At a landing: the step toward the model's intent, and its alternatives.
+
+        The step is ``None`` at the goal; the alternatives, where yielding shortened it, are
+        longer ones (:meth:`~biped.walk.LiveWalk.plan`).
+        """
         gait = self.gait
         me = self.view(time_s, lead_s=gait.period_s / 2)  # the step carries it from toe-off
         if float(np.hypot(*(self.goal_xy - me.xy))) < gait.step_length_m:
             self._record(time_s, Intent(me.heading_rad, 0.0, "stop"), None, 0.0, None)
-            return None
+            return None, []
         assert self.model is not None
         percept = self.perception.at(time_s)
-        intent = self.model.decide(me, percept)
-        step = self.adapter.step(intent, me.heading_rad, gait)
+        decided = self.model.decide(me, percept)
+        intent = self._yield(me, decided, percept)
+        if intent is decided:
+            step, longer = self.adapter.step(intent, me.heading_rad, gait), []
+        else:
+            yielding = self.parameters.yielding
+            step = self.adapter.step(intent, me.heading_rad, gait, yielding.min_speed_factor)
+            unhurried = self.adapter.step(decided, me.heading_rad, gait)
+            longer = yielding.longer_steps(step, unhurried.length_m, gait.step_length_m)
         self._record(time_s, intent, percept, 0.0, step)
-        return step
+        return step, longer
+
+    def _yield(self, me: WalkerView, intent: Intent, percept: Percept | None) -> Intent:
+        """``intent``, slower while a collision with the robot is predicted too soon."""
+        if percept is None:
+            return intent
+        factor = self.parameters.yielding.speed_factor(
+            me.xy, intent.heading_rad, intent.speed_mps, percept.xy, percept.velocity
+        )
+        if factor >= 1.0:
+            return intent
+        return dataclasses.replace(intent, speed_mps=factor * intent.speed_mps, adapting=True)
 
     def _trim(self, time_s: float) -> float:
         """At a toe-off: the sideways trim of the landing toward the model's intent now [m]."""

@@ -77,7 +77,9 @@ def test_the_plan_changes_only_after_landings_at_toe_off(
         # Rolling towards the walker and turning left (+y), from t0 on.
         return np.array([0.3 * (t - t0), 0.0]), np.array([0.3, 0.0]), 0.6
 
-    parameters = PedestrianParameters(p_comply=1.0, p_right=1.0)  # calm: its right; moved: left
+    # Calm: its right; moved: left. Without yielding, which shortens a step at a landing
+    # (tested in test_steering.py), every decision that depends on the robot is a toe-off's.
+    parameters = PedestrianParameters(p_comply=1.0, p_right=1.0, yield_time_s=0.0)
     _, q_calm = _walk(human, swing_cache, _standing, parameters)
     moved, q_moved = _walk(human, swing_cache, swerving, parameters)
     toe_offs = [e.time_s for e in moved.walk.events if e.kind == "toe_off"]
@@ -88,13 +90,14 @@ def test_the_plan_changes_only_after_landings_at_toe_off(
     # swing under way when it moved, and the double support after it, are not changed.
     assert q_calm[:same].tobytes() == q_moved[:same].tobytes()
     assert not np.allclose(q_calm[same + 20 :], q_moved[same + 20 :])
-    # Every decision is taken at the first scan at or after a toe-off (a stop: a landing).
+    # Every decision is taken at the first scan at or after a toe-off (a stop or a shorter
+    # step: at a landing).
     for decision in moved.decisions:
-        moments = strikes if decision.reason == "stop" else toe_offs
+        moments = strikes if decision.reason in ("stop", "yield") else toe_offs
         gaps = [decision.time_s - m for m in moments if decision.time_s >= m - 1e-9]
         assert gaps and min(gaps) < DT + 1e-9, decision
     # Each toe-off after a landing has its decision, and no more.
-    decided = [d for d in moved.decisions if d.reason != "stop"]
+    decided = [d for d in moved.decisions if d.reason not in ("stop", "yield")]
     assert len(decided) == len([m for m in toe_offs if m < 3.0 - DT])
 
 

@@ -21,9 +21,11 @@ from biped.pedestrian import (
     SteeringPedestrian,
     StepAdapter,
     WalkerView,
+    Yielding,
     closest_approach,
     make_pedestrian,
     minimal_predicted_distance,
+    time_to_collision,
 )
 from biped.pedestrian.reactive import ReactivePedestrian
 from biped.swing import SwingCache
@@ -440,3 +442,121 @@ def test_the_social_force_walker_turns_away_and_slows_for_a_robot_ahead() -> Non
     assert intent.heading_rad < 0.0 and intent.speed_mps < SPEED
     far = model.decide(_me(), _robot((30.0, 0.0), (0.0, 0.0)))
     assert far.reason == "passed" and far.heading_rad == 0.0 and far.speed_mps == SPEED
+
+
+# --- Yielding: every model's last resort --------------------------------------------------------
+
+
+def _first_touch_sampled(r: np.ndarray, w: np.ndarray, contact_m: float) -> float:
+    """The first time |r + w t| <= R on a fine grid over 20 s (inf: none): the reference."""
+    t = np.arange(0.0, 20.0, 1e-4)
+    inside = np.hypot(*(r[:, None] + w[:, None] * t)) <= contact_m
+    return float(t[np.argmax(inside)]) if inside.any() else math.inf
+
+
+def test_time_to_collision_is_the_first_touch_of_the_two_discs() -> None:
+    # Hand computations: 5 m apart closing at 2 m/s, touching at 1 m: t = 2 s.
+    assert time_to_collision(np.array([5.0, 0.0]), np.array([-2.0, 0.0]), 1.0) == 2.0
+    assert time_to_collision(np.array([0.5, 0.0]), np.array([3.0, 0.0]), 1.0) == 0.0  # touching
+    assert time_to_collision(np.array([5.0, 2.0]), np.array([-2.0, 0.0]), 1.0) == math.inf
+    assert time_to_collision(np.array([5.0, 0.0]), np.array([2.0, 0.0]), 1.0) == math.inf
+    assert time_to_collision(np.array([5.0, 0.0]), np.zeros(2), 1.0) == math.inf
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        r, w = rng.uniform(-5.0, 5.0, 2), rng.uniform(-2.0, 2.0, 2)
+        expected = _first_touch_sampled(r, w, 0.75)
+        got = time_to_collision(r, w, 0.75)
+        if math.isinf(expected):
+            assert math.isinf(got) or got > 19.99
+        else:
+            assert got == pytest.approx(expected, abs=2e-4)
+
+
+def test_yielding_slows_just_enough_to_keep_the_time_to_collision() -> None:
+    rule = Yielding(time_s=2.0, contact_m=0.75, min_speed_factor=0.5, speed_quantum=0.1)
+    me, speed = np.zeros(2), 1.3
+
+    def factor(robot_xy: tuple[float, float], robot_v: tuple[float, float]) -> float:
+        return rule.speed_factor(me, 0.0, speed, np.array(robot_xy), np.array(robot_v))
+
+    # Head-on, the robot coming at 0.5 m/s: the time to touch is (d - 0.75) / (0.5 + 1.3 f).
+    assert factor((5.0, 0.0), (-0.5, 0.0)) == 1.0  # 2.36 s at full speed
+    assert factor((4.0, 0.0), (-0.5, 0.0)) == pytest.approx(0.8)  # f <= 0.865
+    assert factor((3.0, 0.0), (-0.5, 0.0)) == 0.5  # none of its steps keeps 2 s: the shortest
+    assert factor((4.0, 1.0), (-0.5, 0.0)) == 1.0  # passing 1 m aside: no collision
+    # A robot crossing its path from the left, 2.5 m ahead and 2.5 m aside at 1 m/s: at full
+    # speed they would touch in 1.8 s; the walker takes the fastest of its steps that puts it
+    # 2 s off, and no faster one does.
+    crossing = factor((2.5, 2.5), (0.0, -1.0))
+    assert 0.5 < crossing < 1.0
+    for f, later in ((crossing, True), (crossing + 0.1, False)):
+        own = f * speed * np.array([1.0, 0.0])
+        ttc = time_to_collision(np.array([2.5, 2.5]), np.array([0.0, -1.0]) - own, 0.75)
+        assert (ttc >= 2.0) == later
+    assert Yielding(time_s=0.0).speed_factor(me, 0.0, speed, np.ones(2), -np.ones(2)) == 1.0
+    with pytest.raises(ValueError, match="contact_m"):
+        Yielding(contact_m=0.0)
+
+
+class _Straight:
+    """A decision model that never avoids: its goal's heading at its preferred speed."""
+
+    name = "straight"
+
+    def decide(self, me: WalkerView, robot: Percept | None) -> Intent:
+        return Intent(me.goal_heading_rad, me.preferred_speed_mps, "goal")
+
+
+@pytest.mark.parametrize("model", ["seed", "steering"])
+def test_every_walker_shortens_its_steps_before_a_robot_that_drives_through(
+    human: HumanModel, swing_cache: SwingCache, model: str
+) -> None:
+    # The seed's walker, and a steering walker whose decision model never avoids: the rule
+    # is the execution's, whatever decides.
+    lengths = {}
+    for yield_time in (0.0, 2.0):
+        walker = Walker(human, GaitParameters.normal(1.75, SPEED), cache=swing_cache)
+        parameters = PedestrianParameters(
+            model="seed" if model == "seed" else "mpd",
+            p_right=1.0,
+            p_comply=0.0,
+            reaction_distance_m=0.5,  # the seed's walker: no dodge before they touch
+            yield_time_s=yield_time,
+        )
+        rng, start = np.random.default_rng(1), (5.0, 0.0)
+        pedestrian: ReactivePedestrian | SteeringPedestrian = (
+            ReactivePedestrian(walker, parameters, rng, origin_xy=start, heading_rad=math.pi)
+            if model == "seed"
+            else SteeringPedestrian(
+                walker, parameters, rng, start, heading_rad=math.pi, model=_Straight()
+            )
+        )
+        for k in range(round(2.5 / DT)):
+            t = k * DT
+            # From the origin toward the walker along +x at 0.5 m/s, never turning.
+            pedestrian.see(_sighting(t, (0.5 * t, 0.0), (0.5, 0.0)))
+            pedestrian.configuration(t)
+        lengths[yield_time] = [step.length_m for step in pedestrian.walk.steps[1:]]
+    full = walker.gait.step_length_m
+    assert lengths[0.0] == pytest.approx([full] * len(lengths[0.0]), abs=0.006)
+    assert min(lengths[2.0]) < full - 0.1, lengths
+    slowest = Yielding().min_speed_factor * full
+    assert min(lengths[2.0]) >= slowest - 0.006  # never slower than its slowest step
+    # Slower the nearer the robot: the steps shorten one after another.
+    assert all(b <= a + 1e-9 for a, b in zip(lengths[2.0], lengths[2.0][1:], strict=False))
+
+
+def test_a_walker_off_any_collision_course_is_never_slowed(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
+    walker = Walker(human, GaitParameters.normal(1.75, SPEED), cache=swing_cache)
+    parameters = PedestrianParameters(model="seed", latency_s=0.0)
+    pedestrian = ReactivePedestrian(
+        walker, parameters, np.random.default_rng(1), origin_xy=(5.0, 0.0), heading_rad=math.pi
+    )
+    for k in range(round(3.0 / DT)):
+        t = k * DT
+        pedestrian.see(_sighting(t, (0.5 * t, 3.0), (0.5, 0.0)))  # a parallel lane 3 m aside
+        pedestrian.configuration(t)
+    assert all(s.length_m == walker.gait.step_length_m for s in pedestrian.walk.steps[1:])
+    assert not any(d.reason == "yield" for d in pedestrian.decisions)
