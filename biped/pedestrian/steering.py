@@ -239,21 +239,24 @@ class SteeringPedestrian:
         return step, longer
 
     def _yield(self, me: WalkerView, intent: Intent, percept: Percept | None) -> Intent:
-        """``intent``, slower while a collision with the robot is predicted too soon."""
+        """``intent``, turned and slowed while a collision with the robot is predicted too soon."""
         if percept is None:
             return intent
-        factor = self.parameters.yielding.speed_factor(
-            me.xy, intent.heading_rad, intent.speed_mps, percept.xy, percept.velocity
+        heading, factor = self.parameters.yielding.velocity(
+            me.xy, intent.heading_rad, intent.speed_mps, percept.xy, percept.velocity, intent.side
         )
-        if factor >= 1.0:
+        if factor >= 1.0 and heading == intent.heading_rad:
             return intent
-        return dataclasses.replace(intent, speed_mps=factor * intent.speed_mps, adapting=True)
+        return dataclasses.replace(
+            intent, heading_rad=heading, speed_mps=factor * intent.speed_mps, adapting=True
+        )
 
     def _trim(self, time_s: float) -> float:
         """At a toe-off: the sideways trim of the landing toward the model's intent now [m]."""
         assert self.model is not None
         percept = self.perception.at(time_s)
-        intent = self.model.decide(self.view(time_s), percept)
+        me = self.view(time_s)
+        intent = self._yield(me, self.model.decide(me, percept), percept)
         trim = self.adapter.trim(
             intent, self.walk.walking_heading_rad, self.walk.steps[-1].length_m
         )

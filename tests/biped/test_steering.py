@@ -498,6 +498,34 @@ def test_yielding_slows_just_enough_to_keep_the_time_to_collision() -> None:
         Yielding(contact_m=0.0)
 
 
+def test_a_steering_walker_yields_by_the_least_turn_and_slowing_that_keeps_the_time() -> None:
+    rule = Yielding(time_s=3.0, contact_m=0.75)
+    me, speed = np.zeros(2), 1.3
+
+    def velocity(robot_xy: tuple[float, float], side: int = 0) -> tuple[float, float]:
+        return rule.velocity(me, 0.0, speed, np.array(robot_xy), np.array([-0.5, 0.0]), side)
+
+    assert velocity((8.0, 0.0)) == (0.0, 1.0)  # 4.2 s to collision: its intent as it is
+    heading, factor = velocity((4.0, 0.3))  # the robot a little to its left: it turns right
+    assert heading < 0.0
+    # The choice keeps the time, and no cheaper one does (the cost of turn and slowing).
+    own = factor * speed * np.array([math.cos(heading), math.sin(heading)])
+    relative, robot_v = np.array([4.0, 0.3]), np.array([-0.5, 0.0])
+    assert time_to_collision(relative, robot_v - own, 0.75) >= 3.0
+    cost = (heading / rule.max_turn_rad) ** 2 + ((1 - factor) / 0.7) ** 2
+    for turn in np.radians(np.arange(-60.0, 61.0, 5.0)):
+        for f in np.arange(1.0, 0.29, -0.1):
+            v = f * speed * np.array([math.cos(turn), math.sin(turn)])
+            if time_to_collision(relative, robot_v - v, 0.75) >= 3.0:
+                assert (turn / rule.max_turn_rad) ** 2 + ((1 - f) / 0.7) ** 2 >= cost - 1e-9
+    # Dead ahead, the tie goes to the side its decision model took.
+    assert velocity((4.0, 0.0), side=1)[0] > 0.0 and velocity((4.0, 0.0), side=-1)[0] < 0.0
+    # Touching already: nothing keeps 3 s; it takes what puts the collision off longest.
+    heading, factor = velocity((0.6, 0.0))
+    assert abs(heading) == pytest.approx(rule.max_turn_rad) and factor == rule.min_speed_factor
+    assert Yielding(time_s=0.0).velocity(me, 0.3, speed, np.ones(2), -np.ones(2)) == (0.3, 1.0)
+
+
 class _Straight:
     """A decision model that never avoids: its goal's heading at its preferred speed."""
 
@@ -507,43 +535,68 @@ class _Straight:
         return Intent(me.goal_heading_rad, me.preferred_speed_mps, "goal")
 
 
-@pytest.mark.parametrize("model", ["seed", "steering"])
-def test_every_walker_shortens_its_steps_before_a_robot_that_drives_through(
-    human: HumanModel, swing_cache: SwingCache, model: str
+def _through(
+    human: HumanModel, cache: SwingCache, model: str, yield_time_s: float, duration_s: float
+) -> tuple[ReactivePedestrian | SteeringPedestrian, float]:
+    """A walker 5 m ahead of a robot that drives at it, and its pelvis' least distance to it.
+
+    The robot drives along +x at 0.5 m/s from the origin, never turning; the distance is to
+    its centre [m].
+    """
+    walker = Walker(human, GaitParameters.normal(1.75, SPEED), cache=cache)
+    parameters = PedestrianParameters(
+        model="seed" if model == "seed" else "mpd",
+        p_right=1.0,
+        p_comply=0.0,
+        reaction_distance_m=0.5,  # the seed's walker: no dodge before they touch
+        yield_time_s=yield_time_s,
+    )
+    rng, start = np.random.default_rng(1), (5.0, 0.0)
+    pedestrian: ReactivePedestrian | SteeringPedestrian = (
+        ReactivePedestrian(walker, parameters, rng, origin_xy=start, heading_rad=math.pi)
+        if model == "seed"
+        else SteeringPedestrian(
+            walker, parameters, rng, start, heading_rad=math.pi, model=_Straight()
+        )
+    )
+    nearest = math.inf
+    for k in range(round(duration_s / DT)):
+        t = k * DT
+        pedestrian.see(_sighting(t, (0.5 * t, 0.0), (0.5, 0.0)))
+        q = pedestrian.configuration(t)
+        nearest = min(nearest, math.hypot(q[0] - 0.5 * t, q[1]))
+    return pedestrian, nearest
+
+
+def test_the_seeds_walker_shortens_its_steps_before_a_robot_that_drives_through(
+    human: HumanModel, swing_cache: SwingCache
 ) -> None:
-    # The seed's walker, and a steering walker whose decision model never avoids: the rule
-    # is the execution's, whatever decides.
+    # It keeps its heading (it dodges by shifting its line, here not at all): it slows.
     lengths = {}
     for yield_time in (0.0, 2.0):
-        walker = Walker(human, GaitParameters.normal(1.75, SPEED), cache=swing_cache)
-        parameters = PedestrianParameters(
-            model="seed" if model == "seed" else "mpd",
-            p_right=1.0,
-            p_comply=0.0,
-            reaction_distance_m=0.5,  # the seed's walker: no dodge before they touch
-            yield_time_s=yield_time,
-        )
-        rng, start = np.random.default_rng(1), (5.0, 0.0)
-        pedestrian: ReactivePedestrian | SteeringPedestrian = (
-            ReactivePedestrian(walker, parameters, rng, origin_xy=start, heading_rad=math.pi)
-            if model == "seed"
-            else SteeringPedestrian(
-                walker, parameters, rng, start, heading_rad=math.pi, model=_Straight()
-            )
-        )
-        for k in range(round(2.5 / DT)):
-            t = k * DT
-            # From the origin toward the walker along +x at 0.5 m/s, never turning.
-            pedestrian.see(_sighting(t, (0.5 * t, 0.0), (0.5, 0.0)))
-            pedestrian.configuration(t)
+        pedestrian, _ = _through(human, swing_cache, "seed", yield_time, 2.5)
         lengths[yield_time] = [step.length_m for step in pedestrian.walk.steps[1:]]
-    full = walker.gait.step_length_m
+    full = pedestrian.gait.step_length_m
     assert lengths[0.0] == pytest.approx([full] * len(lengths[0.0]), abs=0.006)
     assert min(lengths[2.0]) < full - 0.1, lengths
     slowest = Yielding().min_speed_factor * full
     assert min(lengths[2.0]) >= slowest - 0.006  # never slower than its slowest step
     # Slower the nearer the robot: the steps shorten one after another.
     assert all(b <= a + 1e-9 for a, b in zip(lengths[2.0], lengths[2.0][1:], strict=False))
+
+
+def test_a_steering_walker_whose_model_never_avoids_gets_out_of_the_robots_way(
+    human: HumanModel, swing_cache: SwingCache
+) -> None:
+    # The rule is the execution's, whatever decides: here a model that walks straight on.
+    pedestrian, nearest = _through(human, swing_cache, "steering", 0.0, 4.0)
+    assert nearest < 0.2  # it walks through the robot
+    pedestrian, nearest = _through(human, swing_cache, "steering", 3.0, 4.0)
+    assert nearest > Yielding().contact_m - 0.25
+    turned = [s.heading_change_rad for s in pedestrian.walk.steps[1:]]
+    assert max(abs(t) for t in turned) > math.radians(5.0)
+    # Turned a step ahead as people steer, within the adapter's turn a step.
+    assert all(abs(t) <= StepAdapter().max_turn_per_step_rad + 1e-12 for t in turned)
 
 
 def test_a_walker_off_any_collision_course_is_never_slowed(

@@ -37,6 +37,7 @@ import numpy as np
 
 from biped import SwingCache
 from biped.pedestrian import DECISION_MODELS
+from biped.pedestrian.yielding import time_to_collision
 from common.checks import check_in_range, check_integer
 from control.controller import Command, Controller, Situation
 from validation.parallel import map_jobs
@@ -225,9 +226,21 @@ def measure_run(record: object) -> dict[str, object]:
     ]
     pedestrian = record.scenario.pedestrian
     # The cue: a conflict the walker can see (``mpd`` sees the robot anywhere; the others
-    # within their reaction distance).
+    # within their reaction distance, or where their yielding acts: a collision predicted
+    # within its time, wherever the robot is).
     reach = math.inf if pedestrian.model == "mpd" else pedestrian.reaction_distance_m
-    conflict = (mpd < 1.1) & (distance < reach)
+    rule = pedestrian.yielding
+    # As the walker predicts it: along its way at its gait's speed (the start's heading when
+    # it stands).
+    speed_now = np.hypot(*velocity.T)[:, None]
+    way = np.where(speed_now > 0.05, velocity / np.maximum(speed_now, 1e-9), forward)
+    imminent = np.array(
+        [
+            time_to_collision(r, w, rule.contact_m) < rule.time_s
+            for r, w in zip(relative, robot_velocity - walker_speed * way, strict=True)
+        ]
+    )
+    conflict = ((mpd < 1.1) & (distance < reach)) | imminent
     cue = float(time[np.argmax(conflict)]) if conflict.any() else math.nan
     reaction = reacted[0].time_s if reacted else math.nan
     robot_left = float(relative[crossing] @ left)
