@@ -112,8 +112,9 @@ class PedestrianParameters:
         latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
             long ago (0: at once, the seed's reading; people: ~0.15 s and more, the default).
         yield_time_s: Every model's last resort (:class:`~biped.pedestrian.yielding.Yielding`):
-            it shortens its next step while it predicts a collision with the robot sooner
-            than this [s], in [0, 5] (0: never; the seed's hypothesis as first written).
+            it gives way — the seed's walker by a shorter step, a steering one by a turn or a
+            shorter step — while it predicts a collision with the robot sooner than this [s],
+            in [0, 5] (0: never; the walks of the versions before).
     """
 
     p_comply: float = 0.8

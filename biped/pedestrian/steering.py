@@ -14,9 +14,9 @@ perceptual latency (:class:`~biped.pedestrian.perception.Perception`); the step 
   toward the heading the model now wants, by at most :attr:`StepAdapter.max_trim_m`.
 
 So the walker turns (its heading follows its path, no crab-walk), slows by shorter steps, and
-comes to rest at its goal. Whatever the model decides, the step is shorter while a collision
-with the robot is predicted too soon (:class:`~biped.pedestrian.yielding.Yielding`, the rule
-every walker shares, the seed's too).
+comes to rest at its goal. Whatever the model decides, the step turns away or shortens while
+a collision with the robot is predicted too soon (:class:`~biped.pedestrian.yielding.Yielding`,
+the rule every walker shares, the seed's too).
 """
 
 from __future__ import annotations
