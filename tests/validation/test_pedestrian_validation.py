@@ -152,9 +152,16 @@ def test_pedlab_report_pedestrian_writes_the_table_and_refuses_unknown_models(
         capture_output=True, text=True, timeout=900,
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
-    assert {"runs.parquet", "targets.json", "table.md", "mpd.png", "paths.png", "report.html"} <= {
-        p.name for p in out.iterdir()
-    }
-    targets = json.loads((out / "targets.json").read_text())["targets"]["social-force"]
+    written = {p.name for p in out.iterdir()}
+    assert {"runs.parquet", "targets.json", "table.md", "mpd.png", "paths.png", "report.html"} <= (
+        written
+    )
+    assert {"pairs.parquet", "pairs.png"} <= written  # the walker–walker runs
+    document = json.loads((out / "targets.json").read_text())
+    targets = document["targets"]["social-force"]
     assert [t["name"] for t in targets] == [f"V{k}" for k in range(1, 9)]
-    assert "| V1 " in (out / "table.md").read_text()
+    between = document["between_walkers"]["social-force"]
+    assert [t["name"] for t in between] == ["V1", "V2", "V3", "V6", "roles"]
+    table = (out / "table.md").read_text()
+    assert "| V1 " in table and "Between walkers (not counted)" in table
+    assert "Between walkers" in (out / "report.html").read_text()

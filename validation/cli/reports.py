@@ -39,7 +39,10 @@ def _add_report(commands: Any) -> None:
         "the plots (PNG) and metrics.json to the output folder. report gait: walk the subject "
         "at several speeds and heights and compare its hip, knee and ankle angles over the "
         "cycle, its events and toe clearance with normative data (Schwartz et al. 2008), with "
-        "what the laser's plane cuts of a leg through the cycle.",
+        "what the laser's plane cuts of a leg through the cycle. report pedestrian: walk each "
+        "decision model through the scenarios of the targets V1-V8 against a robot that does "
+        "not react, and pairs of walkers that see each other (head-on, crossing), and write "
+        "table.md, targets.json, runs.parquet, pairs.parquet, the plots and report.html.",
     )
     report.add_argument("what", choices=["estimator", "gait", "pedestrian"], help="which report")
     report.add_argument(
@@ -432,7 +435,7 @@ def _run_dataset(args: argparse.Namespace) -> int:
 def _run_pedestrian_report(args: argparse.Namespace) -> int:
     from biped.pedestrian.names import DECISION_MODELS
     from biped.swing import default_cache_folder
-    from validation.compare.pedestrian import run_pedestrian_validation
+    from validation.compare.pedestrian import run_pair_validation, run_pedestrian_validation
     from validation.progress import ProgressBar
     from validation.reports.pedestrian import format_targets, write_pedestrian_report
 
@@ -458,7 +461,16 @@ def _run_pedestrian_report(args: argparse.Namespace) -> int:
             cache_dir=str(default_cache_folder()),
             progress=ProgressBar(),
         )
-        targets = write_pedestrian_report(args.output, rows, settings=settings)
+        pairs = run_pair_validation(
+            models,
+            runs=args.trials,
+            seed=args.seed,
+            latency_s=args.latency,
+            workers=args.workers,
+            cache_dir=str(default_cache_folder()),
+            progress=ProgressBar(),
+        )
+        targets = write_pedestrian_report(args.output, rows, settings=settings, pairs=pairs)
         append_run_record(args.output, args, workers=args.workers)
     print(format_targets(targets), end="")
     written = sorted(p.name for p in args.output.iterdir() if p.is_file())

@@ -19,9 +19,10 @@ turns the runs into the targets of DESIGN.md "Pedestrian realism":
 - V8 more hesitation with the side undetermined than with a clear one (Honma et al. 2015): a
   run hesitates when the walker reverses its side or slows a step before taking one.
 
-What is not measured here: walker–walker encounters (the lab's walkers perceive the robot,
-not each other), so V1-V3 and V8 are measured against the robot, the role the studies'
-second walker played.
+V1-V3 and V8 are measured against the robot, the role the studies' second walker played;
+:func:`run_pair_validation` measures V1-V3, V6 and the roles of a crossing between two
+walkers that see each other (:mod:`validation.run.pair`), as the studies did —
+:func:`pair_targets`, not counted with V1-V8.
 """
 
 from __future__ import annotations
@@ -46,10 +47,13 @@ from validation.run.scenario import Scenario, sample_scenario, scenario
 
 __all__ = [
     "MPD_GRID_S",
+    "PAIR_SCENARIOS",
     "PEDESTRIAN_SCENARIOS",
     "Standing",
     "measure_run",
+    "pair_targets",
     "pedestrian_targets",
+    "run_pair_validation",
     "run_pedestrian_validation",
 ]
 
@@ -505,6 +509,227 @@ def pedestrian_targets(rows: list[dict[str, object]], latency_s: float) -> dict[
                 f"({rate_sure:.0%})",
                 "more when undetermined (Honma et al. 2015)",
                 rate_unsure > rate_sure,
+            )
+        )
+        out[model] = targets
+    return out
+
+
+# --- Between walkers -----------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class PairScenario:
+    """Two walkers' encounter: where the second starts relative to the first.
+
+    The first walker starts at the origin heading +x; the second at ``start`` (x, y,
+    heading), its lateral start moved by ``offsets_m`` (uniform, either side, across its
+    heading) and along its heading by up to ``along_m`` (uniform, either way).
+    """
+
+    start: tuple[float, float, float]
+    offsets_m: tuple[float, float]
+    along_m: float
+    description: str
+
+
+PAIR_SCENARIOS: dict[str, PairScenario] = {
+    "walkers-head-on": PairScenario(
+        (8.0, 0.0, math.pi),
+        (0.0, 0.1),
+        0.0,
+        "two walkers head-on, 8 m apart, the side undetermined (within 0.1 m of each other's "
+        "line): V1-V3, V6 between people (Olivier et al. 2012, Knorr et al. 2016)",
+    ),
+    "walkers-crossing": PairScenario(
+        (4.0, -4.0, math.pi / 2),
+        (0.0, 0.0),
+        0.6,
+        "two walkers crossing at 90°, each 4 m from the crossing (±0.6 m): the roles, the one "
+        "passing second contributes more (Olivier et al. 2013)",
+    ),
+}
+"""The walker–walker scenarios, by name."""
+
+
+def sample_pairs(
+    runs: int, seed: int, models: Sequence[str], latency_s: float
+) -> list[tuple[object, ...]]:
+    """The pair runs: (model, scenario, run, walker values ×2, starts, run seed).
+
+    Both walkers sampled as the robot scenarios' are (:func:`~validation.run.scenario.
+    sample_scenario`), the same for every model (common random numbers).
+    """
+    jobs: list[tuple[object, ...]] = []
+    base = scenario("head-on")
+    for s_index, (name, setup) in enumerate(PAIR_SCENARIOS.items()):
+        children = np.random.SeedSequence([seed, 100 + s_index]).spawn(runs)
+        for k, child in enumerate(children):
+            rng = np.random.default_rng(child)
+            walkers = [sample_scenario(rng, base=base) for _ in range(2)]
+            low, high = setup.offsets_m
+            offset = float(rng.uniform(low, high)) * (1.0 if rng.random() < 0.5 else -1.0)
+            along = float(rng.uniform(-setup.along_m, setup.along_m))
+            x, y, heading = setup.start
+            forward = np.array([math.cos(heading), math.sin(heading)])
+            left = np.array([-forward[1], forward[0]])
+            where = np.array([x, y]) + offset * left - along * forward
+            starts = ((0.0, 0.0, 0.0), (float(where[0]), float(where[1]), heading))
+            run_seed = int(rng.integers(0, 2**31 - 1))
+            for model in models:
+                values = [
+                    dataclasses.replace(
+                        w,
+                        pedestrian=dataclasses.replace(
+                            w.pedestrian, model=model, latency_s=latency_s
+                        ),
+                    ).to_dict()
+                    for w in walkers
+                ]
+                jobs.append((model, name, k, values[0], values[1], starts, run_seed))
+    return jobs
+
+
+def _run_pair(job: tuple[object, ...]) -> dict[str, object]:
+    """One pair run's measures (module level, so that it pickles for the workers)."""
+    from validation.run.pair import measure_pair, run_pair
+
+    model, name, index, first, second, starts, run_seed, cache_dir = job
+    cache = _CACHES.setdefault(str(cache_dir or ""), SwingCache(cast("str | None", cache_dir)))
+    walkers = (
+        Scenario.from_dict(cast(dict, first)),
+        Scenario.from_dict(cast(dict, second)),
+    )
+    record = run_pair(walkers, cast(tuple, starts), seed=cast(int, run_seed), cache=cache)
+    row = measure_pair(record)
+    row.update(model=model, scenario=name, run=index, seed=run_seed)
+    return row
+
+
+def run_pair_validation(
+    models: Sequence[str] = DECISION_MODELS,
+    *,
+    runs: int = 20,
+    seed: int = 0,
+    latency_s: float = 0.15,
+    workers: int = 1,
+    cache_dir: str | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> list[dict[str, object]]:
+    """Every model through the walker–walker scenarios, ``runs`` pairs each.
+
+    Both walkers of a pair run the same model.
+
+    Returns:
+        One row per run (:func:`~validation.run.pair.measure_pair`'s measures with its
+        model, scenario, run index and seed), by (model, scenario, run).
+
+    Raises:
+        ValueError: As :func:`run_pedestrian_validation`.
+    """
+    unknown = sorted(set(models) - set(DECISION_MODELS))
+    if unknown or not models:
+        raise ValueError(
+            f"models must be some of {', '.join(DECISION_MODELS)}, got {', '.join(models)}"
+        )
+    check_integer("runs", runs, 1, 10_000)
+    check_in_range("latency", latency_s, 0.0, 1.0, "s")
+    jobs = [(*job, cache_dir) for job in sample_pairs(runs, seed, models, latency_s)]
+    rows: dict[int, dict[str, object]] = {}
+    if progress is not None:
+        progress("pair", 0, len(jobs))
+    for count, (k, row) in enumerate(map_jobs(_run_pair, jobs, workers=workers), start=1):
+        rows[k] = row
+        if progress is not None:
+            progress("pair", count, len(jobs))
+    order = {name: i for i, name in enumerate(PAIR_SCENARIOS)}
+    ranked = {name: i for i, name in enumerate(models)}
+    return sorted(
+        rows.values(),
+        key=lambda r: (ranked[str(r["model"])], order[str(r["scenario"])], _num(r, "run")),
+    )
+
+
+def pair_targets(rows: list[dict[str, object]]) -> dict[str, list[Target]]:
+    """The targets between walkers per model, from :func:`run_pair_validation`'s rows.
+
+    Not counted with V1-V8 (the default model is chosen on those): the same studies'
+    findings, in the setting they were measured in.
+    """
+    out: dict[str, list[Target]] = {}
+    for model in dict.fromkeys(str(r["model"]) for r in rows):
+        head_on = [r for r in rows if r["model"] == model and r["scenario"] == "walkers-head-on"]
+        crossing = [r for r in rows if r["model"] == model and r["scenario"] == "walkers-crossing"]
+        both = head_on + crossing
+        targets = []
+        gaps = [
+            _num(r, "mpd_cross_m") - _num(r, "mpd_before_m")
+            for r in head_on
+            if math.isfinite(_num(r, "mpd_before_m"))
+        ]
+        flat = sum(1 for g in gaps if abs(g) <= 0.1)
+        targets.append(
+            Target(
+                "V1",
+                "between walkers, head-on: MPD at the onset and the crossing (medians); "
+                "its plateau 1 s before the crossing",
+                f"MPD {_median(head_on, 'mpd_onset_m'):.2f} m at the onset, "
+                f"{_median(head_on, 'mpd_cross_m'):.2f} m at the crossing; plateau in "
+                f"{flat}/{len(gaps)}",
+                "adaptation below ~1 m, plateau before the crossing (Olivier et al. 2012)",
+                flat >= 0.8 * max(len(gaps), 1) and _median(head_on, "mpd_onset_m") < 1.0,
+            )
+        )
+        reversed_ = sum(
+            1 for r in head_on if _num(r, "reversals_0") > 0 or _num(r, "reversals_1") > 0
+        )
+        targets.append(
+            Target(
+                "V2",
+                "between walkers, head-on: passes where either walker reversed its side",
+                f"{reversed_}/{len(head_on)} ({reversed_ / max(len(head_on), 1):.0%})",
+                "≤ 10 % (Knorr et al. 2016)",
+                reversed_ <= 0.1 * len(head_on),
+            )
+        )
+        right, n = _share(head_on, "passed_right")
+        low, high = clopper_pearson(right, n)
+        targets.append(
+            Target(
+                "V3",
+                "between walkers, head-on: passed to the right (an input: p_right 0.3-0.7)",
+                f"{right}/{n} ({right / max(n, 1):.0%}, 95 % CI {low:.0%}-{high:.0%})",
+                "~70 % right between people (Xiao et al. 2019)",
+                None,
+            )
+        )
+        contacts = sum(1 for r in both if r["contact"])
+        _, upper = clopper_pearson(contacts, len(both))
+        closest = _median(both, "min_distance_m")
+        targets.append(
+            Target(
+                "V6",
+                "between walkers: contacts (pelvises within 0.45 m); closest approach (median)",
+                f"{contacts}/{len(both)} (upper 95 % bound {upper:.0%}); {closest:.2f} m",
+                "≈ 0 (people do not collide)",
+                contacts == 0,
+            )
+        )
+        seconds = [
+            _num(r, f"mpd_share_{1 - int(_num(r, 'first_passer'))}")
+            for r in crossing
+            if _num(r, "first_passer") >= 0
+        ]
+        seconds = [s for s in seconds if math.isfinite(s)]
+        more = sum(1 for s in seconds if s > 0.5)
+        share = float(np.median(seconds)) if seconds else math.nan
+        targets.append(
+            Target(
+                "roles",
+                "crossing: the share of the MPD's change made by the walker passing second",
+                f"median {share:.2f}; more than half in {more}/{len(seconds)}",
+                "the one giving way contributes more (Olivier et al. 2013)",
+                bool(seconds) and share > 0.5,
             )
         )
         out[model] = targets
