@@ -42,6 +42,11 @@ __all__ = ["CONTACT_M", "PairRecord", "measure_pair", "run_pair"]
 CONTACT_M = 0.45
 """Two walkers whose pelvises come closer than this touch [m] (two shoulder half-widths)."""
 
+MIN_RISE_M = 0.2
+"""The shares of the MPD's change are taken where it rose at least this much from the onset to
+the crossing [m] (Olivier et al. 2013 split an avoidance's rise; a small change, up or down,
+makes the ratio meaningless)."""
+
 PATH_STEP_S = 0.2
 """The paths are kept every this long, for the plots [s]."""
 
@@ -140,7 +145,8 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
     the other on its left at the crossing; ``first_passer``: the walker that reached the
     crossing point of their paths first (0 or 1; −1 head-on); per walker ``reversals_<i>``,
     ``adapted_<i>`` and ``mpd_share_<i>``, its part of the MPD's change from the onset to the
-    crossing, and ``path_<i>``, its pelvis every :data:`PATH_STEP_S`.
+    crossing (where it rose :data:`MIN_RISE_M` at least; else NaN), and ``path_<i>``, its
+    pelvis every :data:`PATH_STEP_S`.
     """
     time, xy, velocity = record.time_s, record.xy, record.velocity
     relative = xy[1] - xy[0]
@@ -173,11 +179,10 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
     row["passed_right"] = bool(relative[crossing] @ left > 0.0)
     row["first_passer"] = _first_passer(record)
     share = [math.nan, math.nan]
-    if at is not None and at < crossing:
+    if at is not None and at < crossing and mpd[crossing] - mpd[at] >= MIN_RISE_M:
         span = slice(at, crossing + 1)
         own, other = mpd_shares(relative[span], velocity[0][span], velocity[1][span])
-        if abs(own + other) >= 0.01:
-            share = [own / (own + other), other / (own + other)]
+        share = [own / (own + other), other / (own + other)]
     every = max(1, round(PATH_STEP_S / float(np.median(np.diff(time)))))
     for i, decisions in enumerate(record.decisions):
         row[f"path_{i}"] = np.round(xy[i][::every], 4).tolist()
