@@ -243,7 +243,13 @@ class SteeringPedestrian:
         if percept is None:
             return intent
         heading, factor = self.parameters.yielding.velocity(
-            me.xy, intent.heading_rad, intent.speed_mps, percept.xy, percept.velocity, intent.side
+            me.xy,
+            intent.heading_rad,
+            intent.speed_mps,
+            percept.xy,
+            percept.velocity,
+            intent.side,
+            choosing=intent.adapting,
         )
         if factor >= 1.0 and heading == intent.heading_rad:
             return intent

@@ -23,8 +23,9 @@ heading. While the predicted time to collision (centres closer than
   its shifts stay its decision's;
 - a walker that steers by heading (``mpd``, ``social-force``) takes the nearest heading and
   speed that keep it, turns within :attr:`Yielding.max_turn_rad` of its intent and slowing
-  costing alike, ties to the side its model took (:meth:`Yielding.velocity`): slowing alone
-  cannot get it out of the way of a robot that drives at it.
+  costing alike (:meth:`Yielding.velocity`): slowing alone cannot get it out of the way of a
+  robot that drives at it. It turns only to the side its model took, and only slows while
+  its model is choosing one (a hesitation): the side stays the model's.
 
 A walk that is not on a collision course within that time is never touched.
 """
@@ -133,14 +134,19 @@ class Yielding:
         robot_xy: np.ndarray,
         robot_velocity: np.ndarray,
         side: int = 0,
+        *,
+        choosing: bool = False,
     ) -> tuple[float, float]:
         """The heading [rad] and the fraction of ``speed_mps`` a steering walker takes.
 
         Its intent's own (``heading_rad``, 1) while that keeps the time to collision; else the
-        nearest that does among headings within :attr:`max_turn_rad` and its speeds — the
-        cost (turn / max turn)² + (slowing / most slowing)², ties to ``side`` (+1: a turn to
-        the left; 0: away from the robot) — and where none does, the one that puts the
-        collision off longest. Arguments as :meth:`speed_factor`'s.
+        nearest that does among its speeds and the headings within :attr:`max_turn_rad` —
+        the cost (turn / max turn)² + (slowing / most slowing)² — and where none does, the
+        one that puts the collision off longest (touching already: that moves it away
+        fastest). The side stays its decision model's: with ``side`` (+1 its left, −1 its
+        right) it turns only that way; with none, while its model is ``choosing`` one (a
+        hesitation), it only slows; else either way, ties away from the robot. Other
+        arguments as :meth:`speed_factor`'s.
         """
         if self.time_s <= 0.0:
             return heading_rad, 1.0
@@ -150,12 +156,16 @@ class Yielding:
         own = speed_mps * forward
         if time_to_collision(relative, robot_velocity - own, self.contact_m) >= self.time_s:
             return heading_rad, 1.0
-        if side == 0:
-            # Away from the robot: turn right when it is to the left.
-            lateral = float(relative @ np.array([-forward[1], forward[0]]))
-            side = -1 if lateral > 0.0 else 1
         n_turns = math.floor(self.max_turn_rad / self.turn_quantum_rad + 1e-9)
         turns = self.turn_quantum_rad * np.arange(-n_turns, n_turns + 1)
+        if side != 0:
+            turns = turns[np.sign(turns) != -side]  # its model's side, or straight on
+        elif choosing:
+            turns = np.zeros(1)
+        else:
+            # Either way; ties away from the robot: to the right when it is to the left.
+            lateral = float(relative @ np.array([-forward[1], forward[0]]))
+            side = -1 if lateral > 0.0 else 1
         n_speeds = math.floor((1.0 - self.min_speed_factor) / self.speed_quantum + 1e-9)
         factors = np.round(1.0 - self.speed_quantum * np.arange(n_speeds + 1), 6)
         factors = np.append(factors[factors > self.min_speed_factor + 1e-9], self.min_speed_factor)

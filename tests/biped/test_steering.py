@@ -518,8 +518,15 @@ def test_a_steering_walker_yields_by_the_least_turn_and_slowing_that_keeps_the_t
             v = f * speed * np.array([math.cos(turn), math.sin(turn)])
             if time_to_collision(relative, robot_v - v, 0.75) >= 3.0:
                 assert (turn / rule.max_turn_rad) ** 2 + ((1 - f) / 0.7) ** 2 >= cost - 1e-9
-    # Dead ahead, the tie goes to the side its decision model took.
+    # The side stays the decision model's: it turns only that way, even where the other
+    # way is the cheaper (the robot a little to its left: right would be, above).
     assert velocity((4.0, 0.0), side=1)[0] > 0.0 and velocity((4.0, 0.0), side=-1)[0] < 0.0
+    assert velocity((4.0, 0.3), side=1)[0] >= 0.0
+    # While its model is choosing a side (a hesitation), it only slows.
+    heading, factor = rule.velocity(
+        me, 0.0, speed, np.array([4.0, 0.3]), np.array([-0.5, 0.0]), 0, choosing=True
+    )
+    assert heading == 0.0 and factor < 1.0
     # Touching already: nothing keeps 3 s; it takes what puts the collision off longest.
     heading, factor = velocity((0.6, 0.0))
     assert abs(heading) == pytest.approx(rule.max_turn_rad) and factor == rule.min_speed_factor
