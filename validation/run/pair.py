@@ -182,7 +182,8 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
     if at is not None and at < crossing and mpd[crossing] - mpd[at] >= MIN_RISE_M:
         span = slice(at, crossing + 1)
         own, other = mpd_shares(relative[span], velocity[0][span], velocity[1][span])
-        share = [own / (own + other), other / (own + other)]
+        if abs(own + other) >= 0.01:  # else the rise was the paths' parting, not a change
+            share = [own / (own + other), other / (own + other)]
     every = max(1, round(PATH_STEP_S / float(np.median(np.diff(time)))))
     for i, decisions in enumerate(record.decisions):
         row[f"path_{i}"] = np.round(xy[i][::every], 4).tolist()
