@@ -452,24 +452,15 @@ def _run_pedestrian_report(args: argparse.Namespace) -> int:
         "seed": args.seed,
     }
     with Outputs(folders=[args.output], force=args.force):
-        rows = run_pedestrian_validation(
-            models,
-            runs=args.trials,
-            seed=args.seed,
-            latency_s=args.latency,
-            workers=args.workers,
-            cache_dir=str(default_cache_folder()),
-            progress=ProgressBar(),
-        )
-        pairs = run_pair_validation(
-            models,
-            runs=args.trials,
-            seed=args.seed,
-            latency_s=args.latency,
-            workers=args.workers,
-            cache_dir=str(default_cache_folder()),
-            progress=ProgressBar(),
-        )
+        common = {
+            "runs": args.trials,
+            "seed": args.seed,
+            "latency_s": args.latency,
+            "workers": args.workers,
+            "cache_dir": str(default_cache_folder()),
+        }
+        rows = run_pedestrian_validation(models, progress=ProgressBar(), **common)
+        pairs = run_pair_validation(models, progress=ProgressBar(), **common)
         targets = write_pedestrian_report(args.output, rows, settings=settings, pairs=pairs)
         append_run_record(args.output, args, workers=args.workers)
     print(format_targets(targets), end="")

@@ -30,9 +30,9 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 
@@ -321,6 +321,12 @@ def run_pedestrian_validation(
         ValueError: For an unknown model, a run count out of [1, 10000] or a latency out of
             [0, 1] s.
     """
+    _check_runs(models, runs, latency_s)
+    jobs = [(*job, cache_dir) for job in sample_runs(runs, seed, models, latency_s)]
+    return _run_all(_run, jobs, "run", models, PEDESTRIAN_SCENARIOS, workers, progress)
+
+
+def _check_runs(models: Sequence[str], runs: int, latency_s: float) -> None:
     unknown = sorted(set(models) - set(DECISION_MODELS))
     if unknown or not models:
         raise ValueError(
@@ -328,15 +334,26 @@ def run_pedestrian_validation(
         )
     check_integer("runs", runs, 1, 10_000)
     check_in_range("latency", latency_s, 0.0, 1.0, "s")
-    jobs = [(*job, cache_dir) for job in sample_runs(runs, seed, models, latency_s)]
+
+
+def _run_all(
+    run: Callable[[Any], dict[str, object]],
+    jobs: Sequence[tuple[object, ...]],
+    what: str,
+    models: Sequence[str],
+    scenarios: Iterable[str],
+    workers: int,
+    progress: Callable[[str, int, int], None] | None,
+) -> list[dict[str, object]]:
+    """Every job's row, on ``workers`` processes, by (model, scenario, run)."""
     rows: dict[int, dict[str, object]] = {}
     if progress is not None:
-        progress("run", 0, len(jobs))
-    for count, (k, row) in enumerate(map_jobs(_run, jobs, workers=workers), start=1):
+        progress(what, 0, len(jobs))
+    for count, (k, row) in enumerate(map_jobs(run, jobs, workers=workers), start=1):
         rows[k] = row
         if progress is not None:
-            progress("run", count, len(jobs))
-    order = {name: i for i, name in enumerate(PEDESTRIAN_SCENARIOS)}
+            progress(what, count, len(jobs))
+    order = {name: i for i, name in enumerate(scenarios)}
     ranked = {name: i for i, name in enumerate(models)}
     return sorted(
         rows.values(),
@@ -627,27 +644,9 @@ def run_pair_validation(
     Raises:
         ValueError: As :func:`run_pedestrian_validation`.
     """
-    unknown = sorted(set(models) - set(DECISION_MODELS))
-    if unknown or not models:
-        raise ValueError(
-            f"models must be some of {', '.join(DECISION_MODELS)}, got {', '.join(models)}"
-        )
-    check_integer("runs", runs, 1, 10_000)
-    check_in_range("latency", latency_s, 0.0, 1.0, "s")
+    _check_runs(models, runs, latency_s)
     jobs = [(*job, cache_dir) for job in sample_pairs(runs, seed, models, latency_s)]
-    rows: dict[int, dict[str, object]] = {}
-    if progress is not None:
-        progress("pair", 0, len(jobs))
-    for count, (k, row) in enumerate(map_jobs(_run_pair, jobs, workers=workers), start=1):
-        rows[k] = row
-        if progress is not None:
-            progress("pair", count, len(jobs))
-    order = {name: i for i, name in enumerate(PAIR_SCENARIOS)}
-    ranked = {name: i for i, name in enumerate(models)}
-    return sorted(
-        rows.values(),
-        key=lambda r: (ranked[str(r["model"])], order[str(r["scenario"])], _num(r, "run")),
-    )
+    return _run_all(_run_pair, jobs, "pair", models, PAIR_SCENARIOS, workers, progress)
 
 
 def pair_targets(rows: list[dict[str, object]]) -> dict[str, list[Target]]:
