@@ -43,6 +43,7 @@ def test_a_pass_is_measured_as_drawn() -> None:
     assert row["mpd_before_m"] == pytest.approx(0.6, abs=1e-9)
     assert row["passed_right"] is True and row["contact"] is False
     assert row["first_passer"] == -1  # head-on: no crossing point
+    assert row["crossing_xy"] == pytest.approx([4.0, 0.3], abs=0.02)  # midway, at t = 4 s
     assert row["adapted_0"] is True and row["adapted_1"] is False
     assert row["mpd_onset_m"] == pytest.approx(0.6, abs=1e-9)
     # Crossing at (4, 0): walker 1 from (4, -5) up at 1 m/s comes a second after walker 0.

@@ -146,8 +146,8 @@ def _pairs_plot(rows: list[dict[str, object]]) -> bytes:
                     path = np.array(r[f"path_{i}"], dtype=float)
                     label = model if (k == 0 and i == 0) else None
                     axis.plot(*path.T, style, color=colour, lw=0.8, alpha=0.6, label=label)
-                if r["contact"]:
-                    axis.plot(*np.array(r["path_0"], dtype=float)[-1], "x", color=colour, ms=8)
+                if r["contact"]:  # where they touched
+                    axis.plot(*np.array(r["crossing_xy"], dtype=float), "x", color=colour, ms=8)
         axis.set_title(f"{name} (solid: the walker from the origin)")
         axis.set_aspect("equal")
         axis.set_xlabel("x [m]")

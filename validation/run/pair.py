@@ -141,7 +141,8 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
 
     ``mpd_*``: the MPD between them (their walking velocities) at the first adaptation of
     either, 1 s before the crossing and at it (the closest approach); ``min_distance_m``
-    between the pelvises, ``contact`` below :data:`CONTACT_M`; ``passed_right``: walker 0 had
+    between the pelvises, ``contact`` below :data:`CONTACT_M`, ``crossing_xy`` the point
+    midway between them then; ``passed_right``: walker 0 had
     the other on its left at the crossing; ``first_passer``: the walker that reached the
     crossing point of their paths first (0 or 1; −1 head-on); per walker ``reversals_<i>``,
     ``adapted_<i>`` and ``mpd_share_<i>``, its part of the MPD's change from the onset to the
@@ -174,6 +175,7 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
     row["mpd_cross_m"] = float(mpd[crossing])
     row["min_distance_m"] = float(distance[crossing])
     row["contact"] = bool(distance[crossing] < CONTACT_M)
+    row["crossing_xy"] = np.round((xy[0][crossing] + xy[1][crossing]) / 2, 4).tolist()
     heading = record.starts[0][2]
     left = np.array([-math.sin(heading), math.cos(heading)])
     row["passed_right"] = bool(relative[crossing] @ left > 0.0)
