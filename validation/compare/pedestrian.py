@@ -395,6 +395,21 @@ def _median(rows: list[dict[str, object]], key: str) -> float:
     return float(np.median(values)) if len(values) else math.nan
 
 
+def _reversals(what: str, reversed_: int, n: int, band: str) -> Target:
+    """V2: the passes with a side reversal, at most a tenth."""
+    return Target(
+        "V2", what, f"{reversed_}/{n} ({reversed_ / max(n, 1):.0%})", band, reversed_ <= 0.1 * n
+    )
+
+
+def _right_share(what: str, rows: list[dict[str, object]], band: str) -> Target:
+    """V3: the passes to the right, with their interval (an input, not counted)."""
+    right, n = _share(rows, "passed_right")
+    low, high = clopper_pearson(right, n)
+    value = f"{right}/{n} ({right / max(n, 1):.0%}, 95 % CI {low:.0%}-{high:.0%})"
+    return Target("V3", what, value, band, None)
+
+
 def pedestrian_targets(rows: list[dict[str, object]], latency_s: float) -> dict[str, list[Target]]:
     """V1-V8 per model from the validation's rows."""
     out: dict[str, list[Target]] = {}
@@ -428,24 +443,19 @@ def pedestrian_targets(rows: list[dict[str, object]], latency_s: float) -> dict[
         passes = head_on + offset
         reversed_ = sum(1 for r in passes if _num(r, "reversals") > 0)
         targets.append(
-            Target(
-                "V2",
+            _reversals(
                 "the side settled early: passes with a side reversal",
-                f"{reversed_}/{len(passes)} ({reversed_ / max(len(passes), 1):.0%})",
+                reversed_,
+                len(passes),
                 "≤ 10 % of passes (Knorr et al. 2016)",
-                reversed_ <= 0.1 * len(passes),
             )
         )
         # V3: the side taken, an input (p_right is sampled 0.3-0.7 per walker).
-        right, n = _share(head_on, "passed_right")
-        low, high = clopper_pearson(right, n)
         targets.append(
-            Target(
-                "V3",
+            _right_share(
                 "passing on its right, the side undetermined (an input: p_right sampled)",
-                f"{right}/{n} ({right / max(n, 1):.0%}, 95 % CI {low:.0%}-{high:.0%})",
+                head_on,
                 "≈ 50/50 against a robot (Yamauchi et al. 2025); ~70 % right between people",
-                None,
             )
         )
         # V4: head-on by path, not speed.
@@ -683,23 +693,18 @@ def pair_targets(rows: list[dict[str, object]]) -> dict[str, list[Target]]:
             1 for r in head_on if _num(r, "reversals_0") > 0 or _num(r, "reversals_1") > 0
         )
         targets.append(
-            Target(
-                "V2",
+            _reversals(
                 "between walkers, head-on: passes where either walker reversed its side",
-                f"{reversed_}/{len(head_on)} ({reversed_ / max(len(head_on), 1):.0%})",
+                reversed_,
+                len(head_on),
                 "≤ 10 % (Knorr et al. 2016)",
-                reversed_ <= 0.1 * len(head_on),
             )
         )
-        right, n = _share(head_on, "passed_right")
-        low, high = clopper_pearson(right, n)
         targets.append(
-            Target(
-                "V3",
+            _right_share(
                 "between walkers, head-on: passed to the right (an input: p_right 0.3-0.7)",
-                f"{right}/{n} ({right / max(n, 1):.0%}, 95 % CI {low:.0%}-{high:.0%})",
+                head_on,
                 "~70 % right between people (Xiao et al. 2019)",
-                None,
             )
         )
         contacts = sum(1 for r in both if r["contact"])
