@@ -91,12 +91,19 @@ def _set_camera(
     position: tuple[float, ...],
     target: tuple[float, float, float] = _CAMERA_TARGET_M,
 ) -> None:
-    # meshcat's camera is y-up inside "/Cameras/default/rotated"; the position property is set
-    # in that frame, so (x, y, z) in the world is (x, z, -y) there.
+    """Put the camera at ``position`` looking at ``target`` (world frame, metres).
+
+    meshcat's orbit controls always look at the origin of the world, whatever the camera's
+    frame: to look at ``target`` the content, the floor grid and the axes are moved by
+    ``-target`` (the picture is the same as a camera that looks at ``target``).
+    """
+    shift = np.eye(4)
+    shift[:3, 3] = np.negative(target)
+    for path in ("/meshcat", "/Grid", "/Axes"):
+        vis[path].set_transform(shift)
+    # The camera is y-up inside "/Cameras/default/rotated": (x, y, z) in the world is
+    # (x, z, -y) there.
     x, y, z = (p - t for p, t in zip(position, target, strict=True))
-    transform = np.eye(4)
-    transform[:3, 3] = target
-    vis["/Cameras/default"].set_transform(transform)
     vis["/Cameras/default/rotated/<object>"].set_property("position", [x, z, -y])
 
 
@@ -431,9 +438,17 @@ def add_encounter_animation(
                 if shown:
                     node.set_transform(_planar(body[0], body[1], 0.0, 1.95))
     vis.set_animation(animation, play=True, repetitions=1000)
-    middle = (record.robot[0, :2] + record.goal_xy) / 2
+    # Frame every place the robot and the walkers go (a walker that slows is still far away
+    # when the robot has moved; after the crossing it walks on past the robot's start).
+    visited = np.vstack(
+        [record.robot[:, :2], record.goal_xy[None], record.q[:, :2]]
+        + [record.others_q[:, i, :2] for i in range(record.others_q.shape[1])]
+    )
+    low, high = np.nanmin(visited, axis=0), np.nanmax(visited, axis=0)
+    middle = (low + high) / 2
     target = (float(middle[0]), float(middle[1]), 0.3)
-    back = 1.6 if record.scene.items or record.others else 1.0  # a room: from farther
+    room = 1.6 if record.scene.items or record.others else 1.0  # a room: from farther
+    back = max(room, float(np.max(high - low)) / 6.0)
     _set_camera(vis, (target[0] - 2.0 * back, target[1] - 3.6 * back, 2.4 * back), target)
     return animation
 
