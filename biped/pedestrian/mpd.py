@@ -312,6 +312,18 @@ class MpdModel:
         on_side = (dodge == self.side) | (dodge == 0)
         allowed = feasible & on_side
         if not allowed.any() and (feasible & ~on_side).any():
+            if not self._gives_up_side(robot):
+                # It keeps its side and the way it walks on it, slowly, while the other gives
+                # up its own (the largest MPD on its side would turn it back toward the
+                # middle, across the other's way back).
+                return Intent(
+                    me.heading_rad,
+                    float(self._speeds[-1] * me.preferred_speed_mps),
+                    "keep-side",
+                    side=self.side,
+                    mpd_m=float(mpd_now),
+                    adapting=True,
+                )
             self.side, changed, reversed_ = -self.side, True, True
             allowed = feasible & (dodge != -self.side)
         if allowed.any():
@@ -331,6 +343,21 @@ class MpdModel:
             mpd_m=float(mpd_now),
             adapting=True,
         )
+
+    def _gives_up_side(self, other: Percept) -> bool:
+        """Whether it takes the other side when its own is blocked (the other came into it).
+
+        Against the robot, always. Between two walkers, only the one that took its left: two
+        walkers head-on who chose at the same moment, neither seeing the other's choice, took
+        the same side of the corridor (one its right, the other its left); when both see it
+        and both reverse at once they meet again, the dance of the pavement — here it ended
+        in contact in 2 of 20 head-on pairs (a model of this "sidewalk salsa": Siebinga
+        2025). People settle it by the side they keep to with one another (~70 % pass on the
+        right, Xiao et al. 2019), a convention a robot is not known to share (≈ 50/50
+        against one, Yamauchi et al. 2025): the one on its left gives way, the one on its
+        right keeps its side and its heading, and slows.
+        """
+        return not other.seen.person or self.side == LEFT
 
     def _role(self, me: WalkerView, robot: Percept, goal: float) -> str:
         """``"give-way"`` or ``"pass-first"`` where the paths cross; else ``""`` (head-on)."""

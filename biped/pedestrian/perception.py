@@ -36,12 +36,15 @@ class RobotSighting:
         xy: Turning centre in the world [m].
         velocity: Velocity in the world [m/s].
         turn_rate_radps: How fast it turns, anticlockwise [rad/s].
+        person: What is seen is another walker, not the robot (people keep to the
+            conventions they share with one another: :class:`~biped.pedestrian.MpdModel`).
     """
 
     time_s: float
     xy: np.ndarray
     velocity: np.ndarray
     turn_rate_radps: float = 0.0
+    person: bool = False
 
 
 @dataclass(frozen=True)

@@ -180,6 +180,33 @@ def test_the_side_taken_is_kept_while_the_robot_drifts_toward_it() -> None:
     assert later.side == -1 and not later.changed and not later.reversed
 
 
+@pytest.mark.parametrize(("p_right", "mirror"), [(1.0, 1.0), (0.0, -1.0)])
+def test_a_side_blocked_by_a_walker_is_given_up_only_by_the_one_on_its_left(
+    p_right: float, mirror: float
+) -> None:
+    def seen(xy: tuple[float, float], v: tuple[float, float], person: bool) -> Percept:
+        sighting = RobotSighting(0.0, np.array(xy), np.array(v), person=person)
+        return Percept(0.0, sighting)
+
+    outcomes = {}
+    for person in (False, True):
+        model = MpdModel(
+            MpdParameters(hesitation_speed_factor=1.0), np.random.default_rng(0), p_right=p_right
+        )
+        first = model.decide(_me(), seen((3.0, 0.0), (-SPEED, 0.0), person))
+        assert first.side == (-1 if p_right == 1.0 else 1)  # its right (-1) or its left
+        # The other comes fast into the side taken: no heading on that side keeps the MPD.
+        later = model.decide(_me(), seen((2.2, -0.35 * mirror), (-SPEED, -0.5 * mirror), person))
+        outcomes[person] = later
+    robot, walker = outcomes[False], outcomes[True]
+    assert robot.reversed and robot.side == -first.side  # from a robot, always
+    if first.side == 1:  # it took its left: it gives it up to the walker as well
+        assert walker.reversed and walker.side == -1
+    else:  # it took its right, as people keep to: it keeps it, and slows
+        assert not walker.reversed and walker.side == -1
+        assert walker.speed_mps < SPEED
+
+
 def test_at_a_crossing_it_gives_way_to_the_robot_passing_behind_and_slowing() -> None:
     model = MpdModel(MpdParameters(), np.random.default_rng(0))
     # The robot comes from the walker's left, crossing its path 3 m ahead at the same time.

@@ -81,6 +81,51 @@ def test_two_mpd_walkers_head_on_pass_each_other_on_opposite_sides_without_conta
     assert row["reversals_0"] == 0 and row["reversals_1"] == 0
 
 
+def test_two_walkers_who_took_the_same_side_settle_it_by_keeping_right(
+    swing_cache: SwingCache,
+) -> None:
+    # Two walkers alike, dead head-on, setting off together: they decide at the same
+    # instants, neither seeing the other's choice. Walker 0 prefers its left (+y), walker 1
+    # its right (+y too): both dodge the same way. The one on its left gives it up; the other
+    # keeps its side (were both to reverse, they would meet again).
+    base = scenario("head-on")
+    walkers = tuple(
+        dataclasses.replace(
+            base, pedestrian=dataclasses.replace(base.pedestrian, model="mpd", p_right=p_right)
+        )
+        for p_right in (0.0, 1.0)
+    )
+    record = run_pair(
+        walkers, ((0.0, 0.0, 0.0), (8.0, 0.0, math.pi)), seed=1, cache=swing_cache, duration_s=7.0
+    )
+    row = measure_pair(record)
+    assert row["reversals_0"] == 1 and row["reversals_1"] == 0
+    assert row["contact"] is False and row["min_distance_m"] > 0.6
+    assert row["passed_right"] is True  # both on their right in the end
+
+
+def test_a_walker_that_sets_off_later_stands_until_then_and_decides_on_its_own_clock(
+    swing_cache: SwingCache,
+) -> None:
+    base = dataclasses.replace(
+        scenario("head-on"),
+        pedestrian=dataclasses.replace(scenario("head-on").pedestrian, model="mpd"),
+    )
+    starts = ((0.0, 0.0, 0.0), (8.0, 0.3, math.pi))
+    record = run_pair(
+        (base, base), starts, cache=swing_cache, duration_s=2.0, start_delays_s=(0.0, 0.6)
+    )
+    assert record.start_delays_s == (0.0, 0.6)
+    standing = record.time_s < 0.6
+    assert np.ptp(record.xy[1][standing], axis=0).max() < 1e-9  # it stands where it starts
+    assert np.all(record.velocity[1][standing] == 0.0)
+    assert np.ptp(record.xy[1][~standing], axis=0).max() > 0.3  # then it walks
+    # Its decisions are on its own clock: none before it set off.
+    assert all(d.time_s + 0.6 <= 2.0 for d in record.decisions[1])
+    with pytest.raises(ValueError, match=r"start_delays_s.*\[0, 5\]"):
+        run_pair((base, base), starts, cache=swing_cache, start_delays_s=(0.0, -0.1))
+
+
 def _row(model: str, name: str, **values: object) -> dict[str, object]:
     row: dict[str, object] = {
         "model": model,

@@ -43,6 +43,7 @@ from common.checks import check_in_range, check_integer
 from control.controller import Command, Controller, Situation
 from validation.parallel import map_jobs
 from validation.run.outcome import clopper_pearson, walker_motion
+from validation.run.pair import START_SPREAD_S
 from validation.run.scenario import Scenario, sample_scenario, scenario
 
 __all__ = [
@@ -582,7 +583,7 @@ PAIR_SCENARIOS: dict[str, PairScenario] = {
 def sample_pairs(
     runs: int, seed: int, models: Sequence[str], latency_s: float
 ) -> list[tuple[object, ...]]:
-    """The pair runs: (model, scenario, run, walker values ×2, starts, run seed).
+    """The pair runs: (model, scenario, run, walker values ×2, starts, run seed, start delays).
 
     Both walkers sampled as the robot scenarios' are (:func:`~validation.run.scenario.
     sample_scenario`), the same for every model (common random numbers).
@@ -603,6 +604,7 @@ def sample_pairs(
             where = np.array([x, y]) + offset * left - along * forward
             starts = ((0.0, 0.0, 0.0), (float(where[0]), float(where[1]), heading))
             run_seed = int(rng.integers(0, 2**31 - 1))
+            delays = tuple(float(d) for d in rng.uniform(0.0, START_SPREAD_S, 2))
             for model in models:
                 values = [
                     dataclasses.replace(
@@ -613,7 +615,7 @@ def sample_pairs(
                     ).to_dict()
                     for w in walkers
                 ]
-                jobs.append((model, name, k, values[0], values[1], starts, run_seed))
+                jobs.append((model, name, k, values[0], values[1], starts, run_seed, delays))
     return jobs
 
 
@@ -621,13 +623,19 @@ def _run_pair(job: tuple[object, ...]) -> dict[str, object]:
     """One pair run's measures (module level, so that it pickles for the workers)."""
     from validation.run.pair import measure_pair, run_pair
 
-    model, name, index, first, second, starts, run_seed, cache_dir = job
+    model, name, index, first, second, starts, run_seed, delays, cache_dir = job
     cache = _CACHES.setdefault(str(cache_dir or ""), SwingCache(cast("str | None", cache_dir)))
     walkers = (
         Scenario.from_dict(cast(dict, first)),
         Scenario.from_dict(cast(dict, second)),
     )
-    record = run_pair(walkers, cast(tuple, starts), seed=cast(int, run_seed), cache=cache)
+    record = run_pair(
+        walkers,
+        cast(tuple, starts),
+        seed=cast(int, run_seed),
+        cache=cache,
+        start_delays_s=cast(tuple, delays),
+    )
     row = measure_pair(record)
     row.update(model=model, scenario=name, run=index, seed=run_seed)
     return row

@@ -37,7 +37,7 @@ from validation.run.outcome import mpd_shares
 from validation.run.scenario import Scenario
 from validation.run.simulation import subject
 
-__all__ = ["CONTACT_M", "PairRecord", "measure_pair", "run_pair"]
+__all__ = ["CONTACT_M", "START_SPREAD_S", "PairRecord", "measure_pair", "run_pair"]
 
 CONTACT_M = 0.45
 """Two walkers whose pelvises come closer than this touch [m] (two shoulder half-widths)."""
@@ -46,6 +46,10 @@ MIN_RISE_M = 0.2
 """The shares of the MPD's change are taken where it rose at least this much from the onset to
 the crossing [m] (Olivier et al. 2013 split an avoidance's rise; a small change, up or down,
 makes the ratio meaningless)."""
+
+START_SPREAD_S = 0.5
+"""The pair runs' walkers set off after a delay drawn uniformly below this [s] (about a
+step's time: any phase of their strides; :func:`run_pair`'s ``start_delays_s``)."""
 
 PATH_STEP_S = 0.2
 """The paths are kept every this long, for the plots [s]."""
@@ -62,6 +66,7 @@ class PairRecord:
         decisions: Each walker's decisions.
         walkers: Each walker's set-up (its gait and pedestrian parameters are read).
         starts: Each walker's start (x, y, heading) [m, m, rad].
+        start_delays_s: How long each walker stood before it set off [s].
     """
 
     time_s: np.ndarray
@@ -70,6 +75,7 @@ class PairRecord:
     decisions: tuple[list[PedestrianDecision], list[PedestrianDecision]]
     walkers: tuple[Scenario, Scenario]
     starts: tuple[tuple[float, float, float], tuple[float, float, float]]
+    start_delays_s: tuple[float, float] = (0.0, 0.0)
 
 
 def _walking_velocity(pedestrian: Pedestrian) -> np.ndarray:
@@ -89,6 +95,7 @@ def run_pair(
     duration_s: float = 10.0,
     rate_hz: float = 75.0,
     cache: SwingCache | None = None,
+    start_delays_s: tuple[float, float] = (0.0, 0.0),
 ) -> PairRecord:
     """Walk two pedestrians that see each other (see the module's docstring).
 
@@ -100,9 +107,18 @@ def run_pair(
         duration_s: How long [s], in [0.1, 120].
         rate_hz: Samples a second, in [10, 1000].
         cache: Swing solutions.
+        start_delays_s: How long each walker stands at its start before it sets off [s], each
+            in [0, 5]: two people who set off at a signal do not take their first steps in
+            step with each other (their reaction times differ), and walkers who meet in the
+            street are at any phase of their strides — with equal delays, two walkers of
+            similar cadence decide at the same instants, neither seeing the other's choice
+            (hesitations rise with gait synchrony: Honma, Koyama, Kawamura 2015).
+            Each walker's clock starts when it sets off; standing, it sees nothing.
     """
     check_in_range("duration_s", duration_s, 0.1, 120.0, "s")
     check_in_range("rate_hz", rate_hz, 10.0, 1000.0, "Hz")
+    for delay in start_delays_s:
+        check_in_range("start_delays_s", delay, 0.0, 5.0, "s")
     streams = np.random.SeedSequence(seed).spawn(2)
     pedestrians = []
     for setup, (x, y, heading), stream in zip(walkers, starts, streams, strict=True):
@@ -122,17 +138,28 @@ def run_pair(
     xy = np.zeros((2, samples, 2))
     velocity = np.zeros((2, samples, 2))
     for k, t in enumerate(time):
-        if k > 0:  # each sees the other as it was at the sample before
+        if k > 0:  # each sees the other as it was at the sample before, once it walks
             for me, other in ((0, 1), (1, 0)):
-                pedestrians[me].see(
-                    RobotSighting(float(time[k - 1]), xy[other, k - 1], velocity[other, k - 1])
-                )
+                seen_at = float(time[k - 1]) - start_delays_s[me]
+                if seen_at >= 0.0:
+                    pedestrians[me].see(
+                        RobotSighting(
+                            seen_at, xy[other, k - 1], velocity[other, k - 1], person=True
+                        )
+                    )
         for i, pedestrian in enumerate(pedestrians):
-            xy[i, k] = pedestrian.configuration(float(t))[:2]
-            velocity[i, k] = _walking_velocity(pedestrian)
+            local = float(t) - start_delays_s[i]
+            xy[i, k] = pedestrian.configuration(max(0.0, local))[:2]
+            velocity[i, k] = _walking_velocity(pedestrian) if local >= 0.0 else 0.0
     first, second = pedestrians
     return PairRecord(
-        time, xy, velocity, (list(first.decisions), list(second.decisions)), walkers, starts
+        time,
+        xy,
+        velocity,
+        (list(first.decisions), list(second.decisions)),
+        walkers,
+        starts,
+        (float(start_delays_s[0]), float(start_delays_s[1])),
     )
 
 
@@ -165,7 +192,9 @@ def measure_pair(record: PairRecord) -> dict[str, object]:
         ]
         for decisions in record.decisions
     ]
-    onsets = [r[0].time_s for r in reacted if r]
+    # (a walker's decisions are on its own clock, which starts when it sets off)
+    delays = record.start_delays_s
+    onsets = [r[0].time_s + delay for r, delay in zip(reacted, delays, strict=True) if r]
     onset = min(onsets) if onsets else math.nan
     row: dict[str, object] = {}
     at = int(np.searchsorted(time, onset)) if math.isfinite(onset) else None
