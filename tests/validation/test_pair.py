@@ -12,7 +12,7 @@ from biped.pedestrian import PedestrianDecision
 from biped.swing import SwingCache
 from validation.compare.pedestrian import pair_targets
 from validation.run.pair import CONTACT_M, PairRecord, measure_pair, run_pair
-from validation.run.scenario import scenario
+from validation.run.scenario import Scenario, scenario
 
 RATE = 50.0
 
@@ -56,19 +56,17 @@ def test_a_pass_is_measured_as_drawn() -> None:
     assert len(row["path_0"]) == 40  # every 0.2 s over 8 s
 
 
+def _mpd_walker(p_right: float, height_m: float = 1.75, mass_kg: float = 70.0) -> Scenario:
+    """The head-on scenario's subject as an MPD walker preferring its right with ``p_right``."""
+    base = scenario("head-on")
+    pedestrian = dataclasses.replace(base.pedestrian, model="mpd", p_right=p_right)
+    return dataclasses.replace(base, height_m=height_m, mass_kg=mass_kg, pedestrian=pedestrian)
+
+
 def test_two_mpd_walkers_head_on_pass_each_other_on_opposite_sides_without_contact(
     swing_cache: SwingCache,
 ) -> None:
-    base = scenario("head-on")
-    walkers = tuple(
-        dataclasses.replace(
-            base,
-            height_m=height,
-            mass_kg=mass,
-            pedestrian=dataclasses.replace(base.pedestrian, model="mpd", p_right=1.0),
-        )
-        for height, mass in ((1.75, 70.0), (1.65, 60.0))
-    )
+    walkers = (_mpd_walker(1.0, 1.75, 70.0), _mpd_walker(1.0, 1.65, 60.0))
     record = run_pair(
         walkers, ((0.0, 0.0, 0.0), (8.0, 0.05, math.pi)), seed=1, cache=swing_cache, duration_s=7.0
     )
@@ -88,13 +86,7 @@ def test_two_walkers_who_took_the_same_side_settle_it_by_keeping_right(
     # instants, neither seeing the other's choice. Walker 0 prefers its left (+y), walker 1
     # its right (+y too): both dodge the same way. The one on its left gives it up; the other
     # keeps its side (were both to reverse, they would meet again).
-    base = scenario("head-on")
-    walkers = tuple(
-        dataclasses.replace(
-            base, pedestrian=dataclasses.replace(base.pedestrian, model="mpd", p_right=p_right)
-        )
-        for p_right in (0.0, 1.0)
-    )
+    walkers = (_mpd_walker(0.0), _mpd_walker(1.0))
     record = run_pair(
         walkers, ((0.0, 0.0, 0.0), (8.0, 0.0, math.pi)), seed=1, cache=swing_cache, duration_s=7.0
     )
@@ -107,10 +99,7 @@ def test_two_walkers_who_took_the_same_side_settle_it_by_keeping_right(
 def test_a_walker_that_sets_off_later_stands_until_then_and_decides_on_its_own_clock(
     swing_cache: SwingCache,
 ) -> None:
-    base = dataclasses.replace(
-        scenario("head-on"),
-        pedestrian=dataclasses.replace(scenario("head-on").pedestrian, model="mpd"),
-    )
+    base = _mpd_walker(0.5)
     starts = ((0.0, 0.0, 0.0), (8.0, 0.3, math.pi))
     record = run_pair(
         (base, base), starts, cache=swing_cache, duration_s=2.0, start_delays_s=(0.0, 0.6)
