@@ -350,12 +350,12 @@ class MpdModel:
         Against the robot, always. Between two walkers, only the one that took its left: two
         walkers head-on who chose at the same moment, neither seeing the other's choice, took
         the same side of the corridor (one its right, the other its left); when both see it
-        and both reverse at once they meet again, the dance of the pavement — here it ended
-        in contact in 2 of 20 head-on pairs (a model of this "sidewalk salsa": Siebinga
-        2025). People settle it by the side they keep to with one another (~70 % pass on the
-        right, Xiao et al. 2019), a convention a robot is not known to share (≈ 50/50
-        against one, Yamauchi et al. 2025): the one on its left gives way, the one on its
-        right keeps its side and its heading, and slows.
+        and both reverse at once they meet again, the dance of the pavement (a model of this
+        "sidewalk salsa": Siebinga 2025) — before this rule, 2 of the pedestrian report's 20
+        head-on pairs touched. People settle it by the side they keep to with one another
+        (~70 % pass on the right, Xiao et al. 2019), a convention a robot is not known to
+        share (≈ 50/50 against one, Yamauchi et al. 2025): the one on its left gives way, the
+        one on its right keeps its side and its heading, and slows.
         """
         return not other.seen.person or self.side == LEFT
 
