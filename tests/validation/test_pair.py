@@ -109,8 +109,10 @@ def test_a_walker_that_sets_off_later_stands_until_then_and_decides_on_its_own_c
     assert np.ptp(record.xy[1][standing], axis=0).max() < 1e-9  # it stands where it starts
     assert np.all(record.velocity[1][standing] == 0.0)
     assert np.ptp(record.xy[1][~standing], axis=0).max() > 0.3  # then it walks
-    # Its decisions are on its own clock: none before it set off.
-    assert all(d.time_s + 0.6 <= 2.0 for d in record.decisions[1])
+    # Its decisions are on its own clock: the two walk alike, and its first step lands when
+    # the other's did, counted from when each set off.
+    first, delayed = record.decisions[0][0], record.decisions[1][0]
+    assert delayed.time_s == pytest.approx(first.time_s, abs=0.02)
     with pytest.raises(ValueError, match=r"start_delays_s.*\[0, 5\]"):
         run_pair((base, base), starts, cache=swing_cache, start_delays_s=(0.0, -0.1))
 
