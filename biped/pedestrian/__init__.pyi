@@ -6,6 +6,13 @@ from biped.pedestrian.mpd import (
     minimal_predicted_distance,
 )
 from biped.pedestrian.names import DECISION_MODELS
+from biped.pedestrian.orca import (
+    OrcaLine,
+    OrcaModel,
+    OrcaParameters,
+    orca_line,
+    orca_velocity,
+)
 from biped.pedestrian.perception import MAX_LATENCY_S, Percept, Perception, RobotSighting
 from biped.pedestrian.reactive import (
     MIN_STEP_WIDTH_M,
@@ -37,6 +44,9 @@ __all__ = [
     "Intent",
     "MpdModel",
     "MpdParameters",
+    "OrcaLine",
+    "OrcaModel",
+    "OrcaParameters",
     "Pedestrian",
     "PedestrianDecision",
     "PedestrianParameters",
@@ -55,5 +65,7 @@ __all__ = [
     "interaction_force",
     "make_pedestrian",
     "minimal_predicted_distance",
+    "orca_line",
+    "orca_velocity",
     "time_to_collision",
 ]

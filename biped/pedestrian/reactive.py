@@ -107,8 +107,8 @@ class PedestrianParameters:
         model: Its decision model, one of :data:`DECISION_MODELS` (default
             :data:`~biped.pedestrian.names.DEFAULT_MODEL`, ``mpd``); the fields above are the
             ``seed`` model's, but for ``p_right``, ``ambiguity_m`` and ``walk_distance_m``,
-            which every model reads, and ``reaction_distance_m``, which ``social-force``
-            reads too (``mpd`` reacts by its horizon, wherever the robot is).
+            which every model reads, and ``reaction_distance_m``, which ``social-force`` and
+            ``orca`` read too (``mpd`` reacts by its horizon, wherever the robot is).
         latency_s: Its perceptual latency [s], in [0, 1]: it acts on the robot as it was this
             long ago (0: at once, the seed's reading; people: ~0.15 s and more, the default).
         yield_time_s: Every model's last resort (:class:`~biped.pedestrian.yielding.Yielding`):

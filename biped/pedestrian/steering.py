@@ -32,6 +32,7 @@ import numpy as np
 
 from biped.gait import GaitParameters
 from biped.pedestrian.mpd import Intent, MpdModel, MpdParameters, WalkerView
+from biped.pedestrian.orca import OrcaModel, OrcaParameters
 from biped.pedestrian.perception import Percept, Perception, RobotSighting
 from biped.pedestrian.reactive import PedestrianDecision, PedestrianParameters, ReactivePedestrian
 from biped.pedestrian.social_force import SocialForceModel, SocialForceParameters
@@ -334,7 +335,9 @@ def decision_model(parameters: PedestrianParameters, rng: np.random.Generator) -
         )
     if p.model == "social-force":
         return SocialForceModel(SocialForceParameters(), reaction_distance_m=p.reaction_distance_m)
-    raise ValueError(f"{p.model!r} is not a steering model (mpd, social-force)")
+    if p.model == "orca":
+        return OrcaModel(OrcaParameters(), reaction_distance_m=p.reaction_distance_m)
+    raise ValueError(f"{p.model!r} is not a steering model (mpd, social-force, orca)")
 
 
 def make_pedestrian(

@@ -84,8 +84,8 @@ def test_perception_refuses_a_latency_out_of_range_and_sightings_out_of_order() 
         perception.see(_sighting(0.5, (0.0, 0.0)))
     with pytest.raises(ValueError, match="latency_s"):
         PedestrianParameters(latency_s=-0.1)
-    with pytest.raises(ValueError, match="model must be one of seed, mpd, social-force"):
-        PedestrianParameters(model="orca")
+    with pytest.raises(ValueError, match="model must be one of seed, mpd, social-force, orca"):
+        PedestrianParameters(model="rvo")
 
 
 def test_perception_keeps_only_what_a_late_read_needs() -> None:

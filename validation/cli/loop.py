@@ -90,8 +90,9 @@ def _add_walker_model(parser: Any, *, several: bool = False) -> None:
         default=DEFAULT_MODEL,
         help="the pedestrian's decision model: seed (decides at its landings from the robot's "
         "turning, the seed's hypothesis), mpd (minimal predicted distance regulation, "
-        "Olivier et al.: steers its heading and speed a step ahead) or social-force "
-        f"(the social force model as Moussaïd et al. 2009 fitted it){lists} (default "
+        "Olivier et al.: steers its heading and speed a step ahead), social-force "
+        "(the social force model as Moussaïd et al. 2009 fitted it) or orca (optimal "
+        f"reciprocal collision avoidance, van den Berg et al. 2011){lists} (default "
         "%(default)s: the model that meets the pedestrian targets)",
         **({} if several else {"choices": DECISION_MODELS}),
     )
