@@ -312,15 +312,26 @@ class OrcaModel:
         self.side = 0
         self.adapting = False
 
+    def in_reach(self, me: WalkerView, other: Percept) -> bool:
+        """Whether the other was within the reaction distance when it was seen.
+
+        From where the walker was then (its velocity now carried back by the sighting's
+        age): measured from where it is now, a walker closing in would react to a sighting
+        older than its latency less than its latency after the other came into reach.
+        """
+        velocity = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
+        then = np.asarray(me.xy, dtype=float) - velocity * max(other.age_s, 0.0)
+        return float(np.hypot(*(other.xy - then))) <= self.reaction_distance_m
+
     def decide(self, me: WalkerView, robot: Percept | None) -> Intent:
         """The ORCA velocity (from where both will be when it takes effect), as an intent."""
         p = self.parameters
         goal = me.goal_heading_rad
-        if robot is None or float(np.hypot(*(robot.xy - me.xy))) > self.reaction_distance_m:
+        velocity = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
+        if robot is None or not self.in_reach(me, robot):
             reason = "passed" if self.adapting else "goal"
             self.adapting, self.side = False, 0
             return Intent(goal, me.preferred_speed_mps, reason)
-        velocity = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
         other_velocity = np.asarray(robot.velocity, dtype=float)
         mpd, t_star = minimal_predicted_distance(robot.xy - me.xy, other_velocity - velocity)
         if float(t_star) <= 0.0 and self.adapting:

@@ -198,3 +198,17 @@ def test_the_walker_setting_off_reacts_to_a_parallel_robot_only_around_its_veloc
         _me(), _other((3.0, 0.2), (-0.5, 0.0))
     )
     assert head_on.reason == "avoid" and head_on.side == -1
+
+
+def test_the_orca_walker_reacts_to_what_was_in_reach_when_it_was_seen() -> None:
+    """The reaction distance holds between where both were at the sighting, not now."""
+    model = OrcaModel(OrcaParameters(), reaction_distance_m=6.0)
+    now = WalkerView(0.15, np.zeros(2), 0.0, SPEED, SPEED, np.array([10.0, 0.0]))
+    ahead = RobotSighting(0.0, np.array([5.9, 0.0]), np.array([-0.5, 0.0]))
+    # Seen 0.15 s ago, when the walker was 0.195 m further back: 6.095 m then, out of reach.
+    late = Percept(0.15, ahead)
+    assert not model.in_reach(now, late)
+    assert model.decide(now, late).reason == "goal"
+    fresh = Percept(0.0, ahead)
+    assert model.in_reach(dataclasses.replace(now, time_s=0.0), fresh)
+    assert model.decide(dataclasses.replace(now, time_s=0.0), fresh).reason == "avoid"
