@@ -77,6 +77,20 @@ class WalkerView:
         to_goal = self.goal_xy - self.xy
         return float(math.atan2(to_goal[1], to_goal[0]))
 
+    def distance_when_seen(self, other: Percept) -> float:
+        """How far the other was when it was seen, from where the walker was then [m].
+
+        The walker's position then is its position now carried back by the sighting's age
+        at its velocity now. Measured from where it is now, a walker closing in would
+        react to a sighting as old as its latency less than its latency after the other
+        came into reach.
+        """
+        velocity = self.speed_mps * np.array(
+            [math.cos(self.heading_rad), math.sin(self.heading_rad)]
+        )
+        then = np.asarray(self.xy, dtype=float) - velocity * max(other.age_s, 0.0)
+        return float(np.hypot(*(np.asarray(other.xy, dtype=float) - then)))
+
 
 @dataclass(frozen=True)
 class Intent:

@@ -313,15 +313,8 @@ class OrcaModel:
         self.adapting = False
 
     def in_reach(self, me: WalkerView, other: Percept) -> bool:
-        """Whether the other was within the reaction distance when it was seen.
-
-        From where the walker was then (its velocity now carried back by the sighting's
-        age): measured from where it is now, a walker closing in would react to a sighting
-        older than its latency less than its latency after the other came into reach.
-        """
-        velocity = me.speed_mps * np.array([math.cos(me.heading_rad), math.sin(me.heading_rad)])
-        then = np.asarray(me.xy, dtype=float) - velocity * max(other.age_s, 0.0)
-        return float(np.hypot(*(other.xy - then))) <= self.reaction_distance_m
+        """Whether the other was within the reaction distance when it was seen."""
+        return me.distance_when_seen(other) <= self.reaction_distance_m
 
     def decide(self, me: WalkerView, robot: Percept | None) -> Intent:
         """The ORCA velocity (from where both will be when it takes effect), as an intent."""

@@ -137,7 +137,8 @@ class SocialForceModel:
 
     Args:
         parameters: The model's parameters.
-        reaction_distance_m: It does not react to a robot further than this [m].
+        reaction_distance_m: It does not react to a robot further than this when seen
+            (:meth:`~biped.pedestrian.mpd.WalkerView.distance_when_seen`) [m].
     """
 
     name = "social-force"
@@ -154,7 +155,7 @@ class SocialForceModel:
         """The velocity reached over the next step under the forces, as an intent."""
         p = self.parameters
         goal = me.goal_heading_rad
-        if robot is None or float(np.hypot(*(robot.xy - me.xy))) > self.reaction_distance_m:
+        if robot is None or me.distance_when_seen(robot) > self.reaction_distance_m:
             reason = "passed" if self.adapting else "goal"
             self.adapting, self.side = False, 0
             return Intent(goal, me.preferred_speed_mps, reason)

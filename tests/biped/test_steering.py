@@ -471,6 +471,20 @@ def test_the_social_force_walker_turns_away_and_slows_for_a_robot_ahead() -> Non
     assert far.reason == "passed" and far.heading_rad == 0.0 and far.speed_mps == SPEED
 
 
+def test_the_social_force_walker_reacts_to_what_was_in_reach_when_it_was_seen() -> None:
+    from biped.pedestrian import SocialForceModel, SocialForceParameters
+
+    model = SocialForceModel(SocialForceParameters(), reaction_distance_m=6.0)
+    now = WalkerView(0.15, np.zeros(2), 0.0, SPEED, SPEED, np.array([10.0, 0.0]))
+    ahead = _sighting(0.0, (5.9, 0.0), (-0.5, 0.0))
+    # 0.15 s ago the walker was 0.195 m further back: 6.095 m away then, out of reach.
+    assert now.distance_when_seen(Percept(0.15, ahead)) == pytest.approx(6.095)
+    assert model.decide(now, Percept(0.15, ahead)).reason == "goal"
+    fresh = WalkerView(0.0, np.zeros(2), 0.0, SPEED, SPEED, np.array([10.0, 0.0]))
+    assert fresh.distance_when_seen(Percept(0.0, ahead)) == pytest.approx(5.9)
+    assert model.decide(fresh, Percept(0.0, ahead)).reason == "avoid"
+
+
 # --- Yielding: every model's last resort --------------------------------------------------------
 
 
