@@ -81,9 +81,8 @@ class WalkerView:
         """How far the other was when it was seen, from where the walker was then [m].
 
         The walker's position then is its position now carried back by the sighting's age
-        at its velocity now. Measured from where it is now, a walker closing in would
-        react to a sighting as old as its latency less than its latency after the other
-        came into reach.
+        at its velocity now. Measured from where it is now instead, a walker closing in
+        would react sooner than its latency after the other came into reach.
         """
         velocity = self.speed_mps * np.array(
             [math.cos(self.heading_rad), math.sin(self.heading_rad)]
