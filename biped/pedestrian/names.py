@@ -14,8 +14,8 @@ walked by :class:`~biped.pedestrian.steering.SteeringPedestrian`."""
 DEFAULT_MODEL = "mpd"
 """The walkers' decision model unless one is asked for: the one that meets the most of the
 pedestrian targets V1-V8 (``pedlab report pedestrian``: ``mpd`` meets all seven counted,
-``seed`` four and ``social-force`` three; with yielding every model gives way to a robot
-that drives through)."""
+``orca`` five, ``seed`` four and ``social-force`` three; with yielding every model gives way
+to a robot that drives through)."""
 
 DEFAULT_LATENCY_S = 0.15
 """The walkers' perceptual latency unless one is asked for [s]: the fastest foot corrections
