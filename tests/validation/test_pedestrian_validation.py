@@ -139,12 +139,12 @@ def test_pedlab_report_pedestrian_writes_the_table_and_refuses_unknown_models(
 ) -> None:
     script = str(Path(sys.executable).with_name("pedlab"))
     bad = subprocess.run(
-        [script, "report", "pedestrian", "--models", "mpd,orca", "-o", str(tmp_path / "bad")],
+        [script, "report", "pedestrian", "--models", "mpd,rvo2", "-o", str(tmp_path / "bad")],
         capture_output=True,
         text=True,
         timeout=120,
     )
-    assert bad.returncode == 2 and "orca" in bad.stderr and not (tmp_path / "bad").exists()
+    assert bad.returncode == 2 and "rvo2" in bad.stderr and not (tmp_path / "bad").exists()
     out = tmp_path / "p"
     done = subprocess.run(
         [script, "report", "pedestrian", "--models", "social-force", "--trials", "1",
