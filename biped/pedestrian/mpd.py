@@ -41,10 +41,17 @@ __all__ = [
     "MpdModel",
     "MpdParameters",
     "WalkerView",
+    "dodge_side",
     "minimal_predicted_distance",
 ]
 
 RIGHT, LEFT = -1, 1
+
+
+def dodge_side(heading_rad: float, goal_heading_rad: float) -> int:
+    """The side a heading dodges to from the goal's: :data:`LEFT`, :data:`RIGHT`, or 0 within 1°."""
+    across = math.remainder(heading_rad - goal_heading_rad, 2 * math.pi)
+    return 0 if abs(across) < math.radians(1.0) else (LEFT if across > 0 else RIGHT)
 
 
 @dataclass(frozen=True)

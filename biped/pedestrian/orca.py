@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.pedestrian.mpd import Intent, WalkerView, minimal_predicted_distance
+from biped.pedestrian.mpd import Intent, WalkerView, dodge_side, minimal_predicted_distance
 from biped.pedestrian.perception import Percept
 from common.checks import check_in_range
 
@@ -352,8 +352,7 @@ class OrcaModel:
         reacting = float(np.hypot(*(new - preferred))) > p.reacting_mps
         changed = reversed_ = False
         if reacting:
-            across = math.remainder(heading - goal, 2 * math.pi)
-            side = 0 if abs(across) < math.radians(1.0) else (1 if across > 0 else -1)
+            side = dodge_side(heading, goal)
             if side and side != self.side:
                 changed, reversed_ = True, self.side != 0
                 self.side = side
