@@ -43,6 +43,7 @@ __all__ = [
     "WalkerView",
     "dodge_side",
     "minimal_predicted_distance",
+    "taken_side",
 ]
 
 RIGHT, LEFT = -1, 1
@@ -52,6 +53,17 @@ def dodge_side(heading_rad: float, goal_heading_rad: float) -> int:
     """The side a heading dodges to from the goal's: :data:`LEFT`, :data:`RIGHT`, or 0 within 1°."""
     across = math.remainder(heading_rad - goal_heading_rad, 2 * math.pi)
     return 0 if abs(across) < math.radians(1.0) else (LEFT if across > 0 else RIGHT)
+
+
+def taken_side(side: int, heading_rad: float, goal_heading_rad: float) -> tuple[int, bool, bool]:
+    """After a decision that avoids: the side, whether it was taken or changed, and reversed.
+
+    ``side`` is the side held before (0: none); a heading within 1° of the goal's keeps it.
+    """
+    new = dodge_side(heading_rad, goal_heading_rad)
+    if new and new != side:
+        return new, True, side != 0
+    return side, False, False
 
 
 @dataclass(frozen=True)

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.pedestrian.mpd import Intent, WalkerView, dodge_side, minimal_predicted_distance
+from biped.pedestrian.mpd import Intent, WalkerView, minimal_predicted_distance, taken_side
 from biped.pedestrian.perception import Percept
 from common.checks import check_in_range
 
@@ -352,10 +352,7 @@ class OrcaModel:
         reacting = float(np.hypot(*(new - preferred))) > p.reacting_mps
         changed = reversed_ = False
         if reacting:
-            side = dodge_side(heading, goal)
-            if side and side != self.side:
-                changed, reversed_ = True, self.side != 0
-                self.side = side
+            self.side, changed, reversed_ = taken_side(self.side, heading, goal)
         # The side is kept while the interaction lasts (a later dodge the other way is a
         # reversal), whether or not this decision is constrained.
         self.adapting = self.adapting or reacting

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from biped.pedestrian.mpd import Intent, WalkerView, dodge_side, minimal_predicted_distance
+from biped.pedestrian.mpd import Intent, WalkerView, minimal_predicted_distance, taken_side
 from biped.pedestrian.perception import Percept
 from common.checks import check_in_range
 
@@ -185,10 +185,7 @@ class SocialForceModel:
         reacting = strongest >= p.reacting_mps2
         changed = reversed_ = False
         if reacting:
-            side = dodge_side(heading, goal)
-            if side and side != self.side:
-                changed, reversed_ = True, self.side != 0
-                self.side = side
+            self.side, changed, reversed_ = taken_side(self.side, heading, goal)
         elif self.adapting:
             self.side = 0
         reason = "avoid" if reacting else ("passed" if self.adapting else "goal")

@@ -471,6 +471,17 @@ def test_the_social_force_walker_turns_away_and_slows_for_a_robot_ahead() -> Non
     assert far.reason == "passed" and far.heading_rad == 0.0 and far.speed_mps == SPEED
 
 
+def test_a_side_is_taken_kept_and_reversed_by_the_heading_from_the_goal() -> None:
+    from biped.pedestrian.mpd import LEFT, RIGHT, taken_side
+
+    assert taken_side(0, -0.2, 0.0) == (RIGHT, True, False)  # taken
+    assert taken_side(RIGHT, -0.1, 0.0) == (RIGHT, False, False)  # kept
+    assert taken_side(RIGHT, math.radians(0.5), 0.0) == (RIGHT, False, False)  # within 1°
+    assert taken_side(RIGHT, 0.3, 0.0) == (LEFT, True, True)  # reversed
+    # Across ±π: a heading just past π from a goal at −π + 0.1 is on its right.
+    assert taken_side(0, math.pi - 0.1, -math.pi + 0.1) == (RIGHT, True, False)
+
+
 def test_the_social_force_walker_reacts_to_what_was_in_reach_when_it_was_seen() -> None:
     from biped.pedestrian import SocialForceModel, SocialForceParameters
 
